@@ -1,0 +1,74 @@
+// monoscope-cli: the command registry and the small argument parser every command shares.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "monoscope/params.h"
+
+namespace monoscope::cli {
+
+// Thrown for a malformed command line: printed with the command's usage, exit status 2.
+struct UsageError : std::runtime_error {
+  explicit UsageError(const std::string& m) : std::runtime_error(m) {}
+};
+
+struct OptionSpec {
+  std::string name;   // without the leading "--"
+  int arity = 1;      // number of values; 0 for a flag
+  bool repeatable = false;
+  std::string metavar;
+  std::string help;
+};
+
+class Args {
+ public:
+  bool has(const std::string& name) const { return values_.count(name) != 0; }
+  // The values of a non-repeatable option (arity values); throws UsageError when missing.
+  const std::vector<std::string>& values(const std::string& name) const;
+  std::string value(const std::string& name) const { return values(name).at(0); }
+  std::string valueOr(const std::string& name, const std::string& dflt) const;
+  // Every value of a repeatable option, in order (e.g. all --set assignments).
+  std::vector<std::string> all(const std::string& name) const;
+  double number(const std::string& name, std::size_t i = 0) const;
+  long long integer(const std::string& name, std::size_t i = 0) const;
+  const std::vector<std::string>& positionals() const { return positionals_; }
+
+ private:
+  friend Args parseArgs(const std::vector<OptionSpec>&, const std::vector<std::string>&);
+  std::map<std::string, std::vector<std::string>> values_;
+  std::vector<std::string> positionals_;
+};
+
+struct Command {
+  std::string name;
+  std::string summary;   // one line for the command list
+  std::string usage;     // "monoscope-cli motion --model fsr|rfr ..."
+  std::string details;   // paragraphs after the options in --help
+  std::vector<OptionSpec> options;
+  std::size_t minPositionals = 0;
+  std::size_t maxPositionals = 0;
+  std::function<int(const Args&)> run;
+};
+
+// Registers a command at static-initialisation time (cmd_*.cpp files are linked into the
+// executable directly, so their registrars are never dropped).
+struct Registrar {
+  explicit Registrar(Command c);
+};
+const std::map<std::string, Command>& commands();
+
+Args parseArgs(const std::vector<OptionSpec>& specs, const std::vector<std::string>& argv);
+
+// The options every command that runs an estimator takes: --params FILE, --set name=value.
+std::vector<OptionSpec> paramOptions();
+// Defaults, then --params FILE, then each --set in order. Throws Error / UsageError.
+ParamSet paramsFromArgs(const Args& a);
+
+void printHelp(const Command& c, std::ostream& os);
+
+}  // namespace monoscope::cli

@@ -1,0 +1,55 @@
+// monoscope-cli: batch front end to the Monoscope core. See `monoscope-cli --help`.
+#include <iostream>
+
+#include "cli.h"
+#include "monoscope/error.h"
+
+using namespace monoscope::cli;
+
+static void printCommands(std::ostream& os) {
+  os << "usage: monoscope-cli COMMAND [options]\n\ncommands:\n";
+  for (const auto& [name, c] : commands()) os << "  " << name << std::string(12 - std::min<size_t>(11, name.size()), ' ') << c.summary << "\n";
+  os << "\n'monoscope-cli COMMAND --help' describes a command.\n";
+}
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    printCommands(std::cerr);
+    return 2;
+  }
+  if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    printCommands(std::cout);
+    return 0;
+  }
+  auto it = commands().find(args[0]);
+  if (it == commands().end()) {
+    std::cerr << "monoscope-cli: unknown command '" << args[0] << "'\n";
+    printCommands(std::cerr);
+    return 2;
+  }
+  const Command& cmd = it->second;
+  std::vector<std::string> rest(args.begin() + 1, args.end());
+  for (const auto& a : rest)
+    if (a == "--help" || a == "-h") {
+      printHelp(cmd, std::cout);
+      return 0;
+    }
+  try {
+    Args parsed = parseArgs(cmd.options, rest);
+    if (parsed.positionals().size() < cmd.minPositionals ||
+        parsed.positionals().size() > cmd.maxPositionals)
+      throw UsageError("wrong number of arguments");
+    return cmd.run(parsed);
+  } catch (const UsageError& e) {
+    std::cerr << "monoscope-cli " << cmd.name << ": " << e.what() << "\nusage: " << cmd.usage
+              << "\n(see 'monoscope-cli " << cmd.name << " --help')\n";
+    return 2;
+  } catch (const monoscope::Error& e) {
+    std::cerr << "monoscope-cli " << cmd.name << ": error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "monoscope-cli " << cmd.name << ": internal error: " << e.what() << "\n";
+    return 1;
+  }
+}

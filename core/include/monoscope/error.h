@@ -1,0 +1,22 @@
+// Monoscope: the one error type thrown at I/O and validation edges.
+//
+// Library code never prints. It returns values, or throws monoscope::Error whose message
+// names what was wrong: the file and line, or the parameter and the rule it broke.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace monoscope {
+
+class Error : public std::runtime_error {
+ public:
+  explicit Error(const std::string& what) : std::runtime_error(what) {}
+};
+
+// "path:line: message", the form every reader uses for malformed input.
+inline std::string fileLineMessage(const std::string& path, long line, const std::string& msg) {
+  return path + ":" + std::to_string(line) + ": " + msg;
+}
+
+}  // namespace monoscope

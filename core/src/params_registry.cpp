@@ -1,0 +1,31 @@
+// The global parameter table: every module's block, in panel order.
+// A new module adds its Options::paramModule() here (one line) and nothing else.
+#include "monoscope/params.h"
+
+#include "monoscope/motion.h"
+#include "monoscope/preview.h"
+
+namespace monoscope {
+
+namespace {
+
+#define MONOSCOPE_GENERAL_PARAMS(REAL, INT, BOOL, CHOICE)                                      \
+  INT(seed, 42, 0, 2147483647, "",                                                              \
+      "Seed of every random generator; the same seed gives the same result, bit for bit")
+
+ParamModule generalModule() {
+  return {"general", "General", MONOSCOPE_PARAM_DEFS(MONOSCOPE_GENERAL_PARAMS, "general"), {}};
+}
+
+}  // namespace
+
+const ParamTable& ParamTable::global() {
+  static const ParamTable table({
+      generalModule(),
+      MotionOptions::paramModule(),
+      PreviewOptions::paramModule(),
+  });
+  return table;
+}
+
+}  // namespace monoscope

@@ -1,0 +1,54 @@
+# Tests. Labels: core (no display needed), gui (needs an X server: run under xvfb-run),
+# packaging. Every tests/core/test_*.cpp and tests/gui/test_*.cpp becomes its own binary;
+# a folder with its own CMakeLists.txt below tests/core or tests/gui is added as well.
+
+add_library(monoscope_test_support STATIC support/test_support.cpp)
+target_include_directories(monoscope_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(monoscope_test_support PUBLIC GTest::gtest monoscope::core)
+target_compile_definitions(monoscope_test_support PUBLIC
+  MONOSCOPE_SHARED_DATA_DIR="${MONOSCOPE_SHARED_DATA_DIR}"
+  MONOSCOPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MONOSCOPE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  MONOSCOPE_CLI_PATH="$<TARGET_FILE:monoscope-cli>")
+monoscope_warnings(monoscope_test_support)
+
+# monoscope_add_gtest(NAME SOURCES ... [LIBS ...] [LABEL core|gui] [TIMEOUT s])
+function(monoscope_add_gtest name)
+  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL core)
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 600)
+  endif()
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE monoscope_test_support ${T_LIBS})
+  if(NOT T_LABEL STREQUAL "gui")
+    target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  endif()
+  add_dependencies(${name} monoscope-cli)
+  monoscope_warnings(${name})
+  # PRE_TEST: discovery runs when ctest runs, not at build time (GUI binaries need a display).
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+file(GLOB core_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/test_*.cpp)
+foreach(src IN LISTS core_tests)
+  get_filename_component(n ${src} NAME_WE)
+  monoscope_add_gtest(${n} SOURCES ${src} LABEL core)
+endforeach()
+file(GLOB core_dirs CONFIGURE_DEPENDS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/core/*)
+foreach(d IN LISTS core_dirs)
+  if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()
+
+if(MONOSCOPE_BUILD_GUI)
+  add_subdirectory(gui)
+endif()
+
+add_test(NAME packaging.deb_installs
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_deb.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(packaging.deb_installs PROPERTIES LABELS packaging TIMEOUT 900)
