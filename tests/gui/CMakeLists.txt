@@ -1,0 +1,18 @@
+# GUI tests: need an X server (run under xvfb-run; scripts/test.sh does). Label gui.
+set(CMAKE_AUTOMOC ON)
+add_library(monoscope_gui_test_support STATIC gui_test_main.cpp image_compare.cpp image_compare.h)
+target_include_directories(monoscope_gui_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(monoscope_gui_test_support PUBLIC monoscope_gui_app monoscope_test_support
+                      Qt5::Test GTest::gtest)
+target_compile_definitions(monoscope_gui_test_support PUBLIC
+  MONOSCOPE_BASELINE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
+  MONOSCOPE_GUI_PATH="$<TARGET_FILE:monoscope>")
+monoscope_warnings(monoscope_gui_test_support)
+
+file(GLOB gui_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src IN LISTS gui_tests)
+  get_filename_component(n ${src} NAME_WE)
+  monoscope_add_gtest(${n} SOURCES ${src} LIBS monoscope_gui_test_support LABEL gui TIMEOUT 300)
+  add_dependencies(${n} monoscope)
+  vtk_module_autoinit(TARGETS ${n} MODULES ${VTK_LIBRARIES})
+endforeach()

@@ -1,0 +1,51 @@
+// The parameter panel, generated from core's parameter table (ParamTable::global()): one group
+// per module, one editor per parameter with its range, unit and help (tooltip). Angles are
+// shown in degrees ("rad" and "rad/m" units); values are stored in radians.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include <QWidget>
+
+#include "monoscope/params.h"
+
+class QDoubleSpinBox;
+class QSpinBox;
+class QCheckBox;
+class QComboBox;
+
+namespace monoscope::widgets {
+
+class ParamPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ParamPanel(QWidget* parent = nullptr);
+
+  const ParamSet& params() const { return params_; }
+  // Replaces every value (e.g. after loading a file) without emitting paramsChanged.
+  void setParams(const ParamSet& p);
+  // Sets one parameter by name through its editor, as a user would; false with why on error.
+  bool setValue(const std::string& name, const std::string& text, std::string* why);
+  // The editor of a parameter (for tests and focus), or nullptr.
+  QWidget* editor(const std::string& name) const;
+
+ signals:
+  // Emitted for each edit; `name` is the parameter that changed.
+  void paramsChanged(const monoscope::ParamSet& params, const QString& name);
+
+ private:
+  void build();
+  void onEdited(std::size_t index, double storedValue);
+  void refreshEditor(std::size_t index);
+
+  ParamSet params_;
+  std::map<std::size_t, QWidget*> editors_;
+  bool updating_ = false;
+};
+
+// Display conversion for angle units: the factor from stored to shown value and the suffix.
+double displayFactor(const std::string& unit);
+QString displayUnit(const std::string& unit);
+
+}  // namespace monoscope::widgets
