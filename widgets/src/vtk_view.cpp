@@ -16,6 +16,11 @@ VtkView::~VtkView() = default;
 
 void VtkView::requestRender() { coalescer_.request(); }
 
+void VtkView::resizeEvent(QResizeEvent* e) {
+  QVTKOpenGLNativeWidget::resizeEvent(e);
+  requestRender();
+}
+
 void VtkView::flushRender() { coalescer_.flush(); }
 
 void VtkView::doRender() {

@@ -34,6 +34,8 @@ class VtkView : public QVTKOpenGLNativeWidget {
 
  protected:
   virtual void rebuildScene() = 0;
+  // Layouts and camera fits depend on the size: rebuild on resize.
+  void resizeEvent(QResizeEvent* e) override;
   vtkRenderer* renderer() const { return renderer_; }
 
  private:

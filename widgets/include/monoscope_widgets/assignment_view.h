@@ -1,0 +1,44 @@
+// The assignment view: the cost matrix as a heat map (rows = landmark predictions, columns =
+// features; darker = cheaper), forbidden cells (gate or Laplacian sign) crossed out, the chosen
+// assignment outlined. Clicking a cell emits cellClicked(row, col) so the image view can
+// highlight the pair.
+#pragma once
+
+#include <vector>
+
+#include <QWidget>
+
+namespace monoscope::widgets {
+
+struct AssignmentViewModel {
+  std::vector<std::vector<double>> cost;  // rows x cols; +inf = forbidden
+  std::vector<int> row_to_col;            // chosen column per row, -1 unmatched
+  std::vector<int> row_ids;               // landmark id per row (labels); optional
+  double unmatched_cost = 0;              // the cost of leaving a row/column unmatched
+};
+
+class AssignmentView : public QWidget {
+  Q_OBJECT
+ public:
+  explicit AssignmentView(QWidget* parent = nullptr);
+  void setModel(AssignmentViewModel m);
+  const AssignmentViewModel& model() const { return model_; }
+  void selectCell(int row, int col);
+  QSize sizeHint() const override { return {480, 360}; }
+  // The cell under a widget position, or (-1, -1).
+  std::pair<int, int> cellAt(const QPoint& pos) const;
+
+ signals:
+  void cellClicked(int row, int col);
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+
+ private:
+  QRectF gridRect() const;
+  AssignmentViewModel model_;
+  int selRow_ = -1, selCol_ = -1;
+};
+
+}  // namespace monoscope::widgets

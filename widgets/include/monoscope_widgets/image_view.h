@@ -1,0 +1,111 @@
+// The image view (QPainter, so it works without GL): the frame's image with
+//  * SURF keypoints: a circle of the keypoint's scale and a line for its orientation
+//    (upright keypoints have no line); colour by Laplacian sign;
+//  * predicted landmark projections with their uncertainty ellipses (1 and 3 sigma);
+//  * the assignment: lines from feature to landmark coloured by outcome (matched green, new
+//    candidate orange, unmatched grey, gated out red dashed to the best forbidden landmark);
+//  * optionally a comparison matcher's choices (nearest neighbour, ratio test) in magenta;
+//  * hover or click a feature to see its cost row and why it was or wasn't matched.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <QImage>
+#include <QWidget>
+
+namespace monoscope::widgets {
+
+enum class FeatureOutcome { Matched, NewCandidate, Unmatched, GatedOut };
+
+struct ImageFeature {
+  double x = 0, y = 0;    // px
+  double size = 0;        // px (cv::KeyPoint::size: diameter)
+  double angle_deg = -1;  // cv::KeyPoint::angle; < 0 = upright
+  int sign = 0;           // Laplacian sign (+1/-1), 0 unknown
+};
+
+struct ImagePrediction {
+  double x = 0, y = 0;                                  // px
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();   // px^2
+  int landmark_id = -1;
+};
+
+struct ImageViewModel {
+  QImage image;
+  std::vector<ImageFeature> features;
+  std::vector<ImagePrediction> predictions;
+  // Per feature: its outcome and, for matched ones, the prediction index (else -1).
+  std::vector<FeatureOutcome> outcome;
+  std::vector<int> matched_prediction;
+  // Per feature: the cheapest prediction the gate forbade (-1 if none), for "gated out" lines.
+  std::vector<int> best_gated_prediction;
+  // Cost matrix rows = predictions, cols = features; +inf = forbidden. May be empty.
+  std::vector<std::vector<double>> cost;
+  // A comparison matcher's pairs (feature, prediction), and its name ("nn", "ratio").
+  std::vector<std::pair<int, int>> comparison;
+  std::string comparison_name;
+  std::string caption;  // e.g. "frame 42  t = 12.5 s"
+};
+
+class ImageView : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ImageView(QWidget* parent = nullptr);
+  void setModel(ImageViewModel m);
+  const ImageViewModel& model() const { return model_; }
+  void setShowComparison(bool on);
+  bool showComparison() const { return showComparison_; }
+  // Highlights a feature / a (prediction, feature) pair (from the assignment view).
+  void selectFeature(int feature);
+  void selectPair(int prediction, int feature);
+  int selectedFeature() const { return selected_; }
+  // The text shown for a feature: its cost row and why it was or wasn't matched.
+  QString explainFeature(int feature) const;
+  QSize sizeHint() const override { return {640, 480}; }
+
+ signals:
+  void featureSelected(int feature);
+  void featureHovered(int feature);
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mouseMoveEvent(QMouseEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+
+ private:
+  QTransform imageToWidget() const;
+  int featureAt(const QPointF& widgetPos) const;
+  ImageViewModel model_;
+  bool showComparison_ = false;
+  int selected_ = -1;
+  int selectedPrediction_ = -1;
+};
+
+// Bearing-only logs (MRCLAM): measured and predicted bearings across the field of view.
+struct BearingStripModel {
+  double fov_half_rad = 0.6;
+  std::vector<double> measured;    // rad, + = left
+  std::vector<int> measured_id;    // barcode / landmark id (-1 unknown)
+  std::vector<double> predicted;   // rad
+  std::vector<int> predicted_id;
+  std::vector<std::pair<int, int>> pairs;  // (measured index, predicted index)
+};
+
+class BearingStrip : public QWidget {
+  Q_OBJECT
+ public:
+  explicit BearingStrip(QWidget* parent = nullptr);
+  void setModel(BearingStripModel m);
+  const BearingStripModel& model() const { return model_; }
+  QSize sizeHint() const override { return {640, 90}; }
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+
+ private:
+  BearingStripModel model_;
+};
+
+}  // namespace monoscope::widgets
