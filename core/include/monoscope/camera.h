@@ -1,0 +1,148 @@
+// Monoscope: the camera. A pinhole with Brown-Conrady distortion, the robot-to-camera mount,
+// and the 1-D bearing sensor of bearing-only logs (MRCLAM).
+//
+// FRAMES
+// * World: x, y on the floor as in Pose2 (geometry.h), z up. Metres.
+// * Robot: origin on the floor under the robot's centre; it faces (-sin beta, cos beta, 0).
+// * Camera (OpenCV's): x right, y down, z along the optical axis. A point in front of the
+//   camera has z > 0.
+//
+// THE MOUNT (CameraMount): the camera centre is `forward_m` ahead of the robot's centre along
+// its forward axis and `height_m` above the floor. Its optical axis is the robot's forward axis
+// turned counter-clockwise (seen from above) by `yaw_rad`, then tilted up by `pitch_rad`
+// (pitch > 0 looks up, < 0 down at the floor). With every offset 0, a camera on a robot at
+// beta = 0 looks along +y, its x axis (image right) is world +x and its y axis (image down) is
+// world -z.
+//
+// DISTORTION: OpenCV's model and order (k1, k2, p1, p2, k3). With the normalised point
+// (x, y) = (X/Z, Y/Z) and r² = x² + y²:
+//   x_d = x·(1 + k1 r² + k2 r⁴ + k3 r⁶) + 2 p1 x y + p2 (r² + 2x²)
+//   y_d = y·(1 + k1 r² + k2 r⁴ + k3 r⁶) + p1 (r² + 2y²) + 2 p2 x y
+//   u = fx·x_d + cx,  v = fy·y_d + cy       (pixels; the centre of the top-left pixel is 0, 0)
+// Unprojection inverts the distortion iteratively (Newton on the 2x2 Jacobian, with a
+// fixed-point fallback), the same problem cv::undistortPoints solves.
+//
+// JACOBIANS are optional output arguments: pass a pointer to get them, nullptr to skip the work.
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "monoscope/geometry.h"
+
+namespace monoscope {
+
+struct PinholeCamera {
+  int width = 640;   // px
+  int height = 480;  // px
+  double fx = 500.0, fy = 500.0;  // px
+  double cx = 319.5, cy = 239.5;  // px
+  double k1 = 0.0, k2 = 0.0, p1 = 0.0, p2 = 0.0, k3 = 0.0;  // OpenCV's order
+
+  // A camera with no distortion, the principal point at the image centre and the given
+  // horizontal field of view (full angle, rad).
+  static PinholeCamera fromFov(int width, int height, double hfov_rad);
+
+  bool hasDistortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
+
+  // Normalised (x, y) -> distorted normalised (x_d, y_d); J = d(x_d, y_d) / d(x, y).
+  Eigen::Vector2d distort(const Eigen::Vector2d& xn, Eigen::Matrix2d* J = nullptr) const;
+  // Distorted normalised -> normalised, iteratively. Returns false when it did not converge
+  // (far outside the region where the distortion polynomial is invertible); *xn is the best
+  // estimate then.
+  bool undistort(const Eigen::Vector2d& xd, Eigen::Vector2d* xn) const;
+
+  // Projects a point given in the camera frame. Returns false (and leaves *uv unchanged) when
+  // Z <= 1e-9 (at or behind the camera). J = d(u, v) / d(X, Y, Z). The pixel may lie outside
+  // the image: use inImage().
+  bool project(const Eigen::Vector3d& pc, Eigen::Vector2d* uv,
+               Eigen::Matrix<double, 2, 3>* J = nullptr) const;
+  // The unit ray (camera frame, z > 0) through pixel (u, v), after undistortion.
+  Eigen::Vector3d unproject(const Eigen::Vector2d& uv) const;
+
+  bool inImage(const Eigen::Vector2d& uv, double margin_px = 0.0) const {
+    return uv.x() >= -0.5 + margin_px && uv.y() >= -0.5 + margin_px &&
+           uv.x() <= width - 0.5 - margin_px && uv.y() <= height - 0.5 - margin_px;
+  }
+
+  cv::Matx33d cameraMatrix() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
+  cv::Mat distortionCoefficients() const;  // 1x5 CV_64F, (k1, k2, p1, p2, k3)
+
+  // Positive focal lengths and image size, finite coefficients; else false with why.
+  bool IsValid(std::string* why) const;
+
+  // OpenCV calibration YAML/XML (cv::FileStorage): `camera_matrix` (3x3), and
+  // `distortion_coefficients` (4, 5, 8, 12 or 14 values; only k1 k2 p1 p2 k3 are used, the
+  // others must be 0), `image_width`, `image_height`. Throws Error naming the file and the
+  // missing or malformed node.
+  static PinholeCamera readOpenCvCalibration(const std::string& path);
+  void writeOpenCvCalibration(const std::string& path) const;
+
+  bool operator==(const PinholeCamera& o) const;
+};
+
+struct CameraMount {
+  double height_m = 0.30;  // camera centre above the floor
+  double pitch_rad = 0.0;  // tilt of the optical axis, > 0 looks up
+  double yaw_rad = 0.0;    // optical axis turned counter-clockwise from the robot's forward axis
+  double forward_m = 0.0;  // camera centre ahead of the robot's centre
+
+  // Camera centre in the world.
+  Eigen::Vector3d centre(const Pose2& robot) const;
+  // Rotation whose rows are the camera axes (x right, y down, z optical) in world coordinates:
+  // p_camera = R·(p_world - centre).
+  Eigen::Matrix3d worldToCameraRotation(double beta) const;
+
+  // World point -> camera frame. J_pose = d(p_camera) / d(x, y, beta) of the robot,
+  // J_point = d(p_camera) / d(p_world) (= R).
+  Eigen::Vector3d toCamera(const Pose2& robot, const Eigen::Vector3d& pw,
+                           Eigen::Matrix3d* J_pose = nullptr,
+                           Eigen::Matrix3d* J_point = nullptr) const;
+  // Camera-frame direction -> world direction.
+  Eigen::Vector3d directionToWorld(const Pose2& robot, const Eigen::Vector3d& dc) const;
+
+  bool IsValid(std::string* why) const;
+  bool operator==(const CameraMount& o) const {
+    return height_m == o.height_m && pitch_rad == o.pitch_rad && yaw_rad == o.yaw_rad &&
+           forward_m == o.forward_m;
+  }
+};
+
+// Projects a world point seen from a robot pose through the mount. Returns false when the point
+// is behind the camera. J_pose = d(u, v) / d(x, y, beta); J_point = d(u, v) / d(p_world).
+bool projectWorldPoint(const PinholeCamera& cam, const CameraMount& mount, const Pose2& robot,
+                       const Eigen::Vector3d& pw, Eigen::Vector2d* uv,
+                       Eigen::Matrix<double, 2, 3>* J_pose = nullptr,
+                       Eigen::Matrix<double, 2, 3>* J_point = nullptr);
+
+// The horizontal bearing of pixel (u, v) relative to the robot's forward axis, counter-clockwise
+// positive, (-pi, pi]: the ray is turned into the robot frame and its floor-plane direction is
+// taken. This is how a camera feature becomes a bearing-only observation.
+double pixelBearing(const PinholeCamera& cam, const CameraMount& mount,
+                    const Eigen::Vector2d& uv);
+
+// A 1-D bearing sensor (MRCLAM's barcode camera). The bearing of a point is the angle from the
+// sensor's axis (the robot's forward axis turned by yaw_rad) to the point, counter-clockwise
+// positive, wrapped to (-pi, pi]; MRCLAM's bearings follow the same sign (positive = left).
+struct BearingSensor {
+  double fov_half_rad = 0.6;  // a point is visible when |bearing| <= fov_half_rad
+  double forward_m = 0.0;     // sensor ahead of the robot's centre
+  double yaw_rad = 0.0;       // sensor axis turned counter-clockwise from the robot's forward
+
+  // Bearing of world point (px, py). J_pose = d bearing / d(x, y, beta),
+  // J_point = d bearing / d(px, py). At the sensor position itself the bearing is 0 and the
+  // Jacobians are zero.
+  double bearing(const Pose2& robot, const Eigen::Vector2d& pw,
+                 Eigen::RowVector3d* J_pose = nullptr,
+                 Eigen::RowVector2d* J_point = nullptr) const;
+  bool inView(double bearing_rad) const { return std::fabs(bearing_rad) <= fov_half_rad; }
+  // Sensor position in the world.
+  Eigen::Vector2d position(const Pose2& robot) const;
+
+  bool IsValid(std::string* why) const;
+};
+
+}  // namespace monoscope

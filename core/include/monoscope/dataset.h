@@ -1,0 +1,242 @@
+// Monoscope: logs. One Dataset interface with random access to frame k (the GUI seeks), and
+// the readers behind it: native (docs/log-format.md), UTIAS MRCLAM, TUM RGB-D, CARMEN.
+//
+// A FRAME is one step of the filter: a time, the odometry pose at that time, and what was
+// sensed then (an image, and/or bearing-only observations), plus the ground-truth pose when
+// the log has one. Poses are Pose2 (beta = 0 faces +y, counter-clockwise; geometry.h); every
+// reader converts its source's heading convention at the edge. Times are seconds (the source's
+// clock: Unix seconds for MRCLAM and TUM, log-relative for CARMEN and the simulator).
+//
+// BAD INPUT: every reader throws monoscope::Error "file:line: what" for a malformed line, a NaN
+// or infinite number, a timestamp that goes backwards, a missing image file. A file whose LAST
+// line is cut short (no final newline and too few fields, the usual result of a copy that
+// stopped) is loaded without that line and the dataset's warnings() say so, unless
+// DatasetOptions::data_strict is set, which refuses such a file. Images are loaded lazily
+// (image(k)); an image that exists but cannot be decoded throws Error naming the file then.
+//
+// THREADING: a loaded Dataset is immutable apart from its image cache; frame() and the
+// accessors may be called from any thread; image() is safe from several threads.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "monoscope/camera.h"
+#include "monoscope/geometry.h"
+#include "monoscope/params.h"
+
+// The dataset readers' parameters (see params.h).
+#define MONOSCOPE_DATASET_PARAMS(REAL, INT, BOOL, CHOICE)                                      \
+  INT(data_robot, 1, 1, 5, "",                                                                 \
+      "MRCLAM: the robot whose log is read (1..5); a path ending in '#robotN' overrides it")   \
+  CHOICE(data_frames, "measurements", "measurements|rate",                                      \
+         "MRCLAM and CARMEN: how frames are made. measurements = one frame per burst of "       \
+         "observations (and odometry-only frames to fill gaps longer than 1/data_frame_rate), " \
+         "rate = frames at a fixed rate, observations go to the nearest frame")                 \
+  REAL(data_frame_rate_hz, 5.0, 0.1, 200.0, "Hz",                                               \
+       "MRCLAM and CARMEN: frame rate of the rate mode; the minimum rate of the measurements "  \
+       "mode")                                                                                  \
+  REAL(data_group_s, 0.05, 0.0, 1.0, "s",                                                      \
+       "MRCLAM: observations whose times differ by at most this make one burst (one frame)")    \
+  REAL(data_max_time_diff_s, 0.02, 0.0, 1.0, "s",                                              \
+       "Native and TUM: largest time difference when images or ground truth are associated "    \
+       "with frames")                                                                           \
+  BOOL(data_strict, false,                                                                      \
+       "Refuse a file whose last line is truncated instead of loading what is valid and "       \
+       "listing what was dropped in the dataset's warnings")
+
+namespace monoscope {
+
+struct DatasetOptions {
+  MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_DATASET_PARAMS)
+
+  static ParamModule paramModule();
+  static DatasetOptions fromParams(const ParamSet& p);
+  bool IsValid(std::string* why) const;
+};
+
+struct TimedPose {
+  double t = 0.0;  // s
+  Pose2 pose;
+};
+
+// One bearing-only observation.
+struct BearingObservation {
+  double t = 0.0;            // s, its own timestamp (may differ from the frame's time)
+  double bearing_rad = 0.0;  // from the sensor's axis, counter-clockwise positive, (-pi, pi]
+  int landmark_id = -1;      // id in the dataset's LandmarkMap; -1 when it is not a landmark
+                             // (MRCLAM: another robot's barcode, see `subject`)
+  int barcode = -1;          // the source's raw code (MRCLAM barcode), -1 if none
+  int subject = -1;          // MRCLAM subject number (1-5 robots, 6-20 landmarks), -1 if none
+  // The source's range, KEPT ASIDE FOR REFERENCE ONLY (plots, checks): a bearing-only
+  // estimator must not use it. NaN when the source has none.
+  double range_ref_m = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct Frame {
+  std::size_t index = 0;
+  double t = 0.0;               // s
+  Pose2 odometry;               // the odometry (dead-reckoning) pose at t
+  std::string image_path;       // absolute or relative to the working directory; empty if none
+  std::vector<BearingObservation> bearings;  // sorted by time; empty if none
+  std::optional<Pose2> ground_truth;         // at t (interpolated where the source is)
+
+  bool hasImage() const { return !image_path.empty(); }
+};
+
+// A landmark of the map: an id and a 3-D position (world frame, z up). Bearing-only 2-D maps
+// (MRCLAM) have no height: has_height = false and position.z() = 0.
+struct Landmark {
+  int id = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m
+  bool has_height = true;
+  Eigen::Vector3d position_sd = Eigen::Vector3d::Zero();  // m, 0 when unknown
+  int barcode = -1;                                       // MRCLAM barcode, -1 if none
+  std::vector<float> descriptor;                          // optional, e.g. a 64-D SURF vector
+};
+
+// The landmark map; landmarks sorted by id, ids unique.
+// File format (landmarks.txt, docs/log-format.md): '#' comments, then one landmark per line,
+//   id x y z [d1 d2 ... dN]
+// (metres; N descriptor values, the same N on every line that has one).
+struct LandmarkMap {
+  std::string descriptor_type;  // "" when none, else e.g. "surf64", "sift128", "orb32"
+  std::vector<Landmark> landmarks;
+
+  const Landmark* find(int id) const;  // nullptr when absent
+  bool empty() const { return landmarks.empty(); }
+  std::size_t size() const { return landmarks.size(); }
+
+  static LandmarkMap read(const std::string& path);  // throws Error file:line
+  void write(const std::string& path) const;
+};
+
+// What a dataset carries (for the GUI's enabling of views and the CLI's checks).
+struct DatasetInfo {
+  std::string name;         // e.g. "MRCLAM_Dataset6 robot 3", "demo-loop"
+  std::string format;       // "native", "mrclam", "tum", "carmen", "memory"
+  std::string source;       // the path it was read from
+  std::string units = "m rad s";
+  bool has_images = false;
+  bool has_bearings = false;
+  bool has_ground_truth = false;
+};
+
+class Dataset {
+ public:
+  virtual ~Dataset() = default;
+
+  virtual const DatasetInfo& info() const = 0;
+  virtual std::size_t size() const = 0;
+  // Frame k, 0 <= k < size(); throws Error for k out of range.
+  virtual const Frame& frame(std::size_t k) const = 0;
+  // The image of frame k, 8-bit, as stored (grey or BGR); loaded on demand and cached (a few
+  // frames). An empty Mat when the frame has no image. Throws Error "path: cannot read image".
+  virtual cv::Mat image(std::size_t k) const = 0;
+
+  // The camera (images) and its mount; the bearing sensor (bearing-only logs).
+  virtual const std::optional<PinholeCamera>& camera() const = 0;
+  virtual const CameraMount& mount() const = 0;
+  virtual const std::optional<BearingSensor>& bearingSensor() const = 0;
+  // The landmark map, when the log has one (MRCLAM's 15 landmarks, the simulator's points).
+  virtual const std::optional<LandmarkMap>& landmarks() const = 0;
+  // Ground truth at the source's own rate (MRCLAM: 100 Hz Vicon), for evaluation; empty if none.
+  virtual const std::vector<TimedPose>& groundTruthTrack() const = 0;
+  // What the reader dropped or doubted, one line each ("file:line: ..."), in file order.
+  virtual const std::vector<std::string>& warnings() const = 0;
+
+  // Convenience.
+  bool empty() const { return size() == 0; }
+  const std::string& name() const { return info().name; }
+  // The frame whose time is nearest to t (0 for an empty dataset... which throws).
+  std::size_t frameNearest(double t) const;
+  std::vector<TimedPose> odometryTrack() const;      // one pose per frame
+  std::vector<TimedPose> groundTruthAtFrames() const;  // frames that have one
+};
+
+// The in-memory dataset every reader returns, and the one the simulator builds. Fill the
+// public members, then call finalize() (indexes frames, sorts the map, checks times, sets
+// info's has_* flags); throws Error when frames are out of order.
+class MemoryDataset final : public Dataset {
+ public:
+  DatasetInfo info_;
+  std::vector<Frame> frames;
+  std::optional<PinholeCamera> camera_;
+  CameraMount mount_;
+  std::optional<BearingSensor> bearing_sensor;
+  std::optional<LandmarkMap> landmark_map;
+  std::vector<TimedPose> ground_truth_track;
+  std::vector<std::string> warning_list;
+
+  void finalize();
+
+  const DatasetInfo& info() const override { return info_; }
+  std::size_t size() const override { return frames.size(); }
+  const Frame& frame(std::size_t k) const override;
+  cv::Mat image(std::size_t k) const override;
+  const std::optional<PinholeCamera>& camera() const override { return camera_; }
+  const CameraMount& mount() const override { return mount_; }
+  const std::optional<BearingSensor>& bearingSensor() const override { return bearing_sensor; }
+  const std::optional<LandmarkMap>& landmarks() const override { return landmark_map; }
+  const std::vector<TimedPose>& groundTruthTrack() const override { return ground_truth_track; }
+  const std::vector<std::string>& warnings() const override { return warning_list; }
+
+ private:
+  struct CacheEntry {
+    std::size_t k;
+    cv::Mat img;
+  };
+  mutable std::mutex cacheMutex_;
+  mutable std::vector<CacheEntry> cache_;  // most recent last
+};
+
+// ---- readers ----
+
+// The native folder format (docs/log-format.md).
+std::unique_ptr<Dataset> readNativeLog(const std::string& dir, const DatasetOptions& o = {});
+// Writes `d` as a native log into `dir` (created if needed; existing log files are replaced).
+// Image paths under `dir` are written relative to it, others as absolute paths; images are not
+// copied. Throws Error when a file cannot be written.
+void writeNativeLog(const Dataset& d, const std::string& dir);
+
+// UTIAS MRCLAM (one robot of a dataset folder). See docs/log-format.md, "MRCLAM":
+// * Odometry: the commanded (v, omega) of RobotN_Odometry.dat, each held until the next
+//   sample, integrated exactly along circular arcs, starting at the ground-truth pose at the
+//   first odometry time (the origin when there is no ground truth).
+// * Frames: see data_frames; each frame's time lies within the odometry's time span.
+// * Observations: barcodes -> subjects (Barcodes.dat); landmark subjects become landmark ids
+//   (landmark_id = subject, 6..20); other robots' barcodes keep landmark_id = -1 (subject set);
+//   unknown barcodes are dropped with a warning. Range is kept in range_ref_m only.
+// * Ground truth: theta -> beta = theta - pi/2, interpolated at frame times (none where the
+//   Vicon track has a gap longer than 0.5 s).
+// * Landmarks: Landmark_Groundtruth.dat, has_height = false.
+// * Bearing sensor: field of view +-0.6 rad, at the robot's centre.
+std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const DatasetOptions& o = {});
+
+// TUM RGB-D folder: rgb.txt (t path) gives the frames; groundtruth.txt (t tx ty tz qx qy qz qw)
+// is associated within data_max_time_diff_s. TUM has no wheel odometry: the frames' odometry
+// poses are the ground truth's floor projection (x, y, yaw about z), flagged in the warnings.
+std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOptions& o = {});
+
+// CARMEN log: ODOM lines (ODOM x y theta tv rv accel timestamp hostname logger_timestamp) and,
+// where present, TRUEPOS lines (TRUEPOS x y theta x_odom y_odom theta_odom timestamp ...) as
+// ground truth. Other message types are skipped (counted in the warnings).
+std::unique_ptr<Dataset> readCarmenLog(const std::string& path, const DatasetOptions& o = {});
+
+// Opens a path and picks the reader: a folder with manifest.txt -> native; with
+// RobotN_Odometry.dat -> MRCLAM (robot from a '#robotN' suffix of the path, else
+// o.data_robot); with rgb.txt -> TUM; a file -> CARMEN. Throws Error naming the path when
+// nothing fits.
+std::unique_ptr<Dataset> openDataset(const std::string& path, const DatasetOptions& o = {});
+// The format openDataset would pick ("native", "mrclam", "tum", "carmen"), or "" if none.
+std::string detectDatasetFormat(const std::string& path);
+
+}  // namespace monoscope

@@ -1,0 +1,59 @@
+// The factory: opens a path and picks the reader.
+#include <filesystem>
+#include <regex>
+
+#include "dataset/text_table.h"
+#include "monoscope/dataset.h"
+#include "monoscope/error.h"
+
+namespace monoscope {
+
+namespace {
+// "PATH#robotN" -> (PATH, N); N = 0 when there is no suffix.
+std::pair<std::string, int> splitRobotSuffix(const std::string& spec) {
+  static const std::regex re("^(.*)#robot([0-9]+)$");
+  std::smatch m;
+  if (std::regex_match(spec, m, re)) return {m[1].str(), std::stoi(m[2].str())};
+  return {spec, 0};
+}
+}  // namespace
+
+std::string detectDatasetFormat(const std::string& spec) {
+  namespace fs = std::filesystem;
+  const std::string path = splitRobotSuffix(spec).first;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    if (detail::fileExists(detail::joinPath(path, "manifest.txt"))) return "native";
+    for (int r = 1; r <= 5; ++r)
+      if (detail::fileExists(detail::joinPath(path, "Robot" + std::to_string(r) + "_Odometry.dat")))
+        return "mrclam";
+    if (detail::fileExists(detail::joinPath(path, "rgb.txt"))) return "tum";
+    return "";
+  }
+  if (fs::is_regular_file(path, ec)) {
+    if (fs::path(path).filename() == "manifest.txt") return "native";
+    return "carmen";
+  }
+  return "";
+}
+
+std::unique_ptr<Dataset> openDataset(const std::string& spec, const DatasetOptions& o) {
+  namespace fs = std::filesystem;
+  auto [path, robot] = splitRobotSuffix(spec);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(path + ": no such file or folder");
+  const std::string f = detectDatasetFormat(path);
+  if (f == "native") {
+    const std::string dir = fs::is_directory(path, ec) ? path : fs::path(path).parent_path().string();
+    return readNativeLog(dir, o);
+  }
+  if (f == "mrclam") return readMrclam(path, robot > 0 ? robot : o.data_robot, o);
+  if (f == "tum") return readTumRgbd(path, o);
+  if (f == "carmen") return readCarmenLog(path, o);
+  throw Error(path +
+              ": not a dataset Monoscope can read (a native log folder has manifest.txt, an MRCLAM "
+              "folder RobotN_Odometry.dat, a TUM RGB-D folder rgb.txt; a file is read as a "
+              "CARMEN log)");
+}
+
+}  // namespace monoscope
