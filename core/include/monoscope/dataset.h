@@ -106,7 +106,8 @@ struct Landmark {
 // The landmark map; landmarks sorted by id, ids unique.
 // File format (landmarks.txt, docs/log-format.md): '#' comments, then one landmark per line,
 //   id x y z [d1 d2 ... dN]
-// (metres; N descriptor values, the same N on every line that has one).
+// (metres; N descriptor values, the same N on every line that has one). Header comments
+// "# descriptor: TYPE" name the descriptor type; "# no-height" marks a 2-D map.
 struct LandmarkMap {
   std::string descriptor_type;  // "" when none, else e.g. "surf64", "sift128", "orb32"
   std::vector<Landmark> landmarks;

@@ -41,12 +41,14 @@ LandmarkMap LandmarkMap::read(const std::string& path) {
   to.min_fields = 4;
   to.strict = true;  // a map is small: a cut line is an error, never a silent loss
   LandmarkMap m;
+  bool noHeight = false;
   // "# descriptor: TYPE" in the header names the descriptor type.
   {
     std::ifstream in(path);
     std::string line;
     while (std::getline(in, line)) {
       if (line.empty() || line[0] != '#') break;
+      if (line.find("no-height") != std::string::npos) noHeight = true;
       const auto k = line.find("descriptor:");
       if (k != std::string::npos) {
         std::string v = line.substr(k + 11);
@@ -67,6 +69,7 @@ LandmarkMap LandmarkMap::read(const std::string& path) {
     l.id = static_cast<int>(id);
     l.position = {detail::fieldNumber(path, r, 1, "x"), detail::fieldNumber(path, r, 2, "y"),
                   detail::fieldNumber(path, r, 3, "z")};
+    l.has_height = !noHeight;
     const std::size_t nd = r.fields.size() - 4;
     if (nd > 0) {
       if (descDim == 0) {
@@ -98,8 +101,11 @@ void LandmarkMap::write(const std::string& path) const {
   std::fprintf(f, "# monoscope landmark map: id x y z [descriptor values], metres, world frame "
                   "(z up)\n");
   if (!descriptor_type.empty()) std::fprintf(f, "# descriptor: %s\n", descriptor_type.c_str());
+  if (!landmarks.empty() && std::none_of(landmarks.begin(), landmarks.end(),
+                                         [](const Landmark& l) { return l.has_height; }))
+    std::fprintf(f, "# no-height (a 2-D map: z is unused)\n");
   for (const auto& l : landmarks) {
-    std::fprintf(f, "%d %.9g %.9g %.9g", l.id, l.position.x(), l.position.y(), l.position.z());
+    std::fprintf(f, "%d %.17g %.17g %.17g", l.id, l.position.x(), l.position.y(), l.position.z());
     for (float d : l.descriptor) std::fprintf(f, " %.9g", static_cast<double>(d));
     std::fputc('\n', f);
   }

@@ -65,6 +65,7 @@ std::vector<TextRow> readTextTable(const std::string& path, const TextTableOptio
     TextRow r;
     r.line = line;
     r.fields = split(s);
+    r.unterminated = last && !endsWithNewline;
     if (r.fields.empty()) continue;
     const bool tooFew = r.fields.size() < o.min_fields;
     const bool tooMany = o.max_fields != 0 && r.fields.size() > o.max_fields;

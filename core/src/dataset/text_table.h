@@ -10,6 +10,7 @@ namespace monoscope::detail {
 struct TextRow {
   long line = 0;                    // 1-based line number in the file
   std::vector<std::string> fields;  // whitespace-separated
+  bool unterminated = false;        // the file's last line, without a final newline
 };
 
 struct TextTableOptions {
