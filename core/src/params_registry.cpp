@@ -5,6 +5,7 @@
 #include "monoscope/dataset.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
+#include "monoscope/simulator.h"
 
 namespace monoscope {
 
@@ -26,6 +27,7 @@ const ParamTable& ParamTable::global() {
       MotionOptions::paramModule(),
       PreviewOptions::paramModule(),
       DatasetOptions::paramModule(),
+      SimulatorOptions::paramModule(),
   });
   return table;
 }

@@ -1,0 +1,193 @@
+// Monoscope: the simulator. Synthetic logs with ground truth, in the native format.
+//
+// THE WORLD is a set of vertical textured planar walls standing on the floor (and, optionally,
+// the textured floor itself), seen by the dataset's pinhole camera through its mount:
+// * loop: a 10 m x 7 m room with a 1.4 m square pillar in the middle; the robot drives an
+//   ellipse (3.3 m x 2.2 m semi-axes) around the pillar, counter-clockwise.
+// * figure8: the same room with two 0.6 m pillars at (+-2.1, 0); the robot drives a
+//   lemniscate (x = 3.6 sin s, y = 2.4 sin s cos s) around them.
+// * corridor: a 24 m x 2.6 m corridor; the robot drives down one side, turns around at the end
+//   (a 0.5 m radius half circle) and comes back along the other side.
+// Textures are real photographs (Debian's opencv-doc examples, read at run time from
+// texture_dir, converted to grey): each wall shows one photograph, 3 m wide, tiled. When
+// texture_dir has none of them, a procedural texture (seeded blobs, bars and noise: rich in
+// corners) is used instead and SimulatedLog::texture_source says "procedural".
+//
+// RENDERING: ray casting at the camera pose. Every pixel's ray (after the camera's distortion,
+// so images are as distorted as the camera says) is precomputed once in the camera frame; per
+// frame it is rotated into the world, intersected with every wall and the floor, and the
+// nearest surface is sampled bilinearly from the mip level that matches the pixel's footprint.
+// Above the walls is a plain ceiling (grey 96). Optional image noise (sim_image_noise, grey
+// levels): approximately Gaussian (the centred sum of four 16-bit uniforms of one draw, scaled
+// to that standard deviation), drawn from Rng::split(frame).split(row), so the image does not
+// depend on the number of threads. Frames render in parallel (sim_threads).
+//
+// GROUND TRUTH AND ODOMETRY: the ground-truth poses are equally spaced along the path (speed /
+// frame rate apart), facing along it. The odometry step from frame k-1 to k is the true step
+// in FSR terms (motion.h: forward, side, rot) with a systematic rotation bias,
+//     rot_odom = sim_turn_scale * rot + sim_drift_rad_per_m * |forward|,
+// then sampled through the motion model (motion_model and its alphas) when sim_odometry_noise
+// is on. sim_turn_scale = 0.9638 reproduces CARMEN's default odometry turn scale. The odometry
+// starts at the first ground-truth pose.
+//
+// LANDMARKS: the ground-truth landmark set is sim_landmarks points on the walls at the
+// strongest texture corners (Shi-Tomasi on the texture), spread over the walls round-robin,
+// ids 0..n-1 (landmarks.txt). When sim_bearings is on, every frame also lists the bearings of
+// the landmarks in the image and not hidden by a wall, with sim_bearing_noise_rad noise
+// (bearings.txt; the range is kept aside for reference).
+//
+// DETERMINISM: the same options and seed give the same files, bit for bit.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "monoscope/camera.h"
+#include "monoscope/dataset.h"
+#include "monoscope/geometry.h"
+#include "monoscope/motion.h"
+#include "monoscope/params.h"
+#include "monoscope/rng.h"
+
+#define MONOSCOPE_SIMULATOR_PARAMS(REAL, INT, BOOL, CHOICE)                                      \
+  CHOICE(sim_trajectory, "loop", "loop|figure8|corridor",                                          \
+         "Simulator: the world and path (loop = room with a pillar, figure8 = room with two "     \
+         "pillars, corridor = there and back)")                                                   \
+  INT(sim_frames, 300, 2, 100000, "", "Simulator: number of frames")                              \
+  REAL(sim_speed_mps, 0.3, 0.01, 5.0, "m/s", "Simulator: robot speed along the path")            \
+  REAL(sim_frame_rate_hz, 5.0, 0.1, 100.0, "Hz", "Simulator: frame rate")                       \
+  INT(sim_width, 640, 16, 4096, "px", "Simulator: image width")                                  \
+  INT(sim_height, 480, 16, 4096, "px", "Simulator: image height")                                \
+  REAL(sim_hfov_rad, 1.0, 0.2, 2.5, "rad", "Simulator: horizontal field of view (full angle)")  \
+  REAL(sim_k1, 0.0, -1.0, 1.0, "", "Simulator: the camera's radial distortion k1")              \
+  REAL(sim_camera_height_m, 0.5, 0.05, 2.0, "m", "Simulator: camera height above the floor")    \
+  REAL(sim_camera_pitch_rad, 0.0, -0.6, 0.6, "rad",                                              \
+       "Simulator: camera pitch (> 0 looks up)")                                                  \
+  REAL(sim_camera_forward_m, 0.0, -1.0, 1.0, "m",                                                \
+       "Simulator: camera ahead of the robot's centre")                                          \
+  REAL(sim_wall_height_m, 2.5, 0.5, 10.0, "m", "Simulator: wall height")                        \
+  BOOL(sim_floor, true, "Simulator: render a textured floor (else a plain one)")                \
+  REAL(sim_image_noise, 2.0, 0.0, 50.0, "grey levels",                                          \
+       "Simulator: standard deviation of the Gaussian image noise")                              \
+  BOOL(sim_odometry_noise, true,                                                                  \
+       "Simulator: sample the odometry through the motion model's noise (the alphas)")          \
+  REAL(sim_turn_scale, 1.0, 0.5, 1.5, "",                                                        \
+       "Simulator: systematic odometry rotation bias: odometry rotation = scale x true "         \
+       "rotation (CARMEN's default model: 0.9638)")                                              \
+  REAL(sim_drift_rad_per_m, 0.0, -0.5, 0.5, "rad/m",                                             \
+       "Simulator: systematic odometry rotation drift per metre travelled")                      \
+  INT(sim_landmarks, 200, 0, 100000, "", "Simulator: number of ground-truth wall landmarks")     \
+  BOOL(sim_bearings, true, "Simulator: write the visible landmarks' bearings per frame")        \
+  REAL(sim_bearing_noise_rad, 0.005, 0.0, 0.5, "rad",                                           \
+       "Simulator: standard deviation of the bearing noise")                                     \
+  INT(sim_threads, 2, 1, 64, "", "Simulator: rendering threads (the result does not depend on it)")
+
+namespace monoscope {
+
+// The folder the simulator reads photographs from, by default.
+constexpr const char* kDefaultTextureDir = "/usr/share/doc/opencv-doc/examples/data";
+// Bumped whenever the generator's output changes for the same options (keys the demo cache).
+constexpr int kSimulatorVersion = 1;
+
+struct SimulatorOptions {
+  MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_SIMULATOR_PARAMS)
+  MotionOptions motion;  // the odometry noise (motion_model and alphas)
+  std::uint64_t seed = 42;
+  std::string texture_dir = kDefaultTextureDir;
+  bool allow_procedural_textures = true;  // false: an Error when texture_dir has no photographs
+
+  static ParamModule paramModule();
+  // The simulator's parameters, the motion parameters and the seed from p.
+  static SimulatorOptions fromParams(const ParamSet& p);
+  bool IsValid(std::string* why) const;
+  // A canonical text of every option that changes the output (keys the demo cache).
+  std::string canonical() const;
+};
+
+struct Wall {
+  Eigen::Vector2d a, b;  // floor end points, m
+  double height_m = 2.5;
+  int texture = 0;
+  double texel_m = 0.004;    // texture pixel size on the wall
+  double offset_m = 0.0;     // texture shift along the wall
+};
+
+struct SimWorld {
+  std::vector<Wall> walls;
+  bool floor_textured = true;
+  int floor_texture = 0;
+  double floor_texel_m = 0.004;
+  std::uint8_t plain_floor_grey = 110;
+  std::uint8_t ceiling_grey = 96;
+  // Grey textures, each a mip pyramid (level 0 full size, then halved).
+  std::vector<std::vector<cv::Mat>> textures;
+  std::vector<std::string> texture_names;  // file names, or "procedural-N"
+  std::string texture_source;              // "photographs (dir)" or "procedural"
+};
+
+// The world for a trajectory; textures from o.texture_dir (or procedural; see the top).
+// Throws Error when allow_procedural_textures is false and no photograph is found.
+SimWorld makeWorld(const SimulatorOptions& o);
+// The ground-truth poses, one per frame.
+std::vector<Pose2> makeTrajectory(const SimulatorOptions& o);
+// The odometry poses for the ground truth (bias and noise as at the top).
+std::vector<Pose2> makeOdometry(const SimulatorOptions& o, const std::vector<Pose2>& truth);
+// The ground-truth landmarks on the walls.
+LandmarkMap makeLandmarks(const SimulatorOptions& o, const SimWorld& w);
+PinholeCamera simulatorCamera(const SimulatorOptions& o);
+CameraMount simulatorMount(const SimulatorOptions& o);
+
+class SimRenderer {
+ public:
+  SimRenderer(const SimWorld& world, const PinholeCamera& cam, const CameraMount& mount);
+  // Renders the 8-bit grey image at robot pose `pose`; noise as at the top (frame = the
+  // frame index used to derive the noise stream from `noiseBase`; sigma 0 for none).
+  cv::Mat render(const Pose2& pose, double noiseSigma = 0.0, const Rng* noiseBase = nullptr,
+                 std::uint64_t frame = 0) const;
+  // Distance along the floor-plane ray from (x, y) in direction (dx, dy) (unit) to the first
+  // wall, or +inf. Used for landmark occlusion.
+  double wallDistance2d(const Eigen::Vector2d& from, const Eigen::Vector2d& dir) const;
+
+ private:
+  const SimWorld& world_;
+  PinholeCamera cam_;
+  CameraMount mount_;
+  std::vector<Eigen::Vector3f> rays_;  // unit rays in the camera frame, row-major
+  bool cullBehind_ = false;            // every ray points ahead: skip walls behind the camera
+  void renderRows(const Pose2& pose, int y0, int y1, cv::Mat& img) const;
+};
+
+struct SimulatedLog {
+  std::string dir;
+  std::size_t frames = 0;
+  std::size_t landmarks = 0;
+  std::size_t bearings = 0;
+  std::string texture_source;
+  std::vector<std::string> notes;  // what the user should know (e.g. procedural textures)
+};
+
+// Progress: called after each frame with (done, total); return false to cancel, which throws
+// Error("simulation cancelled") and leaves no half-written log behind in `outDir`'s files
+// (the images written so far remain).
+using ProgressFn = std::function<bool(std::size_t done, std::size_t total)>;
+
+// Generates a log into outDir (created; its log files replaced): images/NNNNNN.png and the
+// native files (odometry, ground truth, images, landmarks, bearings, manifest with the camera).
+SimulatedLog simulateLog(const SimulatorOptions& o, const std::string& outDir,
+                         const ProgressFn& progress = {});
+
+// The demo cache folder: $XDG_CACHE_HOME/monoscope, else $HOME/.cache/monoscope.
+std::string demoCacheRoot();
+// The app's embedded default log: generated once (options from p, default parameters unless
+// changed) into demoCacheRoot()/demo-v<version>-<hash of the options>, then reused. Returns
+// the log folder. Safe against concurrent callers (generated in a temporary folder, then
+// renamed). `cacheRoot` overrides demoCacheRoot() (tests).
+std::string ensureDemoLog(const ParamSet& p = ParamSet(), const ProgressFn& progress = {},
+                          const std::string& cacheRoot = "");
+
+}  // namespace monoscope
