@@ -2,8 +2,10 @@
 // A new module adds its Options::paramModule() here (one line) and nothing else.
 #include "monoscope/params.h"
 
+#include "monoscope/dataset.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
+#include "monoscope/simulator.h"
 
 namespace monoscope {
 
@@ -24,6 +26,8 @@ const ParamTable& ParamTable::global() {
       generalModule(),
       MotionOptions::paramModule(),
       PreviewOptions::paramModule(),
+      DatasetOptions::paramModule(),
+      SimulatorOptions::paramModule(),
   });
   return table;
 }
