@@ -21,10 +21,17 @@
 namespace {
 
 const char* kUsage =
-    "usage: monoscope [--params FILE] [--set NAME=VALUE ...]\n"
-    "       monoscope --offscreen --screenshot OUT.png [--size WxH] [--params FILE] [--set NAME=VALUE ...]\n"
+    "usage: monoscope [--dataset PATH | --demo] [--params FILE] [--set NAME=VALUE ...]\n"
+    "       monoscope --offscreen --screenshot OUT.png [--dataset PATH | --demo] [--frame N]\n"
+    "                 [--view window|image|assignment|particles|landmark-histogram|map|preview]\n"
+    "                 [--size WxH] [--params FILE] [--set NAME=VALUE ...]\n"
     "\n"
     "options:\n"
+    "  --dataset PATH       open a log: a native log folder, an MRCLAM folder (PATH#robotN\n"
+    "                       picks the robot), a TUM RGB-D folder or a CARMEN log file\n"
+    "  --demo               open the simulator's demo log (generated once into the cache)\n"
+    "  --frame N            with --screenshot: run to frame N first (default 0)\n"
+    "  --view NAME          with --screenshot: grab one view instead of the window\n"
     "  --params FILE        load a JSON parameter file (docs/parameters.md)\n"
     "  --set NAME=VALUE     override one parameter (repeatable; after --params)\n"
     "  --offscreen          render without showing a window (Qt's offscreen platform; the\n"
@@ -41,6 +48,10 @@ struct Options {
   int width = 1200, height = 800;
   std::string paramsFile;
   std::vector<std::string> sets;
+  std::string dataset;
+  bool demo = false;
+  long frame = 0;
+  std::string view = "window";
 };
 
 [[noreturn]] void usageError(const std::string& msg) {
@@ -72,6 +83,20 @@ Options parse(int argc, char** argv) {
         usageError("--size must be WxH with 64 <= W, H <= 8192, got '" + s + "'");
       o.width = w;
       o.height = h;
+    } else if (a == "--dataset") {
+      o.dataset = need(i);
+    } else if (a == "--demo") {
+      o.demo = true;
+    } else if (a == "--frame") {
+      const std::string f = need(i);
+      char* end = nullptr;
+      o.frame = std::strtol(f.c_str(), &end, 10);
+      if (f.empty() || *end != '\0' || o.frame < 0) usageError("--frame must be a frame index >= 0, got '" + f + "'");
+    } else if (a == "--view") {
+      o.view = need(i);
+      const auto names = monoscope::gui::MainWindow::viewNames();
+      if (!names.contains(QString::fromStdString(o.view)))
+        usageError("--view must be one of " + names.join("|").toStdString() + ", got '" + o.view + "'");
     } else if (a == "--params") {
       o.paramsFile = need(i);
     } else if (a == "--set") {
@@ -82,6 +107,7 @@ Options parse(int argc, char** argv) {
       usageError("unknown argument '" + a + "'");
     }
   }
+  if (!o.dataset.empty() && o.demo) usageError("give --dataset PATH or --demo, not both");
   if (o.offscreen && o.screenshot.empty())
     usageError("--offscreen needs --screenshot FILE (there is no window to interact with)");
   return o;
@@ -141,7 +167,10 @@ int main(int argc, char** argv) {
     }
   }
 
-  monoscope::gui::MainWindow window(params, autosave);
+  monoscope::gui::MainWindow window(params, autosave, /*keepRecent=*/!headless);
+  window.setHeadless(headless);
+  if (!opt.dataset.empty()) window.openPath(QString::fromStdString(opt.dataset));
+  if (opt.demo) window.openDemo();
   if (!headless) {
     window.resize(1400, 900);
     window.show();
@@ -163,7 +192,25 @@ int main(int argc, char** argv) {
     std::cerr << "monoscope: the VTK view has no OpenGL context; run under xvfb-run\n";
     return 3;
   }
-  const QImage img = window.grabWindow();
+  if (!opt.dataset.empty() || opt.demo) {
+    window.waitIdle();
+    if (!window.dataset()) {
+      std::cerr << "monoscope: cannot open the log: " << window.lastError().toStdString() << "\n";
+      return 1;
+    }
+    if (opt.frame >= static_cast<long>(window.dataset()->size())) {
+      std::cerr << "monoscope: --frame " << opt.frame << " is past the last frame ("
+                << window.dataset()->size() - 1 << ")\n";
+      return 2;
+    }
+    window.seek(opt.frame);
+    window.waitIdle();
+    if (!window.lastError().isEmpty()) {
+      std::cerr << "monoscope: " << window.lastError().toStdString() << "\n";
+      return 1;
+    }
+  }
+  const QImage img = window.grabView(QString::fromStdString(opt.view));
   if (img.isNull() || !img.save(QString::fromStdString(opt.screenshot), "PNG")) {
     std::cerr << "monoscope: cannot write screenshot '" << opt.screenshot << "'\n";
     return 1;

@@ -2,50 +2,74 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QComboBox>
 #include <QDir>
 #include <QDockWidget>
+#include <QDragEnterEvent>
 #include <QFileDialog>
 #include <QFileInfo>
-#include <QHBoxLayout>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
-#include <QPushButton>
-#include <QSlider>
+#include <QMimeData>
+#include <QProgressBar>
+#include <QSettings>
 #include <QSplitter>
 #include <QStatusBar>
 #include <QTabWidget>
+#include <QToolBar>
 #include <QToolButton>
 #include <QVBoxLayout>
 
 #include "monoscope/error.h"
 #include "monoscope/preview.h"
+#include "monoscope_widgets/assignment_view.h"
+#include "monoscope_widgets/chart_views.h"
+#include "monoscope_widgets/image_view.h"
+#include "monoscope_widgets/map_view.h"
 #include "monoscope_widgets/motion_preview_view.h"
 #include "monoscope_widgets/param_panel.h"
+#include "monoscope_widgets/timeline.h"
+#include "result_adapters.h"
+#include "session_controller.h"
 
 namespace monoscope::gui {
 
-namespace {
-QLabel* placeholder(const QString& text, QWidget* parent) {
-  auto* l = new QLabel(text, parent);
-  l->setAlignment(Qt::AlignCenter);
-  l->setWordWrap(true);
-  l->setMinimumSize(160, 120);
-  l->setStyleSheet("QLabel { color: #666; background: #f4f4f2; border: 1px solid #ddd; }");
-  return l;
-}
-}  // namespace
-
-MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, QWidget* parent)
+MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, bool keepRecent,
+                       QWidget* parent)
     : QMainWindow(parent),
       previewUpdate_([this] { updatePreview(); }, 30, this),
-      autosavePath_(std::move(autosavePath)) {
+      sessionUpdate_([this] {
+        if (dataset_) controller_->setParams(params(), rerunMode_->currentIndex() == 1);
+      }, 150, this),
+      autosavePath_(std::move(autosavePath)),
+      keepRecent_(keepRecent) {
+  controller_ = new SessionController(this);
   buildUi();
+  buildMenus();
   panel_->setParams(initial);
   updatePreview();
+  setAcceptDrops(true);
+  connect(controller_, &SessionController::opened, this, &MainWindow::onOpened);
+  connect(controller_, &SessionController::resultReady, this, &MainWindow::onResult);
+  connect(controller_, &SessionController::failed, this, &MainWindow::onFailed);
+  connect(controller_, &SessionController::progress, this, [this](int d, int t, const QString& what) {
+    progress_->setVisible(d < t);
+    progress_->setRange(0, t);
+    progress_->setValue(d);
+    progress_->setFormat(what + " %p%");
+  });
+  connect(controller_, &SessionController::busyChanged, this, [this](bool busy) {
+    cancel_->setEnabled(busy);
+    if (!busy) progress_->setVisible(false);
+  });
 }
 
 MainWindow::~MainWindow() = default;
+
+QStringList MainWindow::viewNames() {
+  return {"window", "image", "assignment", "particles", "landmark-histogram", "map", "preview"};
+}
 
 const ParamSet& MainWindow::params() const { return panel_->params(); }
 
@@ -53,60 +77,105 @@ void MainWindow::buildUi() {
   setWindowTitle("Monoscope");
   setObjectName("MainWindow");
 
-  // Centre: the image pane beside the view tabs.
   auto* split = new QSplitter(Qt::Horizontal, this);
-  imagePane_ = placeholder("Image\n\nNo log is open.", split);
-  imagePane_->setObjectName("imagePane");
+  // Left: the image with its overlays, and the bearing strip for bearing-only logs.
+  auto* left = new QWidget(split);
+  auto* lcol = new QVBoxLayout(left);
+  lcol->setContentsMargins(0, 0, 0, 0);
+  imageView_ = new widgets::ImageView(left);
+  imageView_->setObjectName("imageView");
+  bearingStrip_ = new widgets::BearingStrip(left);
+  bearingStrip_->setObjectName("bearingStrip");
+  lcol->addWidget(imageView_, 1);
+  lcol->addWidget(bearingStrip_);
+  // Right: the view tabs.
   views_ = new QTabWidget(split);
   views_->setObjectName("views");
+  mapView_ = new widgets::MapView(views_);
+  particleView_ = new widgets::ParticleHistogramView(views_);
+  depthView_ = new widgets::DepthHistogramView(views_);
+  assignmentView_ = new widgets::AssignmentView(views_);
+  correctionView_ = new widgets::SeriesView(views_);
   preview_ = new widgets::MotionPreviewView(views_);
   preview_->setObjectName("motionPreview");
   views_->addTab(preview_, "Motion preview");
-  views_->addTab(placeholder("Particle and landmark histograms", views_), "Histograms");
-  views_->addTab(placeholder("Map: particles, landmarks, trajectories", views_), "Map");
-  split->addWidget(imagePane_);
+  views_->addTab(mapView_, "Map");
+  views_->addTab(particleView_, "Particles");
+  views_->addTab(depthView_, "Landmark histogram");
+  views_->addTab(assignmentView_, "Assignment");
+  views_->addTab(correctionView_, "Odometry correction");
+  split->addWidget(left);
   split->addWidget(views_);
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
   setCentralWidget(split);
+  connect(assignmentView_, &widgets::AssignmentView::cellClicked, this,
+          [this](int row, int col) { imageView_->selectPair(row, col); });
 
-  // Right: the parameter panel, generated from the parameter table.
   auto* pdock = new QDockWidget("Parameters", this);
   pdock->setObjectName("parametersDock");
   pdock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
-  panel_ = new widgets::ParamPanel(pdock);
+  auto* pbox = new QWidget(pdock);
+  auto* pcol = new QVBoxLayout(pbox);
+  pcol->setContentsMargins(0, 0, 0, 0);
+  rerunMode_ = new QComboBox(pbox);
+  rerunMode_->setObjectName("rerunMode");
+  rerunMode_->addItems({"On change: re-run from the current frame", "On change: re-run from the start"});
+  rerunMode_->setToolTip("From the current frame: results so far are kept and the new values apply "
+                         "from the next frame. From the start: everything is recomputed.");
+  pcol->addWidget(rerunMode_);
+  panel_ = new widgets::ParamPanel(pbox);
   panel_->setMinimumWidth(280);
-  pdock->setWidget(panel_);
+  pcol->addWidget(panel_, 1);
+  pdock->setWidget(pbox);
   addDockWidget(Qt::RightDockWidgetArea, pdock);
   connect(panel_, &widgets::ParamPanel::paramsChanged, this,
           [this](const ParamSet&, const QString& name) { onParamsChanged(name); });
 
-  // Bottom: the timeline (live once a log is open).
   auto* tdock = new QDockWidget("Timeline", this);
   tdock->setObjectName("timelineDock");
   tdock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
-  auto* tl = new QWidget(tdock);
-  auto* row = new QHBoxLayout(tl);
-  for (const char* t : {"|<", "<", ">", ">|"}) {
-    auto* b = new QToolButton(tl);
-    b->setText(t);
-    b->setEnabled(false);
-    row->addWidget(b);
-  }
-  auto* slider = new QSlider(Qt::Horizontal, tl);
-  slider->setEnabled(false);
-  row->addWidget(slider, 1);
-  row->addWidget(new QLabel("no log", tl));
-  tdock->setWidget(tl);
+  timeline_ = new widgets::Timeline(tdock);
+  timeline_->setObjectName("timeline");
+  tdock->setWidget(timeline_);
   addDockWidget(Qt::BottomDockWidgetArea, tdock);
+  connect(timeline_, &widgets::Timeline::seekRequested, this, [this](long k) { seek(k); });
 
-  // Menus.
+  status_ = new QLabel("No log is open: File > Open, drop a folder here, or start with --demo.", this);
+  statusBar()->addWidget(status_, 1);
+  progress_ = new QProgressBar(this);
+  progress_->setMaximumWidth(240);
+  progress_->setVisible(false);
+  statusBar()->addPermanentWidget(progress_);
+  cancel_ = new QToolButton(this);
+  cancel_->setText("Cancel");
+  cancel_->setEnabled(false);
+  statusBar()->addPermanentWidget(cancel_);
+  connect(cancel_, &QToolButton::clicked, controller_, &SessionController::cancel);
+}
+
+void MainWindow::buildMenus() {
   auto* file = menuBar()->addMenu("&File");
+  auto* open = file->addAction("&Open log folder...");
+  open->setShortcut(QKeySequence::Open);
+  connect(open, &QAction::triggered, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Open a log folder (native, MRCLAM, TUM)");
+    if (!dir.isEmpty()) openPath(dir);
+  });
+  auto* openFile = file->addAction("Open &CARMEN log file...");
+  connect(openFile, &QAction::triggered, this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, "Open a CARMEN log", {}, "CARMEN logs (*.log *.clf *.txt);;All files (*)");
+    if (!f.isEmpty()) openPath(f);
+  });
+  auto* demo = file->addAction("Open the &demo log");
+  connect(demo, &QAction::triggered, this, &MainWindow::openDemo);
+  recentMenu_ = file->addMenu("&Recent");
+  rebuildRecentMenu();
+  file->addSeparator();
   auto* load = file->addAction("&Load parameters...");
   load->setShortcut(QKeySequence("Ctrl+L"));
   connect(load, &QAction::triggered, this, [this] {
-    const QString path = QFileDialog::getOpenFileName(this, "Load parameters", QString(),
-                                                      "Parameter files (*.json)");
+    const QString path = QFileDialog::getOpenFileName(this, "Load parameters", QString(), "Parameter files (*.json)");
     if (path.isEmpty()) return;
     QString why;
     if (!loadParams(path, &why)) QMessageBox::warning(this, "Load parameters", why);
@@ -114,32 +183,50 @@ void MainWindow::buildUi() {
   auto* save = file->addAction("&Save parameters...");
   save->setShortcut(QKeySequence::Save);
   connect(save, &QAction::triggered, this, [this] {
-    const QString path = QFileDialog::getSaveFileName(this, "Save parameters", "params.json",
-                                                      "Parameter files (*.json)");
+    const QString path = QFileDialog::getSaveFileName(this, "Save parameters", "params.json", "Parameter files (*.json)");
     if (path.isEmpty()) return;
     QString why;
     if (!saveParams(path, &why)) QMessageBox::warning(this, "Save parameters", why);
+  });
+  auto* shot = file->addAction("Save a screenshot of the current &view...");
+  connect(shot, &QAction::triggered, this, [this] {
+    const QString path = QFileDialog::getSaveFileName(this, "Screenshot", "monoscope.png", "PNG (*.png)");
+    if (path.isEmpty()) return;
+    QWidget* cur = views_->currentWidget();
+    QString name = "window";
+    if (cur == mapView_) name = "map";
+    else if (cur == particleView_) name = "particles";
+    else if (cur == depthView_) name = "landmark-histogram";
+    else if (cur == assignmentView_) name = "assignment";
+    else if (cur == preview_) name = "preview";
+    if (!grabView(name).save(path, "PNG")) QMessageBox::warning(this, "Screenshot", "Cannot write " + path);
   });
   file->addSeparator();
   auto* quit = file->addAction("&Quit");
   quit->setShortcut(QKeySequence::Quit);
   connect(quit, &QAction::triggered, this, &QWidget::close);
+
   auto* view = menuBar()->addMenu("&View");
-  view->addAction(pdock->toggleViewAction());
-  view->addAction(tdock->toggleViewAction());
+  auto* cmp = view->addAction("Overlay the &nearest-neighbour matches");
+  cmp->setCheckable(true);
+  connect(cmp, &QAction::toggled, imageView_, &widgets::ImageView::setShowComparison);
+  auto* threeD = view->addAction("Map in &3-D");
+  threeD->setCheckable(true);
+  connect(threeD, &QAction::toggled, mapView_, &widgets::MapView::set3d);
+  for (auto* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+
   auto* help = menuBar()->addMenu("&Help");
   connect(help->addAction("&About Monoscope"), &QAction::triggered, this, [this] {
     QMessageBox::about(this, "About Monoscope",
                        "Monoscope: localization and SLAM with a single perspective camera.");
   });
-  statusBar()->showMessage("Ready");
 }
 
 void MainWindow::onParamsChanged(const QString& name) {
-  statusBar()->showMessage(name + " = " +
-                           QString::fromStdString(params().table().find(name.toStdString())->format(
-                               params().raw(name.toStdString()))));
-  previewUpdate_.request();  // coalesced: many edits, one resample and one render
+  const auto* d = params().table().find(name.toStdString());
+  status_->setText(name + " = " + QString::fromStdString(d->format(params().raw(name.toStdString()))));
+  previewUpdate_.request();   // coalesced: many edits, one resample and one render
+  sessionUpdate_.request();   // coalesced re-run of the open session
   autosave();
 }
 
@@ -148,7 +235,70 @@ void MainWindow::updatePreview() { preview_->setPreview(sampleMotionPreview(para
 void MainWindow::setParams(const ParamSet& p) {
   panel_->setParams(p);
   previewUpdate_.request();
+  sessionUpdate_.request();
   autosave();
+}
+
+void MainWindow::setRerunFromStart(bool on) { rerunMode_->setCurrentIndex(on ? 1 : 0); }
+
+void MainWindow::openPath(const QString& path) {
+  lastError_.clear();
+  status_->setText("Opening " + path + " ...");
+  controller_->open(path, params());
+}
+
+void MainWindow::openDemo() {
+  lastError_.clear();
+  status_->setText("Opening the demo log (generated once, then cached) ...");
+  controller_->openDemo(params());
+}
+
+void MainWindow::seek(long frame) { controller_->seek(frame); }
+
+void MainWindow::waitIdle() {
+  sessionUpdate_.flush();
+  controller_->waitIdle();
+}
+
+void MainWindow::onOpened(std::shared_ptr<const Dataset> d, const QString& path) {
+  dataset_ = std::move(d);
+  datasetPath_ = path;
+  result_.reset();
+  track_.reset();
+  std::vector<double> times;
+  times.reserve(dataset_->size());
+  for (std::size_t k = 0; k < dataset_->size(); ++k) times.push_back(dataset_->frame(k).t);
+  timeline_->setFrames(std::move(times));
+  setWindowTitle("Monoscope - " + QString::fromStdString(dataset_->name()));
+  QString msg = QString("Opened %1 (%2, %3 frames)")
+                    .arg(QString::fromStdString(dataset_->name()))
+                    .arg(QString::fromStdString(dataset_->info().format))
+                    .arg(dataset_->size());
+  if (!dataset_->warnings().empty())
+    msg += QString("; %1 warning(s), first: %2").arg(dataset_->warnings().size())
+               .arg(QString::fromStdString(dataset_->warnings().front()));
+  status_->setText(msg);
+  bearingStrip_->setVisible(dataset_->info().has_bearings);
+  imageView_->setVisible(dataset_->info().has_images || !dataset_->info().has_bearings);
+  if (views_->currentWidget() == preview_) views_->setCurrentWidget(mapView_);
+  addRecent(path);
+}
+
+void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
+                          std::shared_ptr<const std::vector<std::pair<std::size_t, Pose2>>> track) {
+  if (!dataset_ || !r) return;
+  result_ = r;
+  track_ = std::move(track);
+  imageView_->setModel(imageModel(*dataset_, *r));
+  bearingStrip_->setModel(bearingModel(*dataset_, *r));
+  mapView_->setModel(mapModel(*dataset_, *r, *track_));
+  timeline_->setCurrent(static_cast<long>(r->frame));
+}
+
+void MainWindow::onFailed(const QString& msg) {
+  lastError_ = msg;
+  status_->setText("Error: " + msg);
+  if (!headless_) QMessageBox::warning(this, "Monoscope", msg);
 }
 
 bool MainWindow::loadParams(const QString& path, QString* why) {
@@ -160,7 +310,7 @@ bool MainWindow::loadParams(const QString& path, QString* why) {
     return false;
   }
   setParams(next);
-  statusBar()->showMessage("Loaded " + path);
+  status_->setText("Loaded " + path);
   return true;
 }
 
@@ -171,7 +321,7 @@ bool MainWindow::saveParams(const QString& path, QString* why) {
     if (why) *why = QString::fromStdString(e.what());
     return false;
   }
-  statusBar()->showMessage("Saved " + path);
+  status_->setText("Saved " + path);
   return true;
 }
 
@@ -181,14 +331,57 @@ void MainWindow::autosave() {
   try {
     params().save(autosavePath_.toStdString());
   } catch (const Error& e) {
-    statusBar()->showMessage(QString("Could not keep the parameters: ") + e.what());
+    status_->setText(QString("Could not keep the parameters: ") + e.what());
   }
 }
 
-QImage MainWindow::grabWindow() {
+void MainWindow::addRecent(const QString& path) {
+  if (!keepRecent_) return;
+  QSettings s;
+  QStringList list = s.value("recent").toStringList();
+  list.removeAll(path);
+  list.prepend(path);
+  while (list.size() > 8) list.removeLast();
+  s.setValue("recent", list);
+  rebuildRecentMenu();
+}
+
+void MainWindow::rebuildRecentMenu() {
+  recentMenu_->clear();
+  const QStringList list = keepRecent_ ? QSettings().value("recent").toStringList() : QStringList();
+  for (const auto& p : list) connect(recentMenu_->addAction(p), &QAction::triggered, this, [this, p] { openPath(p); });
+  recentMenu_->setEnabled(!list.isEmpty());
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
+  if (e->mimeData()->hasUrls()) e->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* e) {
+  for (const auto& url : e->mimeData()->urls())
+    if (url.isLocalFile()) {
+      openPath(url.toLocalFile());
+      break;
+    }
+}
+
+QImage MainWindow::grabView(const QString& view) {
+  waitIdle();
   previewUpdate_.flush();
-  preview_->flushRender();
+  for (auto* v : findChildren<widgets::VtkView*>()) v->flushRender();
   QApplication::processEvents();
+  auto grabTab = [&](QWidget* w) -> QImage {
+    views_->setCurrentWidget(w);
+    QApplication::processEvents();
+    if (auto* v = qobject_cast<widgets::VtkView*>(w)) return v->grabView();
+    return w->grab().toImage();
+  };
+  if (view == "image") return imageView_->grab().toImage();
+  if (view == "assignment") return grabTab(assignmentView_);
+  if (view == "particles") return grabTab(particleView_);
+  if (view == "landmark-histogram") return grabTab(depthView_);
+  if (view == "map") return grabTab(mapView_);
+  if (view == "preview") return grabTab(preview_);
   return grab().toImage();
 }
 

@@ -1,59 +1,128 @@
-// The main window: wires the views to core. It owns no estimator logic and draws nothing
-// itself: the panes are widgets from widgets/, fed with core's result structs.
+// The main window: wires the views (widgets/) to a session running in a worker thread
+// (SessionController). It owns no estimator logic and draws nothing itself: results arrive as
+// core's per-frame structs and result_adapters.h turns them into the views' models.
 #pragma once
+
+#include <memory>
 
 #include <QImage>
 #include <QMainWindow>
 #include <QString>
+#include <QStringList>
 
+#include "monoscope/dataset.h"
 #include "monoscope/params.h"
+#include "monoscope/session.h"
 #include "monoscope_widgets/render_coalescer.h"
 
+class QComboBox;
 class QLabel;
+class QMenu;
+class QProgressBar;
 class QTabWidget;
-class QSlider;
-class QDockWidget;
+class QToolButton;
 
 namespace monoscope::widgets {
-class ParamPanel;
+class AssignmentView;
+class BearingStrip;
+class DepthHistogramView;
+class ImageView;
+class MapView;
 class MotionPreviewView;
+class ParamPanel;
+class ParticleHistogramView;
+class SeriesView;
+class Timeline;
 }  // namespace monoscope::widgets
 
 namespace monoscope::gui {
+
+class SessionController;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
   // autosavePath: where the current parameters are kept between runs ("" = not kept;
-  // headless runs and tests pass "").
-  explicit MainWindow(const ParamSet& initial, QString autosavePath = {},
+  // headless runs and tests pass ""). Same for the recent-files list (`keepRecent`).
+  explicit MainWindow(const ParamSet& initial, QString autosavePath = {}, bool keepRecent = false,
                       QWidget* parent = nullptr);
   ~MainWindow() override;
 
   widgets::ParamPanel* paramPanel() const { return panel_; }
   widgets::MotionPreviewView* previewView() const { return preview_; }
+  widgets::ImageView* imageView() const { return imageView_; }
+  widgets::MapView* mapView() const { return mapView_; }
+  widgets::ParticleHistogramView* particleView() const { return particleView_; }
+  widgets::Timeline* timeline() const { return timeline_; }
   const ParamSet& params() const;
   void setParams(const ParamSet& p);
 
-  // Finishes pending work and renders, then grabs the whole window.
-  QImage grabWindow();
-  // Loads a parameter file; on error shows nothing and returns false with why (the current
-  // parameters stay as they were).
+  // Opens a log (native folder, MRCLAM folder[#robotN], TUM folder, CARMEN file) or the
+  // demo. Asynchronous; waitIdle() blocks until done. A failure keeps the previous session and
+  // is reported (a message box, or lastError() when headless).
+  void openPath(const QString& path);
+  void openDemo();
+  void seek(long frame);
+  void waitIdle();
+  QString lastError() const { return lastError_; }
+  const std::shared_ptr<const Dataset>& dataset() const { return dataset_; }
+  const std::shared_ptr<const FrameResult>& result() const { return result_; }
+  // True: a parameter change re-runs from the start; false: from the current frame.
+  void setRerunFromStart(bool on);
+  void setHeadless(bool on) { headless_ = on; }
+
+  // Finishes pending work and renders, then grabs the whole window or one view
+  // ("window", "image", "assignment", "particles", "landmark-histogram", "map", "preview").
+  QImage grabView(const QString& view = "window");
+  static QStringList viewNames();
+
   bool loadParams(const QString& path, QString* why);
   bool saveParams(const QString& path, QString* why);
 
+ protected:
+  void dragEnterEvent(QDragEnterEvent* e) override;
+  void dropEvent(QDropEvent* e) override;
+
  private:
   void buildUi();
+  void buildMenus();
   void onParamsChanged(const QString& name);
+  void onOpened(std::shared_ptr<const Dataset> d, const QString& path);
+  void onResult(std::shared_ptr<const FrameResult> r,
+                std::shared_ptr<const std::vector<std::pair<std::size_t, Pose2>>> track);
+  void onFailed(const QString& msg);
   void updatePreview();
   void autosave();
+  void addRecent(const QString& path);
+  void rebuildRecentMenu();
 
   widgets::ParamPanel* panel_ = nullptr;
   widgets::MotionPreviewView* preview_ = nullptr;
+  widgets::ImageView* imageView_ = nullptr;
+  widgets::BearingStrip* bearingStrip_ = nullptr;
+  widgets::MapView* mapView_ = nullptr;
+  widgets::ParticleHistogramView* particleView_ = nullptr;
+  widgets::DepthHistogramView* depthView_ = nullptr;
+  widgets::AssignmentView* assignmentView_ = nullptr;
+  widgets::SeriesView* correctionView_ = nullptr;
+  widgets::Timeline* timeline_ = nullptr;
   QTabWidget* views_ = nullptr;
-  QLabel* imagePane_ = nullptr;
+  QComboBox* rerunMode_ = nullptr;
+  QProgressBar* progress_ = nullptr;
+  QToolButton* cancel_ = nullptr;
+  QLabel* status_ = nullptr;
+  QMenu* recentMenu_ = nullptr;
   widgets::Coalescer previewUpdate_;
+  widgets::Coalescer sessionUpdate_;
+  SessionController* controller_ = nullptr;
+  std::shared_ptr<const Dataset> dataset_;
+  std::shared_ptr<const FrameResult> result_;
+  std::shared_ptr<const std::vector<std::pair<std::size_t, Pose2>>> track_;
   QString autosavePath_;
+  bool keepRecent_ = false;
+  bool headless_ = false;
+  QString lastError_;
+  QString datasetPath_;
 };
 
 }  // namespace monoscope::gui

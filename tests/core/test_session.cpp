@@ -150,6 +150,18 @@ TEST(Session, ParamChangeFromStartEqualsAFreshRun) {
   for (std::size_t k : {0u, 33u, 79u}) EXPECT_EQ(s.seek(k)->estimate, fresh[k]) << k;
 }
 
+TEST(Session, EstimateTrackCoversEveryComputedFrame) {
+  const auto truth = forwardRun(120, params(0.2));
+  Session s(std::make_unique<WalkFilter>(120), params(0.2));
+  s.seek(100);  // one jump: the intermediate frames were computed too
+  const auto track = s.estimateTrack(100);
+  ASSERT_EQ(track.size(), 101u);
+  for (const auto& [k, p] : track) ASSERT_EQ(p, truth[k]) << k;
+  s.seek(50);
+  s.setParams(params(0.7), Session::Rerun::FromCurrentFrame);
+  EXPECT_EQ(s.estimateTrack(119).size(), 51u);  // later estimates belonged to the old values
+}
+
 TEST(Session, CancelledSeekStopsConsistently) {
   Session s(std::make_unique<WalkFilter>(500), params(0.2));
   int calls = 0;

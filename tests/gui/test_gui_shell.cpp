@@ -50,7 +50,7 @@ std::unique_ptr<MainWindow> shownWindow(const ParamSet& p) {
 
 TEST(GuiShell, WindowWithPreviewCloudMatchesBaseline) {
   auto w = shownWindow(fixedParams());
-  const QImage img = w->grabWindow();
+  const QImage img = w->grabView();
   ASSERT_EQ(img.size(), QSize(kW, kH));
   QString msg;
   EXPECT_TRUE(monoscope::test::matchesBaseline(img, "main_window_preview", kTolerance, &msg))
@@ -72,7 +72,7 @@ TEST(GuiShell, ScreenshotFailsWhenTheCloudChanges) {
     std::string why;
     ASSERT_TRUE(p.applyOverride(change, &why)) << why;
     auto w = shownWindow(p);
-    const QImage img = w->grabWindow();
+    const QImage img = w->grabView();
     QImage baseline(QString(MONOSCOPE_BASELINE_DIR) + "/main_window_preview.png");
     ASSERT_FALSE(baseline.isNull());
     const auto d = monoscope::test::compareImages(img, baseline);
@@ -99,7 +99,7 @@ TEST(GuiShell, VtkViewIsNotBlack) {
 
 TEST(GuiShell, AlphaChangeInPanelUpdatesPreviewCoalesced) {
   auto w = shownWindow(fixedParams());
-  w->grabWindow();
+  w->grabView();
   const auto before = w->previewView()->preview().samples;
   const int rendersBefore = w->previewView()->renderCount();
   auto* sb = qobject_cast<QDoubleSpinBox*>(w->paramPanel()->editor("alpha_for"));

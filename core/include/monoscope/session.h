@@ -98,6 +98,10 @@ class Session {
   std::shared_ptr<const FrameResult> seek(std::size_t k, const ProgressCallback& progress = {});
   std::shared_ptr<const FrameResult> next();   // nullptr at the end
   std::shared_ptr<const FrameResult> prev();   // nullptr at frame 0
+  // The estimates of every frame computed so far with the current parameters history, in
+  // frame order, up to and including `upTo` (the trajectory the views draw). Kept for every
+  // frame (a pose each), independent of the result cache.
+  std::vector<std::pair<std::size_t, Pose2>> estimateTrack(std::size_t upTo) const;
   // The last frame whose time is <= t (0 if t is before the first frame).
   std::size_t frameAtTime(double t) const;
 
@@ -143,6 +147,8 @@ class Session {
                      std::pair<std::shared_ptr<const FrameResult>, std::list<std::size_t>::iterator>>
       results_;
   std::size_t framesStepped_ = 0;
+  std::vector<Pose2> estimates_;      // per frame
+  std::vector<bool> hasEstimate_;     // per frame
 };
 
 }  // namespace monoscope

@@ -1,0 +1,196 @@
+// The tool with a log open: opening (good, malformed, MRCLAM), stepping forward and back
+// (views equal), seeking, re-running after a parameter change, the headless command line.
+#include <fstream>
+
+#include <QApplication>
+#include <QTest>
+#include <gtest/gtest.h>
+
+#include "image_compare.h"
+#include "main_window.h"
+#include "monoscope/dataset.h"
+#include "monoscope_widgets/image_view.h"
+#include "monoscope_widgets/map_view.h"
+#include "monoscope_widgets/timeline.h"
+#include "test_support.h"
+
+using namespace monoscope;
+using monoscope::gui::MainWindow;
+
+namespace {
+
+// A small native log: a circle of odometry with ground truth and a landmark map.
+std::string writeSmallLog(const std::string& dir, int frames = 60) {
+  MemoryDataset d;
+  d.info_.name = "small";
+  d.info_.format = "memory";
+  for (int k = 0; k < frames; ++k) {
+    Frame f;
+    f.t = 10.0 + 0.1 * k;
+    const double a = 0.05 * k;
+    f.ground_truth = Pose2(2 * std::cos(a), 2 * std::sin(a), wrapTwoPi(a));
+    f.odometry = Pose2(2.05 * std::cos(0.98 * a), 2.05 * std::sin(0.98 * a), wrapTwoPi(0.98 * a));
+    d.frames.push_back(f);
+  }
+  LandmarkMap map;
+  for (int i = 0; i < 4; ++i) {
+    Landmark l;
+    l.id = i + 1;
+    l.position = Eigen::Vector3d(-3 + 2 * i, 3.5, 1.0);
+    map.landmarks.push_back(l);
+  }
+  d.landmark_map = map;
+  d.finalize();
+  writeNativeLog(d, dir);
+  return dir;
+}
+
+std::unique_ptr<MainWindow> shownWindow() {
+  auto w = std::make_unique<MainWindow>(ParamSet());
+  w->setHeadless(true);
+  w->resize(1100, 720);
+  w->setAttribute(Qt::WA_DontShowOnScreen);
+  w->show();
+  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  return w;
+}
+
+}  // namespace
+
+TEST(GuiSession, OpensANativeLogAndSeeks) {
+  const std::string dir = writeSmallLog(test::tempDir("log"));
+  auto w = shownWindow();
+  w->openPath(QString::fromStdString(dir));
+  w->waitIdle();
+  ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
+  EXPECT_EQ(w->dataset()->size(), 60u);
+  EXPECT_EQ(w->timeline()->frameCount(), 60u);
+  ASSERT_TRUE(w->result());
+  EXPECT_EQ(w->result()->frame, 0u);
+  w->seek(42);
+  w->waitIdle();
+  EXPECT_EQ(w->result()->frame, 42u);
+  EXPECT_EQ(w->timeline()->current(), 42);
+  // The map shows the odometry and ground truth up to the frame, and the landmarks.
+  const auto& m = w->mapView()->model();
+  ASSERT_GE(m.trajectories.size(), 2u);
+  EXPECT_EQ(m.trajectories[0].poses.size(), 43u);
+  EXPECT_EQ(m.landmarks.size(), 4u);
+}
+
+TEST(GuiSession, StepForwardThenBackGivesTheSameViews) {
+  const std::string dir = writeSmallLog(test::tempDir("log"));
+  auto w = shownWindow();
+  w->openPath(QString::fromStdString(dir));
+  w->seek(20);
+  const QImage forward = w->grabView("map");
+  const QImage forwardWin = w->grabView("window");
+  w->seek(21);
+  w->waitIdle();
+  const QImage next = w->grabView("map");
+  EXPECT_GT(test::compareImages(next, forward).fractionDifferent, 0.0) << "frame 21 looks like 20";
+  w->seek(20);  // back
+  const QImage back = w->grabView("map");
+  EXPECT_EQ(test::compareImages(back, forward).fractionDifferent, 0.0);
+  EXPECT_EQ(test::compareImages(w->grabView("window"), forwardWin).fractionDifferent, 0.0);
+}
+
+TEST(GuiSession, KeyboardStepsThroughTheTimeline) {
+  const std::string dir = writeSmallLog(test::tempDir("log"));
+  auto w = shownWindow();
+  w->openPath(QString::fromStdString(dir));
+  w->waitIdle();
+  QTest::keyClick(w->timeline(), Qt::Key_Right);
+  w->waitIdle();
+  QTest::keyClick(w->timeline(), Qt::Key_Right);
+  w->waitIdle();
+  EXPECT_EQ(w->result()->frame, 2u);
+  QTest::keyClick(w->timeline(), Qt::Key_End);
+  w->waitIdle();
+  EXPECT_EQ(w->result()->frame, 59u);
+  QTest::keyClick(w->timeline(), Qt::Key_Left);
+  w->waitIdle();
+  EXPECT_EQ(w->result()->frame, 58u);
+}
+
+TEST(GuiSession, MalformedLogGivesClearErrorAndKeepsThePreviousSession) {
+  const std::string good = writeSmallLog(test::tempDir("log"));
+  const std::string bad = writeSmallLog(test::tempDir("bad"), 10);
+  {  // Corrupt line 3 of the odometry.
+    std::ifstream in(bad + "/odometry.txt");
+    std::string all, line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      all += (n == 3 ? std::string("10.2 0.5 nonsense 0.1") : line) + "\n";
+    }
+    in.close();
+    std::ofstream(bad + "/odometry.txt") << all;
+  }
+  auto w = shownWindow();
+  w->openPath(QString::fromStdString(good));
+  w->seek(7);
+  w->waitIdle();
+  ASSERT_TRUE(w->dataset());
+  const auto before = w->dataset();
+  w->openPath(QString::fromStdString(bad));
+  w->waitIdle();
+  EXPECT_TRUE(w->lastError().contains("odometry.txt")) << w->lastError().toStdString();
+  EXPECT_TRUE(w->lastError().contains(":3")) << w->lastError().toStdString();
+  EXPECT_EQ(w->dataset(), before);  // the previous session stays open
+  w->seek(9);
+  w->waitIdle();
+  EXPECT_EQ(w->result()->frame, 9u);
+  w->openPath("/nonexistent/monoscope-log");
+  w->waitIdle();
+  EXPECT_TRUE(w->lastError().contains("/nonexistent/monoscope-log")) << w->lastError().toStdString();
+  EXPECT_EQ(w->dataset(), before);
+}
+
+TEST(GuiSession, OpensRealMrclamDataBearingOnly) {
+  MONOSCOPE_REQUIRE_SHARED_DATA("mrclam/MRCLAM_Dataset6");
+  auto w = shownWindow();
+  w->openPath(QString::fromStdString(test::sharedDataDir() + "/mrclam/MRCLAM_Dataset6#robot3"));
+  w->waitIdle();
+  ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
+  EXPECT_TRUE(w->dataset()->info().has_bearings);
+  EXPECT_GT(w->dataset()->size(), 1000u);
+  EXPECT_EQ(w->mapView()->model().landmarks.size(), 15u);
+}
+
+TEST(GuiSession, ParameterChangeReRunsTheSession) {
+  const std::string dir = writeSmallLog(test::tempDir("log"));
+  auto w = shownWindow();
+  w->openPath(QString::fromStdString(dir));
+  w->seek(30);
+  w->waitIdle();
+  const auto before = w->result();
+  std::string why;
+  ParamSet p = w->params();
+  ASSERT_TRUE(p.setText("alpha_for", "0.2", &why));
+  w->setRerunFromStart(true);
+  w->setParams(p);
+  w->waitIdle();
+  ASSERT_TRUE(w->result());
+  EXPECT_NE(w->result(), before);  // recomputed
+  EXPECT_EQ(w->result()->frame, 30u);
+}
+
+TEST(GuiHeadlessSession, ScreenshotOfAFrameAndBadDatasetExit) {
+  const std::string dir = writeSmallLog(test::tempDir("log"));
+  const std::string out = test::tempDir("shot");
+  const std::string gui = MONOSCOPE_GUI_PATH;
+  auto r = test::runCommand(gui + " --offscreen --dataset " + dir + " --frame 25 --view map --screenshot " + out +
+                            "/map.png --size 900x600");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  QImage img(QString::fromStdString(out + "/map.png"));
+  EXPECT_FALSE(img.isNull());
+  r = test::runCommand(gui + " --offscreen --dataset /nonexistent/log --screenshot " + out + "/x.png");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("/nonexistent/log"), std::string::npos) << r.err;
+  r = test::runCommand(gui + " --offscreen --dataset " + dir + " --frame 60 --screenshot " + out + "/x.png");
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("past the last frame"), std::string::npos) << r.err;
+  r = test::runCommand(gui + " --offscreen --dataset " + dir + " --view bogus --screenshot " + out + "/x.png");
+  EXPECT_EQ(r.exitCode, 2);
+}
