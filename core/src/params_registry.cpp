@@ -3,6 +3,7 @@
 #include "monoscope/params.h"
 
 #include "monoscope/dataset.h"
+#include "monoscope/evaluation.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
 #include "monoscope/simulator.h"
@@ -28,6 +29,7 @@ const ParamTable& ParamTable::global() {
       PreviewOptions::paramModule(),
       DatasetOptions::paramModule(),
       SimulatorOptions::paramModule(),
+      EvaluationOptions::paramModule(),
   });
   return table;
 }
