@@ -61,9 +61,12 @@ TEST_P(MrclamRobot, LoadsAndReproducesDeadReckoningError) {
               d->size(), n, rmse);
   // Robot 1's Vicon track ends about 130 s before its odometry does.
   EXPECT_GT(n, d->size() * 8 / 10);
-  // The known figure: 1.7 to 4.3 m over the five robots.
-  EXPECT_GE(rmse, 1.5);
-  EXPECT_LE(rmse, 4.6);
+  // The known figure: 1.7 to 4.3 m over the five robots; per robot, the values this reader
+  // gives (docs/data.md), which a change of the integration or the heading would move.
+  EXPECT_GE(rmse, 1.7 - 0.05);
+  EXPECT_LE(rmse, 4.3 + 0.05);
+  const double expected[5] = {2.656, 2.972, 4.243, 1.865, 1.739};
+  EXPECT_NEAR(rmse, expected[robot - 1], 0.01);
 
   // Observations: landmark bearings agree with the ground truth (median residual small),
   // which checks the bearing sign and the beta convention together.
@@ -117,10 +120,11 @@ TEST(Mrclam, FrameModes) {
     for (const auto& o : b->frame(k).bearings) ASSERT_LE(std::fabs(o.t - b->frame(k).t), 0.05);
   }
   EXPECT_EQ(na, nb);  // the same observations, grouped differently
-  // The misread barcodes are reported.
-  bool misread = false;
-  for (const auto& w : b->warnings()) misread |= w.find("not in Barcodes.dat") != std::string::npos;
-  (void)misread;  // robot 1 may have none; the factory test checks a robot that has
+  // Robot 1's one misread barcode (43) is reported with its file and line, and dropped.
+  ASSERT_EQ(b->warnings().size(), 1u);
+  EXPECT_NE(b->warnings()[0].find("Robot1_Measurement.dat:1098: barcode 43"), std::string::npos)
+      << b->warnings()[0];
+  EXPECT_EQ(nb, 1941u);  // 1942 measurement lines, one dropped
 }
 
 TEST(Mrclam, FactoryPicksReaderAndRobotSuffix) {

@@ -285,3 +285,21 @@ TEST(Simulator, CliSimulate) {
   const auto noOut = test::runCommand(test::cliPath() + " simulate --seed 3");
   EXPECT_EQ(noOut.exitCode, 2);
 }
+
+TEST(Simulator, ColumnShortcutRendersLikeTheGeneralRayCaster) {
+  // pitch = 0 takes the per-column shortcut; a pitch of 1e-9 rad the general per-pixel path.
+  SimulatorOptions o = small();
+  o.sim_width = 320;
+  o.sim_height = 240;
+  const SimWorld w = makeWorld(o);
+  const PinholeCamera cam = simulatorCamera(o);
+  CameraMount level = simulatorMount(o), tilted = level;
+  tilted.pitch_rad = 1e-9;
+  const SimRenderer a(w, cam, level), b(w, cam, tilted);
+  for (const Pose2& p : makeTrajectory(o)) {
+    cv::Mat d;
+    cv::absdiff(a.render(p), b.render(p), d);
+    EXPECT_LT(cv::mean(d)[0], 0.5);
+    EXPECT_GT(cv::countNonZero(d <= 2), d.total() * 99 / 100);
+  }
+}

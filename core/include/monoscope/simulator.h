@@ -13,7 +13,9 @@
 // texture_dir has none of them, a procedural texture (seeded blobs, bars and noise: rich in
 // corners) is used instead and SimulatedLog::texture_source says "procedural".
 //
-// RENDERING: ray casting at the camera pose. Every pixel's ray (after the camera's distortion,
+// RENDERING: ray casting at the camera pose. (With a level camera, no distortion and walls of
+// one height, which is the default, the nearest wall is found once per image column, since
+// every ray of a column has the same horizontal direction.) Every pixel's ray (after the camera's distortion,
 // so images are as distorted as the camera says) is precomputed once in the camera frame; per
 // frame it is rotated into the world, intersected with every wall and the floor, and the
 // nearest surface is sampled bilinearly from the mip level that matches the pixel's footprint.
@@ -92,7 +94,7 @@ namespace monoscope {
 // The folder the simulator reads photographs from, by default.
 constexpr const char* kDefaultTextureDir = "/usr/share/doc/opencv-doc/examples/data";
 // Bumped whenever the generator's output changes for the same options (keys the demo cache).
-constexpr int kSimulatorVersion = 1;
+constexpr int kSimulatorVersion = 2;
 
 struct SimulatorOptions {
   MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_SIMULATOR_PARAMS)
@@ -159,6 +161,7 @@ class SimRenderer {
   CameraMount mount_;
   std::vector<Eigen::Vector3f> rays_;  // unit rays in the camera frame, row-major
   bool cullBehind_ = false;            // every ray points ahead: skip walls behind the camera
+  bool columnCoherent_ = false;        // level, undistorted, equal walls: one wall test per column
   void renderRows(const Pose2& pose, int y0, int y1, cv::Mat& img) const;
 };
 

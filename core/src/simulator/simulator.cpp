@@ -387,6 +387,10 @@ SimRenderer::SimRenderer(const SimWorld& world, const PinholeCamera& cam, const 
   // moderate pitch), walls wholly behind that plane cannot be hit and are skipped per frame.
   const Eigen::Matrix3d Rt = mount.worldToCameraRotation(0.0).transpose();
   const Eigen::Vector2d fwd(-std::sin(mount.yaw_rad), std::cos(mount.yaw_rad));
+  columnCoherent_ = !cam.hasDistortion() && mount.pitch_rad == 0.0 && !world.walls.empty();
+  for (const Wall& w : world.walls)
+    if (w.height_m != world.walls.front().height_m || w.height_m <= mount.height_m)
+      columnCoherent_ = false;
   cullBehind_ = true;
   for (const auto& r : rays_) {
     const Eigen::Vector3d d = Rt * r.cast<double>();
@@ -478,6 +482,77 @@ void SimRenderer::renderRows(const Pose2& pose, int y0, int y1, cv::Mat& img) co
   const int floorLevels = static_cast<int>(floorTex.size());
   const float cz = static_cast<float>(C.z());
   const int W = cam_.width;
+  if (columnCoherent_) {
+    // A level camera without distortion: the ray of pixel (u, v) is (x_u, y_v, 1) in the camera
+    // frame, whose horizontal part x_u·right + forward depends on the column only. So the
+    // nearest wall of a column is found once, for every row (all walls have the same height
+    // and the camera is below it, so a ray that passes over the nearest wall passes over every
+    // wall behind it, and one that passes under it meets the floor first).
+    const double hd = pose.beta + mount_.yaw_rad;
+    const double rx = std::cos(hd), ry = std::sin(hd), fwx = -std::sin(hd), fwy = std::cos(hd);
+    struct Col {
+      float dx, dy, lam, mu, den;
+      const WallPre* wall;
+    };
+    std::vector<Col> cols(static_cast<std::size_t>(W));
+    for (int u = 0; u < W; ++u) {
+      const double xu = (u - cam_.cx) / cam_.fx;
+      Col& c = cols[static_cast<std::size_t>(u)];
+      c.dx = static_cast<float>(xu * rx + fwx);
+      c.dy = static_cast<float>(xu * ry + fwy);
+      c.lam = std::numeric_limits<float>::infinity();
+      c.wall = nullptr;
+      for (const WallPre& w : walls) {
+        float den = c.dx * w.ey - c.dy * w.ex;
+        float nl = w.nl, mun = w.ax * c.dy - w.ay * c.dx;
+        if (den < 0) {
+          den = -den;
+          nl = -nl;
+          mun = -mun;
+        }
+        if (!(den > 1e-9f) || nl <= 0.0f || mun < 0.0f || mun > den || nl >= c.lam * den) continue;
+        c.lam = nl / den;
+        c.mu = mun / den;
+        c.den = den;
+        c.wall = &w;
+      }
+    }
+    for (int v = y0; v < y1; ++v) {
+      std::uint8_t* row = img.ptr<std::uint8_t>(v);
+      const float y = static_cast<float>((v - cam_.cy) / cam_.fy);  // > 0: below the horizon
+      const float lamFloor = y > 0.0f ? cz / y : std::numeric_limits<float>::infinity();
+      for (int u = 0; u < W; ++u) {
+        const Col& c = cols[static_cast<std::size_t>(u)];
+        const float norm = std::sqrt(c.dx * c.dx + c.dy * c.dy + y * y);
+        float value;
+        if (lamFloor < c.lam) {
+          if (world_.floor_textured) {
+            const double px = C.x() + lamFloor * c.dx, py = C.y() + lamFloor * c.dy;
+            const double fp = lamFloor * norm * ifx / std::sqrt(std::max(0.05f, y / norm));
+            const int l = mipLevel(fp, world_.floor_texel_m, floorLevels);
+            const double sc = 1.0 / (world_.floor_texel_m * static_cast<double>(1 << l));
+            value = sampleTiled(floorTex[static_cast<std::size_t>(l)], px * sc, -py * sc);
+          } else {
+            value = world_.plain_floor_grey;
+          }
+        } else if (c.wall && cz - y * c.lam <= c.wall->h) {
+          const WallPre* hit = c.wall;
+          const float z = cz - y * c.lam;
+          const double fp = c.lam * norm * ifx /
+                            std::sqrt(std::max(0.05f, c.den / (hit->len * norm)));
+          const int l = mipLevel(fp, hit->texel, static_cast<int>(hit->tex->size()));
+          const double sc = 1.0 / (static_cast<double>(hit->texel) * static_cast<double>(1 << l));
+          value = sampleTiled((*hit->tex)[static_cast<std::size_t>(l)],
+                              (static_cast<double>(c.mu) * hit->len + hit->offset) * sc,
+                              (static_cast<double>(hit->h) - z) * sc);
+        } else {
+          value = world_.ceiling_grey;
+        }
+        row[u] = static_cast<std::uint8_t>(value + 0.5f);
+      }
+    }
+    return;
+  }
   for (int v = y0; v < y1; ++v) {
     std::uint8_t* row = img.ptr<std::uint8_t>(v);
     const Eigen::Vector3f* rays = &rays_[static_cast<std::size_t>(v) * static_cast<std::size_t>(W)];
