@@ -21,7 +21,10 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 
+#include <fstream>
+
 #include "monoscope/error.h"
+#include "monoscope/evaluation.h"
 #include "monoscope/preview.h"
 #include "monoscope_widgets/assignment_view.h"
 #include "monoscope_widgets/chart_views.h"
@@ -48,7 +51,9 @@ MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, bool keepR
   buildUi();
   buildMenus();
   panel_->setParams(initial);
+  savedParams_ = initial;
   updatePreview();
+  updateTitle();
   setAcceptDrops(true);
   connect(controller_, &SessionController::opened, this, &MainWindow::onOpened);
   connect(controller_, &SessionController::resultReady, this, &MainWindow::onResult);
@@ -188,6 +193,20 @@ void MainWindow::buildMenus() {
     QString why;
     if (!saveParams(path, &why)) QMessageBox::warning(this, "Save parameters", why);
   });
+  auto* exp = file->addMenu("&Export");
+  const std::pair<const char*, const char*> kinds[] = {
+      {"tum", "Estimated trajectory (TUM)..."}, {"kitti", "Estimated trajectory (KITTI)..."},
+      {"map", "Landmark map..."}, {"metrics", "Per-frame metrics (CSV)..."}};
+  for (const auto& [kind, label] : kinds) {
+    const QString k = kind;
+    connect(exp->addAction(label), &QAction::triggered, this, [this, k] {
+      const QString path = QFileDialog::getSaveFileName(this, "Export", "monoscope-" + k +
+                                                        (k == "metrics" ? ".csv" : ".txt"));
+      if (path.isEmpty()) return;
+      QString why;
+      if (!exportData(k, path, &why)) QMessageBox::warning(this, "Export", why);
+    });
+  }
   auto* shot = file->addAction("Save a screenshot of the current &view...");
   connect(shot, &QAction::triggered, this, [this] {
     const QString path = QFileDialog::getSaveFileName(this, "Screenshot", "monoscope.png", "PNG (*.png)");
@@ -228,6 +247,16 @@ void MainWindow::onParamsChanged(const QString& name) {
   previewUpdate_.request();   // coalesced: many edits, one resample and one render
   sessionUpdate_.request();   // coalesced re-run of the open session
   autosave();
+  updateTitle();
+}
+
+bool MainWindow::paramsModified() const { return params() != savedParams_; }
+
+void MainWindow::updateTitle() {
+  QString t = "Monoscope";
+  if (dataset_) t += " - " + QString::fromStdString(dataset_->name());
+  if (paramsModified()) t += "  [parameters modified]";
+  setWindowTitle(t);
 }
 
 void MainWindow::updatePreview() { preview_->setPreview(sampleMotionPreview(params())); }
@@ -269,7 +298,7 @@ void MainWindow::onOpened(std::shared_ptr<const Dataset> d, const QString& path)
   times.reserve(dataset_->size());
   for (std::size_t k = 0; k < dataset_->size(); ++k) times.push_back(dataset_->frame(k).t);
   timeline_->setFrames(std::move(times));
-  setWindowTitle("Monoscope - " + QString::fromStdString(dataset_->name()));
+  updateTitle();
   QString msg = QString("Opened %1 (%2, %3 frames)")
                     .arg(QString::fromStdString(dataset_->name()))
                     .arg(QString::fromStdString(dataset_->info().format))
@@ -310,6 +339,8 @@ bool MainWindow::loadParams(const QString& path, QString* why) {
     return false;
   }
   setParams(next);
+  savedParams_ = next;
+  updateTitle();
   status_->setText("Loaded " + path);
   return true;
 }
@@ -321,7 +352,53 @@ bool MainWindow::saveParams(const QString& path, QString* why) {
     if (why) *why = QString::fromStdString(e.what());
     return false;
   }
+  savedParams_ = params();
+  updateTitle();
   status_->setText("Saved " + path);
+  return true;
+}
+
+bool MainWindow::exportData(const QString& kind, const QString& path, QString* why) {
+  waitIdle();
+  if (!dataset_ || !result_) {
+    if (why) *why = "no log is open";
+    return false;
+  }
+  try {
+    const std::string out = path.toStdString();
+    std::vector<TimedPose> est;
+    if (track_)
+      for (const auto& [k, p] : *track_) est.push_back({dataset_->frame(k).t, p});
+    if (kind == "tum") {
+      writeTumTrajectory(out, est);
+    } else if (kind == "kitti") {
+      writeKittiTrajectory(out, est);
+    } else if (kind == "map") {
+      if (!dataset_->landmarks()) throw Error("this log has no landmark map");
+      dataset_->landmarks()->write(out);
+    } else if (kind == "metrics") {
+      std::ofstream f(out);
+      if (!f) throw Error(out + ": cannot write");
+      f << "frame,t_s,est_x_m,est_y_m,est_beta_rad,gt_x_m,gt_y_m,gt_beta_rad\n";
+      f.precision(10);
+      if (track_)
+        for (const auto& [k, p] : *track_) {
+          const Frame& fr = dataset_->frame(k);
+          f << k << "," << fr.t << "," << p.x << "," << p.y << "," << p.beta;
+          if (fr.ground_truth) f << "," << fr.ground_truth->x << "," << fr.ground_truth->y << "," << fr.ground_truth->beta;
+          else f << ",,,";
+          f << "\n";
+        }
+      if (!f) throw Error(out + ": write failed");
+    } else {
+      throw Error("unknown export '" + kind.toStdString() + "'");
+    }
+    params().save(out + ".params.json");  // every export records the parameters it used
+  } catch (const Error& e) {
+    if (why) *why = QString::fromStdString(e.what());
+    return false;
+  }
+  status_->setText("Exported " + path);
   return true;
 }
 

@@ -78,6 +78,13 @@ class MainWindow : public QMainWindow {
 
   bool loadParams(const QString& path, QString* why);
   bool saveParams(const QString& path, QString* why);
+  // True when the parameters differ from the last ones loaded or saved (or the start-up ones).
+  bool paramsModified() const;
+
+  // Exports of the frames computed so far; each writes `<base>.params.json` beside it with the
+  // parameters used. kind: "tum", "kitti" (estimated trajectory), "map" (landmarks),
+  // "metrics" (per-frame CSV: frame, time, estimate, ground truth, timings).
+  bool exportData(const QString& kind, const QString& path, QString* why);
 
  protected:
   void dragEnterEvent(QDragEnterEvent* e) override;
@@ -92,6 +99,7 @@ class MainWindow : public QMainWindow {
                 std::shared_ptr<const std::vector<std::pair<std::size_t, Pose2>>> track);
   void onFailed(const QString& msg);
   void updatePreview();
+  void updateTitle();
   void autosave();
   void addRecent(const QString& path);
   void rebuildRecentMenu();
@@ -123,6 +131,7 @@ class MainWindow : public QMainWindow {
   bool headless_ = false;
   QString lastError_;
   QString datasetPath_;
+  ParamSet savedParams_;  // the reference for the modified indicator
 };
 
 }  // namespace monoscope::gui

@@ -9,7 +9,9 @@
 #include "image_compare.h"
 #include "main_window.h"
 #include "monoscope/dataset.h"
+#include "monoscope/evaluation.h"
 #include "monoscope_widgets/image_view.h"
+#include "monoscope_widgets/param_panel.h"
 #include "monoscope_widgets/map_view.h"
 #include "monoscope_widgets/timeline.h"
 #include "test_support.h"
@@ -174,6 +176,33 @@ TEST(GuiSession, ParameterChangeReRunsTheSession) {
   ASSERT_TRUE(w->result());
   EXPECT_NE(w->result(), before);  // recomputed
   EXPECT_EQ(w->result()->frame, 30u);
+}
+
+TEST(GuiSession, ExportsRecordTheirParametersAndTheModifiedIndicator) {
+  const std::string dir = writeSmallLog(test::tempDir("log"));
+  const std::string out = test::tempDir("export");
+  auto w = shownWindow();
+  EXPECT_FALSE(w->paramsModified());
+  std::string why;
+  ASSERT_TRUE(w->paramPanel()->setValue("alpha_rot", "0.4", &why)) << why;
+  EXPECT_TRUE(w->paramsModified());
+  EXPECT_TRUE(w->windowTitle().contains("modified"));
+  QString err;
+  ASSERT_TRUE(w->saveParams(QString::fromStdString(out + "/p.json"), &err));
+  EXPECT_FALSE(w->paramsModified());
+  w->openPath(QString::fromStdString(dir));
+  w->seek(29);
+  for (const char* kind : {"tum", "kitti", "map", "metrics"}) {
+    const std::string path = out + "/" + kind + ".txt";
+    ASSERT_TRUE(w->exportData(kind, QString::fromStdString(path), &err)) << kind << err.toStdString();
+    ParamSet used;
+    used.load(path + ".params.json");
+    EXPECT_EQ(used.real("alpha_rot"), 0.4) << kind;
+  }
+  const auto tum = readTrajectory(out + "/tum.txt");
+  EXPECT_EQ(tum.size(), 30u);
+  const std::string csv = test::readFile(out + "/metrics.txt");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 31);
 }
 
 TEST(GuiHeadlessSession, ScreenshotOfAFrameAndBadDatasetExit) {
