@@ -93,40 +93,46 @@ TEST(Simulator, WritesANativeLogWithGroundTruth) {
 }
 
 TEST(Simulator, RenderingAgreesWithTheCameraModel) {
-  SimulatorOptions o = small();
-  o.sim_floor = false;
-  o.sim_width = 320;
-  o.sim_height = 240;
-  o.sim_camera_pitch_rad = 0.1;
-  const SimWorld w = makeWorld(o);
-  const PinholeCamera cam = simulatorCamera(o);
-  const CameraMount m = simulatorMount(o);
-  const SimRenderer r(w, cam, m);
-  // Facing the room's +y wall (y = 3.5) from (0.3, -2): the loop's pillar is not in the way at
-  // x = 0.3 + ... (the pillar spans |x| <= 0.7, so look from x = 2).
-  const Pose2 pose(2.0, -1.0, 0.0);
-  const cv::Mat img = r.render(pose);
-  // Column through the image centre: project the wall's foot and top.
-  Eigen::Vector2d foot, top;
-  const double wx = 2.0 - m.forward_m * 0;  // straight ahead of the camera
-  ASSERT_TRUE(projectWorldPoint(cam, m, pose, {wx, 3.5, 0.0}, &foot));
-  ASSERT_TRUE(projectWorldPoint(cam, m, pose, {wx, 3.5, o.sim_wall_height_m}, &top));
-  const int u = static_cast<int>(std::lround(foot.x()));
-  ASSERT_GT(foot.y(), top.y());
-  for (int v = 0; v < img.rows; ++v) {
-    const int val = img.at<uint8_t>(v, u);
-    if (v > foot.y() + 1.0) {
-      EXPECT_EQ(val, w.plain_floor_grey) << "row " << v;
+  // Level and pitched, with and without distortion: the wall's foot and top, projected through
+  // the camera model, are where the rendered image changes from floor to wall to ceiling.
+  for (const double k1 : {0.0, -0.25})
+    for (const double pitch : {0.0, 0.1}) {
+      SimulatorOptions o = small();
+      o.sim_floor = false;
+      o.sim_width = 320;
+      o.sim_height = 240;
+      o.sim_camera_pitch_rad = pitch;
+      o.sim_k1 = k1;
+      const SimWorld w = makeWorld(o);
+      const PinholeCamera cam = simulatorCamera(o);
+      const CameraMount m = simulatorMount(o);
+      const SimRenderer r(w, cam, m);
+      // Facing the room's +y wall (y = 3.5) from (2, -1), clear of the loop's pillar.
+      const Pose2 pose(2.0, -1.0, 0.0);
+      const cv::Mat img = r.render(pose);
+      for (const double wx : {2.0, 2.6}) {
+        Eigen::Vector2d foot, top;
+        ASSERT_TRUE(projectWorldPoint(cam, m, pose, {wx, 3.5, 0.0}, &foot));
+        ASSERT_TRUE(projectWorldPoint(cam, m, pose, {wx, 3.5, o.sim_wall_height_m}, &top));
+        const int u = static_cast<int>(std::lround(foot.x()));
+        ASSERT_GT(foot.y(), top.y());
+        for (int v = 0; v < img.rows; ++v) {
+          const int val = img.at<uint8_t>(v, u);
+          if (v > foot.y() + 1.5) {
+            EXPECT_EQ(val, w.plain_floor_grey) << "row " << v << " k1 " << k1 << " pitch " << pitch;
+          }
+          if (v < top.y() - 1.5) {
+            EXPECT_EQ(val, w.ceiling_grey) << "row " << v << " k1 " << k1 << " pitch " << pitch;
+          }
+        }
+        // Between them the wall's photograph: not constant.
+        cv::Mat col = img.col(u).rowRange(std::max(0, static_cast<int>(top.y()) + 2),
+                                          std::min(img.rows, static_cast<int>(foot.y()) - 1));
+        cv::Scalar mean, sd;
+        cv::meanStdDev(col, mean, sd);
+        EXPECT_GT(sd[0], 5.0);
+      }
     }
-    if (v < top.y() - 1.0) {
-      EXPECT_EQ(val, w.ceiling_grey) << "row " << v;
-    }
-  }
-  // Between them the wall's photograph: not constant.
-  cv::Mat col = img.col(u).rowRange(static_cast<int>(top.y()) + 2, static_cast<int>(foot.y()) - 1);
-  cv::Scalar mean, sd;
-  cv::meanStdDev(col, mean, sd);
-  EXPECT_GT(sd[0], 5.0);
 }
 
 TEST(Simulator, LandmarksAreTheSameTexturePointAcrossFrames) {

@@ -175,8 +175,9 @@ struct SimulatedLog {
 };
 
 // Progress: called after each frame with (done, total); return false to cancel, which throws
-// Error("simulation cancelled") and leaves no half-written log behind in `outDir`'s files
-// (the images written so far remain).
+// Error("simulation cancelled"): the native files are not written (the images written so far
+// remain in outDir; ensureDemoLog removes its temporary folder). The callback is called from
+// the simulator's worker threads, one call at a time: a GUI must post to its own thread.
 using ProgressFn = std::function<bool(std::size_t done, std::size_t total)>;
 
 // Generates a log into outDir (created; its log files replaced): images/NNNNNN.png and the
