@@ -151,6 +151,16 @@ TEST(NativeLog, BadInput) {
     write(f + "/bearings.txt", "0.2 0.1 7\n0.1 0.1 7\n");
     expectError([&] { readNativeLog(f); }, {"bearings.txt:2", "non-monotonic"});
   }
+  // An observation outside the frames' time span: dropped with a warning.
+  {
+    const std::string d = nativeLog("bad4d");
+    write(d + "/bearings.txt", "0.1 0.1 7\n5.0 0.1 7\n");
+    const auto ds = readNativeLog(d);
+    EXPECT_TRUE(anyWarning(*ds, "bearings.txt:2: observation outside"));
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < ds->size(); ++k) n += ds->frame(k).bearings.size();
+    EXPECT_EQ(n, 1u);
+  }
   // Missing image.
   {
     const std::string d = nativeLog("bad5");

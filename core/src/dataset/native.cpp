@@ -287,6 +287,11 @@ std::unique_ptr<Dataset> readNativeLog(const std::string& dir, const DatasetOpti
         throw Error(fileLineMessage(bpath, r.line, "landmark id must be -1 or in [0, 2^31)"));
       b.landmark_id = static_cast<int>(id);
       if (r.fields.size() > 3) b.range_ref_m = detail::fieldNumber(bpath, r, 3, "range");
+      if (b.t < times.front() - o.data_max_time_diff_s || b.t > times.back() + o.data_max_time_diff_s) {
+        warn.push_back(fileLineMessage(bpath, r.line,
+                                       "observation outside the odometry's time span: dropped"));
+        continue;
+      }
       const std::size_t k = nearestWithin(times, b.t, 1e300);
       ds->frames[k].bearings.push_back(b);
     }
