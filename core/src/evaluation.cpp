@@ -33,6 +33,10 @@ std::vector<PosePair> associate(const std::vector<TimedPose>& gt, const std::vec
                                 const EvaluationOptions& o) {
   std::vector<PosePair> out;
   if (gt.empty()) return out;
+  for (std::size_t i = 1; i < gt.size(); ++i)
+    if (!(gt[i].t >= gt[i - 1].t))
+      throw Error("evaluation: ground-truth time " + std::to_string(gt[i].t) + " at pose " +
+                  std::to_string(i) + " goes backwards (the ground truth must be sorted by time)");
   for (const TimedPose& e : est) {
     std::optional<Pose2> g;
     if (o.eval_interpolate) g = detail::interpolatePose(gt, e.t, o.eval_max_gap_s);

@@ -114,6 +114,7 @@ TEST(Evaluation, TimeAssociation) {
   noInterp.eval_max_time_diff_s = 0.06;
   EXPECT_EQ(associate(g, e, noInterp).size(), 40u);
   EXPECT_THROW(evaluateTrajectory(g, {{500.0, Pose2()}, {501.0, Pose2()}}), Error);
+  EXPECT_THROW(associate({{1.0, Pose2()}, {0.5, Pose2()}}, e), Error);  // unsorted ground truth
 }
 
 TEST(Evaluation, TumAndKittiFilesRoundTrip) {
