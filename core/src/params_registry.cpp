@@ -2,6 +2,7 @@
 // A new module adds its Options::paramModule() here (one line) and nothing else.
 #include "monoscope/params.h"
 
+#include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
 
@@ -24,6 +25,7 @@ const ParamTable& ParamTable::global() {
       generalModule(),
       MotionOptions::paramModule(),
       PreviewOptions::paramModule(),
+      MatchOptions::paramModule(),
   });
   return table;
 }

@@ -1,0 +1,79 @@
+// Monoscope: measuring matchers against true correspondences (precision and recall).
+//
+// On an image pair related by a known homography H (the Oxford pairs), the truth is
+// geometric: landmark i (a feature of image A at x_i) truly corresponds to feature j of
+// image B when |H x_i - x_j| < tolerance_px (3 px by default, the usual Oxford criterion).
+//
+// The filter's prediction is simulated: landmark i's predicted projection is H x_i plus
+// Gaussian noise of covariance sigma_px^2 I (drawn from a Rng seeded from `seed`), and the
+// matcher is told the innovation covariance (sigma_px^2 + meas_sigma_px^2) I, the second
+// term standing for the feature's own localisation noise. Only landmarks whose prediction
+// falls inside image B are offered to the matchers (a filter does not look for landmarks it
+// predicts outside the image); the baselines see exactly the same landmarks.
+//
+//   precision = correct returned matches / returned matches
+//   recall    = correct returned matches / landmarks with at least one true correspondence
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "monoscope/matching.h"
+
+namespace monoscope {
+
+// Reads a 3x3 homography: nine numbers, whitespace separated (Oxford's H1to2p format).
+// Throws Error naming the file (and line) when it is missing or malformed.
+Eigen::Matrix3d readHomography(const std::string& path);
+
+// Maps an image point through H (homogeneous division). NaN when it maps to infinity.
+Eigen::Vector2d applyHomography(const Eigen::Matrix3d& H, const Eigen::Vector2d& x);
+
+struct MatchScore {
+  int returned = 0;  // matches returned by the matcher
+  int correct = 0;   // of which truly corresponding
+  int possible = 0;  // landmarks with at least one true correspondence
+  double precision = 0.0;  // correct / returned (0 when nothing is returned)
+  double recall = 0.0;     // correct / possible (0 when nothing is possible)
+};
+
+// Scores `r` (landmark i at landmark_px[i] in image A, feature j at feature_px[j] in B).
+MatchScore scoreMatches(const MatchResult& r, const std::vector<Eigen::Vector2d>& landmark_px,
+                        const std::vector<Eigen::Vector2d>& feature_px, const Eigen::Matrix3d& H,
+                        double tolerance_px);
+
+// Keypoints and descriptors of one image.
+struct ImageFeatures {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;  // CV_32F rows
+  cv::Size image_size;
+  std::string extractor;  // e.g. "opencv-sift"
+};
+
+// OpenCV's SIFT (features2d) on the grey image at `path`, keeping at most max_features.
+// Throws Error when the image cannot be read.
+ImageFeatures extractSiftFeatures(const std::string& path, int max_features);
+
+struct PairEvalOptions {
+  double sigma_px = 5.0;       // standard deviation of the prediction noise, each axis
+  double meas_sigma_px = 1.0;  // feature localisation noise added to the innovation covariance
+  double tolerance_px = 3.0;   // truth threshold
+  std::uint64_t seed = 42;
+};
+
+// The matcher input for an image pair: landmarks = A's features predicted inside B, features =
+// B's. landmark_index[k] is the keypoint of A behind landmark k.
+struct PairInput {
+  MatchInput input;
+  std::vector<int> landmark_index;
+  std::vector<Eigen::Vector2d> landmark_px;  // positions in image A
+};
+// H may be the identity when unknown (consecutive video frames); then the truth is unknown.
+PairInput makePairInput(const ImageFeatures& a, const ImageFeatures& b, const Eigen::Matrix3d& H,
+                        const PairEvalOptions& o);
+
+}  // namespace monoscope
