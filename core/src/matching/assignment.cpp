@@ -45,15 +45,22 @@ struct Traits<Lex> {
 template <class T>
 class DenseLap {
  public:
+  DenseLap() = default;
   DenseLap(int n, int m, const T* c) : n_(n), m_(m), c_(c) {}
+  void reset(int n, int m, const T* c) {
+    n_ = n;
+    m_ = m;
+    c_ = c;
+  }
 
   // Fills colOfRow (size n). Returns false when some row cannot be matched (forbidden pairs).
+  // The scratch buffers are kept, so one object can solve many components.
   bool solve(bool jvInit, std::vector<int>* colOfRow) {
     u_.assign(static_cast<std::size_t>(n_), Traits<T>::zero());
     v_.assign(static_cast<std::size_t>(m_), Traits<T>::zero());
     colOfRow_.assign(static_cast<std::size_t>(n_), -1);
     rowOfCol_.assign(static_cast<std::size_t>(m_), -1);
-    std::vector<int> freeRows;
+    std::vector<int>& freeRows = freeRows_;
     if (jvInit && n_ == m_ && n_ > 1) {
       jonkerVolgenantInit(&freeRows);
     } else {
@@ -130,10 +137,13 @@ class DenseLap {
           break;
         }
         const int i = freeList[k++];
-        T u1 = Traits<T>::inf(), u2 = Traits<T>::inf();
-        int j1 = -1, j2 = -1;
-        for (int j = 0; j < n; ++j) {
-          const T r = cost(i, j) - v_[static_cast<std::size_t>(j)];
+        // The two smallest reduced costs c(i, j) - v(j) of the row (ties: lowest j first).
+        const T* row = c_ + static_cast<std::size_t>(i) * static_cast<std::size_t>(n);
+        const T* v = v_.data();
+        T u1 = row[0] - v[0], u2 = Traits<T>::inf();
+        int j1 = 0, j2 = -1;
+        for (int j = 1; j < n; ++j) {
+          const T r = row[j] - v[j];
           if (r < u2) {
             if (r < u1) {
               u2 = u1;
@@ -247,10 +257,10 @@ class DenseLap {
     return true;
   }
 
-  int n_, m_;
-  const T* c_;
+  int n_ = 0, m_ = 0;
+  const T* c_ = nullptr;
   std::vector<T> u_, v_, dist_;
-  std::vector<int> colOfRow_, rowOfCol_, pred_, todo_, scannedCols_, scannedRows_;
+  std::vector<int> colOfRow_, rowOfCol_, pred_, todo_, scannedCols_, scannedRows_, freeRows_;
 };
 
 // ---- components ----
@@ -294,12 +304,19 @@ void checkUnmatched(const std::vector<double>& v, const char* what) {
   }
 }
 
-// Solves one component: rows R, columns K of the full matrix. Writes into result maps.
-void solveComponent(const double* data, int m, const std::vector<int>& R,
-                    const std::vector<int>& K, const std::vector<double>& rowU,
-                    const std::vector<double>& colU, const std::vector<char>& allowed,
-                    bool everyAllowed, std::vector<int>* rowToCol) {
-  const int a = static_cast<int>(R.size()), b = static_cast<int>(K.size());
+// Scratch kept across the components of one solve.
+struct Workspace {
+  DenseLap<double> lap;
+  std::vector<double> sub;
+  std::vector<int> colOfRow;
+};
+
+// Solves one component: rows R, columns K of the full n x m matrix. Writes into rowToCol.
+void solveComponent(const double* data, int n, int m, const int* R, int a, const int* K, int b,
+                    const std::vector<double>& rowU, const std::vector<double>& colU,
+                    const std::vector<char>& allowed, bool everyAllowed, Workspace* ws,
+                    std::vector<int>* rowToCol) {
+  const int nAll = n;
   auto entry = [&](int ia, int jb) -> double {
     const std::size_t idx = static_cast<std::size_t>(R[static_cast<std::size_t>(ia)]) *
                                 static_cast<std::size_t>(m) +
@@ -307,13 +324,13 @@ void solveComponent(const double* data, int m, const std::vector<int>& R,
     return (everyAllowed || allowed[idx]) ? data[idx] : kInf;
   };
   bool rowsAllInf = true, colsAllInf = true, rowsAllFinite = true, colsAllFinite = true;
-  for (int r : R) {
-    const bool f = std::isfinite(rowU[static_cast<std::size_t>(r)]);
+  for (int ia = 0; ia < a; ++ia) {
+    const bool f = std::isfinite(rowU[static_cast<std::size_t>(R[ia])]);
     rowsAllInf = rowsAllInf && !f;
     rowsAllFinite = rowsAllFinite && f;
   }
-  for (int k : K) {
-    const bool f = std::isfinite(colU[static_cast<std::size_t>(k)]);
+  for (int jb = 0; jb < b; ++jb) {
+    const bool f = std::isfinite(colU[static_cast<std::size_t>(K[jb])]);
     colsAllInf = colsAllInf && !f;
     colsAllFinite = colsAllFinite && f;
   }
@@ -323,22 +340,53 @@ void solveComponent(const double* data, int m, const std::vector<int>& R,
         K[static_cast<std::size_t>(jb)];
   };
 
+  // One row or one column (most components of a gated problem): take the best allowed
+  // pair, measured against leaving the other side unmatched (ties: the first).
+  if ((a == 1 || b == 1) && ((rowsAllInf && colsAllInf) || (rowsAllFinite && colsAllFinite))) {
+    const bool fin = rowsAllFinite;
+    double best = kInf;
+    int bi = -1, bj = -1;
+    for (int i = 0; i < a; ++i)
+      for (int j = 0; j < b; ++j) {
+        const double c = entry(i, j);
+        if (c == kInf) continue;
+        const double other = !fin ? 0.0
+                             : a == 1 ? colU[static_cast<std::size_t>(K[static_cast<std::size_t>(j)])]
+                                      : rowU[static_cast<std::size_t>(R[static_cast<std::size_t>(i)])];
+        if (c - other < best) {
+          best = c - other;
+          bi = i;
+          bj = j;
+        }
+      }
+    if (bi >= 0) assign(bi, bj);  // allowed pairs always beat leaving both unmatched
+    return;
+  }
+
   if (rowsAllInf && colsAllInf) {
     // The classical problem on the smaller side; transpose when a > b.
     const bool tr = a > b;
-    const int n = tr ? b : a, mm = tr ? a : b;
-    std::vector<double> sub(static_cast<std::size_t>(n) * static_cast<std::size_t>(mm));
+    const int nr = tr ? b : a, mm = tr ? a : b;
+    std::vector<int>& colOfRow = ws->colOfRow;
+    if (everyAllowed && !tr && a == nAll && b == m) {
+      // The whole matrix, dense: solve in place, no copy.
+      ws->lap.reset(nr, mm, data);
+      ws->lap.solve(true, &colOfRow);
+      for (int i = 0; i < nr; ++i) assign(i, colOfRow[static_cast<std::size_t>(i)]);
+      return;
+    }
+    std::vector<double>& sub = ws->sub;
+    sub.resize(static_cast<std::size_t>(nr) * static_cast<std::size_t>(mm));
     bool anyForbidden = false;
-    for (int i = 0; i < n; ++i)
+    for (int i = 0; i < nr; ++i)
       for (int j = 0; j < mm; ++j) {
         const double c = tr ? entry(j, i) : entry(i, j);
         anyForbidden = anyForbidden || c == kInf;
         sub[static_cast<std::size_t>(i) * static_cast<std::size_t>(mm) + static_cast<std::size_t>(j)] = c;
       }
-    std::vector<int> colOfRow;
-    DenseLap<double> lap(n, mm, sub.data());
-    if (lap.solve(!anyForbidden, &colOfRow)) {
-      for (int i = 0; i < n; ++i) {
+    ws->lap.reset(nr, mm, sub.data());
+    if (ws->lap.solve(!anyForbidden, &colOfRow)) {
+      for (int i = 0; i < nr; ++i) {
         const int j = colOfRow[static_cast<std::size_t>(i)];
         if (tr) assign(j, i); else assign(i, j);
       }
@@ -349,9 +397,9 @@ void solveComponent(const double* data, int m, const std::vector<int>& R,
     std::vector<Lex> lex(sub.size());
     for (std::size_t k = 0; k < sub.size(); ++k)
       lex[k] = sub[k] == kInf ? Lex{1.0, 0.0} : Lex{0.0, sub[k]};
-    DenseLap<Lex> lapLex(n, mm, lex.data());
+    DenseLap<Lex> lapLex(nr, mm, lex.data());
     if (!lapLex.solve(false, &colOfRow)) throw Error("assignment: internal error (lexicographic problem infeasible)");
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < nr; ++i) {
       const int j = colOfRow[static_cast<std::size_t>(i)];
       if (sub[static_cast<std::size_t>(i) * static_cast<std::size_t>(mm) + static_cast<std::size_t>(j)] == kInf) continue;
       if (tr) assign(j, i); else assign(i, j);
@@ -434,71 +482,112 @@ AssignmentResult solveAssignment(const double* data, int n, int m,
   checkUnmatched(rowU, "row");
   checkUnmatched(colU, "column");
 
-  // Validate and find the allowed pairs: finite, and cheaper than leaving both unmatched.
+  // One pass: validate, find the allowed pairs (finite, and cheaper than leaving both
+  // unmatched: c < r_i + c_j, which is false for +inf and NaN) and join their components.
   const std::size_t total = static_cast<std::size_t>(n) * static_cast<std::size_t>(m);
-  std::vector<char> allowed;
-  bool everyAllowed = true;
-  for (int i = 0; i < n; ++i) {
-    const double ru = rowU[static_cast<std::size_t>(i)];
-    for (int j = 0; j < m; ++j) {
-      const double c = data[static_cast<std::size_t>(i) * static_cast<std::size_t>(m) + static_cast<std::size_t>(j)];
-      if (std::isnan(c)) throw Error("assignment: " + entryName(i, j) + " is NaN");
-      if (c == -kInf) throw Error("assignment: " + entryName(i, j) + " is -inf; costs must be finite or +inf (forbidden)");
-      const double cu = colU[static_cast<std::size_t>(j)];
-      const bool ok = c != kInf && !(std::isfinite(ru) && std::isfinite(cu) && c >= ru + cu);
-      if (!ok && everyAllowed) {
-        everyAllowed = false;
-        allowed.assign(total, 1);
-      }
-      if (!everyAllowed)
-        allowed[static_cast<std::size_t>(i) * static_cast<std::size_t>(m) + static_cast<std::size_t>(j)] = ok ? 1 : 0;
-    }
-  }
-
+  std::vector<double> colThresh(static_cast<std::size_t>(m));
   AssignmentResult res;
   res.row_to_col.assign(static_cast<std::size_t>(n), -1);
   res.col_to_row.assign(static_cast<std::size_t>(m), -1);
+  std::vector<char> allowed(total);
+  bool everyAllowed = true, bad = false;
+  UnionFind uf(o.split_components ? n + m : 0);
+  std::vector<char> touched(static_cast<std::size_t>(n + m), 0);  // has an allowed pair
+  const std::vector<double> infThresh(static_cast<std::size_t>(m), kInf);
+  for (int i = 0; i < n; ++i) {
+    const double ru = rowU[static_cast<std::size_t>(i)];
+    const double* thresh = infThresh.data();
+    if (std::isfinite(ru)) {
+      for (int j = 0; j < m; ++j) {
+        const double cu = colU[static_cast<std::size_t>(j)];
+        colThresh[static_cast<std::size_t>(j)] = std::isfinite(cu) ? ru + cu : kInf;
+      }
+      thresh = colThresh.data();
+    }
+    const double* row = data + static_cast<std::size_t>(i) * static_cast<std::size_t>(m);
+    char* mask = allowed.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(m);
+    bool rowAll = true;
+    for (int j = 0; j < m; ++j) {
+      const double c = row[j];
+      const bool ok = c < thresh[j];
+      bad |= !(c > -kInf);  // NaN or -inf
+      mask[j] = static_cast<char>(ok);
+      rowAll &= ok;
+    }
+    everyAllowed &= rowAll;
+  }
+  if (!bad && !everyAllowed && o.split_components) {
+    for (int i = 0; i < n; ++i) {
+      const char* mask = allowed.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(m);
+      for (int j = 0; j < m; ++j)
+        if (mask[j]) {
+          uf.unite(i, n + j);
+          touched[static_cast<std::size_t>(i)] = 1;
+          touched[static_cast<std::size_t>(n + j)] = 1;
+        }
+    }
+  }
+  if (bad) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) {
+        const double c = data[static_cast<std::size_t>(i) * static_cast<std::size_t>(m) + static_cast<std::size_t>(j)];
+        if (std::isnan(c)) throw Error("assignment: " + entryName(i, j) + " is NaN");
+        if (c == -kInf)
+          throw Error("assignment: " + entryName(i, j) + " is -inf; costs must be finite or +inf (forbidden)");
+      }
+  }
 
-  // Components of the allowed-pair graph (rows 0..n-1, columns n..n+m-1).
-  std::vector<std::vector<int>> compRows, compCols;
+  // Components, as a flat list of members grouped by component (rows first, each in
+  // increasing order), ordered by their smallest member.
+  Workspace ws;
   if (n > 0 && m > 0) {
     if (everyAllowed || !o.split_components) {
-      compRows.emplace_back(static_cast<std::size_t>(n));
-      std::iota(compRows[0].begin(), compRows[0].end(), 0);
-      compCols.emplace_back(static_cast<std::size_t>(m));
-      std::iota(compCols[0].begin(), compCols[0].end(), 0);
+      std::vector<int> R(static_cast<std::size_t>(n)), K(static_cast<std::size_t>(m));
+      std::iota(R.begin(), R.end(), 0);
+      std::iota(K.begin(), K.end(), 0);
+      solveComponent(data, n, m, R.data(), n, K.data(), m, rowU, colU, allowed, everyAllowed, &ws,
+                     &res.row_to_col);
+      res.components = 1;
+      res.largest_component = n + m;
     } else {
-      UnionFind uf(n + m);
-      std::vector<char> touched(static_cast<std::size_t>(n + m), 0);
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < m; ++j)
-          if (allowed[static_cast<std::size_t>(i) * static_cast<std::size_t>(m) + static_cast<std::size_t>(j)]) {
-            uf.unite(i, n + j);
-            touched[static_cast<std::size_t>(i)] = 1;
-            touched[static_cast<std::size_t>(n + j)] = 1;
-          }
-      std::vector<int> compOfRoot(static_cast<std::size_t>(n + m), -1);
+      // Elements without any allowed pair (untouched) stay unmatched.
+      std::vector<int> compOf(static_cast<std::size_t>(n + m), -1), rowCount, colCount;
+      int nComp = 0;
       for (int x = 0; x < n + m; ++x) {
         if (!touched[static_cast<std::size_t>(x)]) continue;
         const int root = uf.find(x);
-        int& c = compOfRoot[static_cast<std::size_t>(root)];
-        if (c < 0) {
-          c = static_cast<int>(compRows.size());
-          compRows.emplace_back();
-          compCols.emplace_back();
+        if (compOf[static_cast<std::size_t>(root)] < 0) {
+          compOf[static_cast<std::size_t>(root)] = nComp++;
+          rowCount.push_back(0);
+          colCount.push_back(0);
         }
-        if (x < n) compRows[static_cast<std::size_t>(c)].push_back(x);
-        else compCols[static_cast<std::size_t>(c)].push_back(x - n);
+        const int c = compOf[static_cast<std::size_t>(root)];
+        compOf[static_cast<std::size_t>(x)] = c;
+        if (x < n) ++rowCount[static_cast<std::size_t>(c)]; else ++colCount[static_cast<std::size_t>(c)];
       }
+      std::vector<int> rowStart(static_cast<std::size_t>(nComp) + 1, 0), colStart(static_cast<std::size_t>(nComp) + 1, 0);
+      for (int c = 0; c < nComp; ++c) {
+        rowStart[static_cast<std::size_t>(c) + 1] = rowStart[static_cast<std::size_t>(c)] + rowCount[static_cast<std::size_t>(c)];
+        colStart[static_cast<std::size_t>(c) + 1] = colStart[static_cast<std::size_t>(c)] + colCount[static_cast<std::size_t>(c)];
+      }
+      std::vector<int> rows(static_cast<std::size_t>(rowStart.back())), cols(static_cast<std::size_t>(colStart.back()));
+      std::vector<int> rowFill(rowStart.begin(), rowStart.end() - 1), colFill(colStart.begin(), colStart.end() - 1);
+      for (int x = 0; x < n + m; ++x) {
+        const int c = compOf[static_cast<std::size_t>(x)];
+        if (c < 0) continue;
+        if (x < n) rows[static_cast<std::size_t>(rowFill[static_cast<std::size_t>(c)]++)] = x;
+        else cols[static_cast<std::size_t>(colFill[static_cast<std::size_t>(c)]++)] = x - n;
+      }
+      for (int c = 0; c < nComp; ++c) {
+        const int a = rowCount[static_cast<std::size_t>(c)], b = colCount[static_cast<std::size_t>(c)];
+        solveComponent(data, n, m, rows.data() + rowStart[static_cast<std::size_t>(c)], a,
+                       cols.data() + colStart[static_cast<std::size_t>(c)], b, rowU, colU, allowed,
+                       false, &ws, &res.row_to_col);
+        res.largest_component = std::max(res.largest_component, a + b);
+      }
+      res.components = nComp;
     }
   }
-  for (std::size_t c = 0; c < compRows.size(); ++c) {
-    solveComponent(data, m, compRows[c], compCols[c], rowU, colU, allowed, everyAllowed,
-                   &res.row_to_col);
-    res.largest_component = std::max(res.largest_component,
-                                      static_cast<int>(compRows[c].size() + compCols[c].size()));
-  }
-  res.components = static_cast<int>(compRows.size());
 
   // Totals, from the original data.
   for (int i = 0; i < n; ++i) {
