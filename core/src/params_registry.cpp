@@ -3,6 +3,7 @@
 #include "monoscope/params.h"
 
 #include "monoscope/dataset.h"
+#include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
 
@@ -26,6 +27,7 @@ const ParamTable& ParamTable::global() {
       MotionOptions::paramModule(),
       PreviewOptions::paramModule(),
       DatasetOptions::paramModule(),
+      MatchOptions::paramModule(),
   });
   return table;
 }
