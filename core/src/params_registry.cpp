@@ -3,6 +3,7 @@
 #include "monoscope/params.h"
 
 #include "monoscope/dataset.h"
+#include "monoscope/localization.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
@@ -28,6 +29,7 @@ const ParamTable& ParamTable::global() {
       PreviewOptions::paramModule(),
       DatasetOptions::paramModule(),
       MatchOptions::paramModule(),
+      MclOptions::paramModule(),
   });
   return table;
 }

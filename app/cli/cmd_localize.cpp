@@ -1,0 +1,131 @@
+// monoscope-cli localize: Monte Carlo localization of a log in its landmark map.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "cli.h"
+#include "monoscope/dataset.h"
+#include "monoscope/error.h"
+#include "monoscope/localization.h"
+
+namespace monoscope::cli {
+namespace {
+
+std::ofstream openOut(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw Error(p.string() + ": cannot open for writing");
+  f.precision(10);
+  return f;
+}
+
+int runLocalize(const Args& a) {
+  ParamSet p = paramsFromArgs(a);
+  if (a.has("dataset") == a.has("demo")) throw UsageError("give exactly one of --dataset, --demo");
+  if (!a.has("out")) throw UsageError("--out DIR is required");
+  if (a.has("robot")) {
+    std::string why;
+    if (!p.set("data_robot", static_cast<double>(a.integer("robot")), &why))
+      throw UsageError("--robot: " + why);
+  }
+  std::string why;
+  if (!p.validate(&why)) throw Error(why);
+  std::unique_ptr<Dataset> owned;
+  if (a.has("dataset")) {
+    owned = openDataset(a.value("dataset"), DatasetOptions::fromParams(p));
+  } else {
+    SyntheticLogOptions so;
+    so.seed = p.seed();
+    owned = makeSyntheticBearingLog(so);
+  }
+  const Dataset& d = *owned;
+  for (const auto& w : d.warnings()) std::cerr << "warning: " << w << "\n";
+  const bool global = a.has("global");
+  MclLocalizer loc(d, p, global);
+
+  const std::filesystem::path out(a.value("out"));
+  std::filesystem::create_directories(out);
+  std::ofstream tum = openOut(out / "trajectory.tum");
+  std::ofstream csv = openOut(out / "frames.csv");
+  tum << "# monoscope localize: " << d.name() << (global ? " (global)" : " (tracking)")
+      << "\n# timestamp tx ty tz qx qy qz qw  (yaw about z = theta = beta + pi/2)\n";
+  csv << "frame,t,x,y,beta,n_eff,n_eff_ratio,particles,resampled,injected,observations,pairs,"
+         "error_m,predict_ms,associate_ms,update_ms,resample_ms,total_ms\n";
+  const std::size_t n = d.size();
+  double se = 0.0;
+  long ne = 0, pairs = 0, correct = 0;
+  std::size_t lastPct = 101;
+  while (!loc.done()) {
+    const MclFrameResult r = loc.step();
+    const Pose2& m = r.estimate.mean;
+    const double th = thetaFromBeta(m.beta);
+    tum << r.t << ' ' << m.x << ' ' << m.y << " 0 0 0 " << std::sin(th / 2) << ' '
+        << std::cos(th / 2) << '\n';
+    double e = std::nan("");
+    if (r.ground_truth) {
+      e = std::hypot(m.x - r.ground_truth->x, m.y - r.ground_truth->y);
+      se += e * e;
+      ++ne;
+    }
+    for (const auto& q : r.pairs) {
+      ++pairs;
+      if (q.landmark_id == q.true_landmark_id) ++correct;
+    }
+    csv << r.frame << ',' << r.t << ',' << m.x << ',' << m.y << ',' << m.beta << ',' << r.n_eff
+        << ',' << r.n_eff_ratio << ',' << r.particle_count << ',' << (r.resampled ? 1 : 0) << ','
+        << r.injected << ',' << r.observations << ',' << r.pairs.size() << ',' << e << ','
+        << r.timing.predict_ms << ',' << r.timing.associate_ms << ',' << r.timing.update_ms << ','
+        << r.timing.resample_ms << ',' << r.timing.total_ms << '\n';
+    const std::size_t pct = (r.frame + 1) * 100 / n;
+    if (pct != lastPct && pct % 5 == 0) {
+      std::cerr << "\rlocalize: " << pct << "% (" << r.frame + 1 << "/" << n << " frames)";
+      lastPct = pct;
+    }
+  }
+  std::cerr << "\n";
+  p.save((out / "params.json").string());
+  if (!tum || !csv) throw Error(out.string() + ": write failed");
+  if (ne) {
+    std::fprintf(stdout, "frames %zu  position RMSE %.4f m", n, std::sqrt(se / double(ne)));
+    if (pairs)
+      std::fprintf(stdout, "  associations %ld, matching the log's ids %.4f", pairs,
+                   double(correct) / double(pairs));
+    std::fprintf(stdout, "\n");
+  } else {
+    std::fprintf(stdout, "frames %zu (no ground truth)\n", n);
+  }
+  return std::fflush(stdout) == 0 ? 0 : 1;
+}
+
+Command makeCommand() {
+  Command c;
+  c.name = "localize";
+  c.summary = "Monte Carlo localization of a log in its landmark map";
+  c.usage =
+      "monoscope-cli localize --dataset PATH|--demo [--global] [--robot N] [--params FILE] "
+      "[--set name=value ...] --out DIR";
+  c.details =
+      "Runs the particle filter (parameters mcl_*, the motion alphas and seed; see\n"
+      "'monoscope-cli params') over every frame of the log, from the first ground-truth pose\n"
+      "(tracking) or, with --global, from particles spread over the map. Writes into DIR:\n"
+      "  trajectory.tum  the estimate per frame (TUM: t x y z qx qy qz qw, yaw = beta + pi/2)\n"
+      "  frames.csv      N_eff, particle count, pairs, error and timing per frame\n"
+      "  params.json     the parameters used\n"
+      "and prints the position RMSE when the log has ground truth. Progress goes to stderr.\n"
+      "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N; the tuned parameters are in\n"
+      "eval/mcl_mrclam.json (docs/localization.md).";
+  c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
+               {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
+               {"global", 0, false, "", "start unknown: global localization"},
+               {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},
+               {"out", 1, false, "DIR", "output folder (created)"}};
+  for (auto& o : paramOptions()) c.options.push_back(o);
+  c.run = runLocalize;
+  return c;
+}
+
+const Registrar reg{makeCommand()};
+
+}  // namespace
+}  // namespace monoscope::cli

@@ -1,0 +1,395 @@
+// MCL: driving the filter over a dataset, data association, evaluation helpers.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "monoscope/assignment.h"
+#include "monoscope/error.h"
+#include "monoscope/localization.h"
+
+namespace monoscope {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+Pose2 lerpPose(const Pose2& a, const Pose2& b, double u) {
+  return {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y),
+          wrapTwoPi(a.beta + u * wrapPi(b.beta - a.beta))};
+}
+
+// Ground truth at time t from a track (linear, headings along the short arc); none when t is
+// outside it or in a gap longer than 0.5 s.
+std::optional<Pose2> trackAt(const std::vector<TimedPose>& tr, double t) {
+  if (tr.empty() || t < tr.front().t || t > tr.back().t) return std::nullopt;
+  const auto it = std::lower_bound(tr.begin(), tr.end(), t,
+                                   [](const TimedPose& p, double v) { return p.t < v; });
+  if (it == tr.begin()) return it->pose;
+  const TimedPose& b = *it;
+  const TimedPose& a = *(it - 1);
+  if (b.t - a.t > 0.5) return std::nullopt;
+  const double u = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
+  return lerpPose(a.pose, b.pose, u);
+}
+
+// Weighted circular mean and variance of the predicted bearing of landmark `l`, over at most
+// `maxSamples` particles (evenly strided).
+void predictedBearingStats(const MclState& s, const std::vector<double>& w, const BearingSensor& bs,
+                           const Eigen::Vector2d& l, double* mean, double* var) {
+  const std::size_t n = s.particles.size();
+  const std::size_t stride = std::max<std::size_t>(1, n / 2000);
+  double ss = 0, cs = 0, sw = 0;
+  std::vector<double> b;
+  b.reserve(n / stride + 1);
+  std::vector<double> ww;
+  ww.reserve(n / stride + 1);
+  for (std::size_t i = 0; i < n; i += stride) {
+    const double v = bs.bearing(s.particles[i], l);
+    b.push_back(v);
+    ww.push_back(w[i]);
+    ss += w[i] * std::sin(v);
+    cs += w[i] * std::cos(v);
+    sw += w[i];
+  }
+  const double m = std::atan2(ss, cs);
+  double acc = 0;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const double d = wrapPi(b[k] - m);
+    acc += ww[k] * d * d;
+  }
+  *mean = m;
+  *var = sw > 0 ? acc / sw : 0.0;
+}
+
+}  // namespace
+
+std::vector<MclPixel> associateFeatures(const MclFilter& f, const MclFeatures& z,
+                                        const LandmarkMap& map, const PinholeCamera& cam,
+                                        const CameraMount& mount, const MatchOptions& mo,
+                                        std::vector<MclPair>* pairs, MatchResult* match) {
+  if (pairs) pairs->clear();
+  std::vector<MclPixel> out;
+  if (z.uv.empty() || map.empty()) return out;
+  if (z.descriptors.rows != static_cast<int>(z.uv.size()))
+    throw Error("associateFeatures: " + std::to_string(z.uv.size()) + " feature positions but " +
+                std::to_string(z.descriptors.rows) + " descriptor rows");
+  const MclEstimate est = f.estimate();
+  const double sig2 = f.options().mcl_pixel_sigma * f.options().mcl_pixel_sigma;
+  std::vector<int> cand;
+  MatchInput in;
+  const double mu = 0.1 * cam.width, mv = 0.1 * cam.height;
+  for (std::size_t i = 0; i < map.landmarks.size(); ++i) {
+    const Landmark& l = map.landmarks[i];
+    if (l.descriptor.empty() ||
+        static_cast<int>(l.descriptor.size()) != z.descriptors.cols)
+      continue;
+    Eigen::Vector2d uv;
+    Eigen::Matrix<double, 2, 3> J;
+    if (!projectWorldPoint(cam, mount, est.mean, l.position, &uv, &J)) continue;
+    if (uv.x() < -mu || uv.y() < -mv || uv.x() > cam.width + mu || uv.y() > cam.height + mv)
+      continue;
+    cand.push_back(static_cast<int>(i));
+    in.predicted_px.push_back(uv);
+    in.innovation_cov_px2.push_back(J * est.cov * J.transpose() +
+                                    sig2 * Eigen::Matrix2d::Identity());
+  }
+  if (cand.empty()) return out;
+  in.landmark_desc = cv::Mat(static_cast<int>(cand.size()), z.descriptors.cols, CV_32F);
+  for (std::size_t r = 0; r < cand.size(); ++r) {
+    const auto& d = map.landmarks[static_cast<std::size_t>(cand[r])].descriptor;
+    for (int c = 0; c < z.descriptors.cols; ++c)
+      in.landmark_desc.at<float>(static_cast<int>(r), c) = d[static_cast<std::size_t>(c)];
+  }
+  z.descriptors.convertTo(in.feature_desc, CV_32F);
+  in.feature_px = z.uv;
+  if (!z.signs.empty()) {
+    in.feature_sign = z.signs;
+    in.landmark_sign.assign(cand.size(), 0);
+  }
+  MatchResult r = matchFeatures(in, mo);
+  for (int j = 0; j < r.features; ++j) {
+    const int li = r.feature_to_landmark[static_cast<std::size_t>(j)];
+    if (li < 0) continue;
+    const Landmark& l = map.landmarks[static_cast<std::size_t>(cand[static_cast<std::size_t>(li)])];
+    out.push_back({z.uv[static_cast<std::size_t>(j)], l.position});
+    if (pairs) {
+      MclPair p;
+      p.observation = j;
+      p.landmark_id = l.id;
+      p.measured = z.uv[static_cast<std::size_t>(j)].x();
+      p.predicted = in.predicted_px[static_cast<std::size_t>(li)].x();
+      for (const auto& m : r.matches)
+        if (m.landmark == li && m.feature == j) p.cost = m.cost;
+      pairs->push_back(p);
+    }
+  }
+  if (match) *match = std::move(r);
+  return out;
+}
+
+MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
+    : data_(d),
+      o_(MclOptions::fromParams(p)),
+      match_(MatchOptions::fromParams(p)),
+      filter_(o_, MotionOptions::fromParams(p), p.seed()),
+      global_(global) {
+  if (d.empty()) throw Error("localize: the dataset '" + d.name() + "' has no frames");
+  if (!d.landmarks() || d.landmarks()->empty())
+    throw Error("localize: the dataset '" + d.name() + "' has no landmark map");
+  if (!d.bearingSensor())
+    throw Error("localize: the dataset '" + d.name() +
+                "' has no bearing observations (camera logs need features: not supported by "
+                "this reader)");
+  map_ = *d.landmarks();
+  sensor_ = *d.bearingSensor();
+  bounds_ = mapBounds(map_, o_.mcl_global_margin_m);
+  frameT_.reserve(d.size());
+  frameOdom_.reserve(d.size());
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    frameT_.push_back(d.frame(k).t);
+    frameOdom_.push_back(d.frame(k).odometry);
+  }
+}
+
+Pose2 MclLocalizer::odometryAt(double t) const {
+  const double tq = t - o_.mcl_odom_delay_s;
+  if (tq <= frameT_.front()) return frameOdom_.front();
+  if (tq >= frameT_.back()) return frameOdom_.back();
+  const auto it = std::upper_bound(frameT_.begin(), frameT_.end(), tq);
+  const auto k = static_cast<std::size_t>(it - frameT_.begin());  // frameT_[k-1] <= tq < [k]
+  const double t0 = frameT_[k - 1], t1 = frameT_[k];
+  const double u = t1 > t0 ? (tq - t0) / (t1 - t0) : 0.0;
+  return lerpPose(frameOdom_[k - 1], frameOdom_[k], u);
+}
+
+void MclLocalizer::propagateTo(double t) {
+  MclState& s = filter_.state();
+  while (s.t < t) {
+    const double t1 = std::min(t, s.t + o_.mcl_step_max_s);
+    const Pose2 o1 = odometryAt(t1);
+    FsrStep st = decomposeFsr(s.odom, o1);
+    const Pose2 scaled = s.odom.compose(st.side_m * o_.mcl_odom_scale_for,
+                                        st.forward_m * o_.mcl_odom_scale_for,
+                                        st.rot_rad * o_.mcl_odom_scale_rot);
+    filter_.predict(s.odom, scaled, t1 - s.t);
+    s.odom = o1;
+    s.t = t1;
+  }
+}
+
+MclFrameResult MclLocalizer::step() {
+  if (done()) throw Error("localize: no frame left to process");
+  const auto tStart = Clock::now();
+  MclState& s = filter_.state();
+  const std::size_t k = s.next_frame;
+  const Frame& f = data_.frame(k);
+  MclFrameResult res;
+  res.frame = k;
+  if (!s.initialized) {
+    const MclState keep = s;  // the rng state and bookkeeping survive init
+    if (global_) {
+      filter_.initGlobal(bounds_);
+    } else {
+      const Pose2 start = f.ground_truth ? *f.ground_truth : f.odometry;
+      filter_.initTracking(start);
+    }
+    s.t = f.t;
+    s.odom = odometryAt(f.t);
+    s.initialized = true;
+    s.next_frame = keep.next_frame;
+  }
+
+  // Observations in groups of equal time, each processed at its own time.
+  const auto& obs = f.bearings;
+  res.observations = static_cast<int>(obs.size());
+  std::vector<MclBearing> injectFrom;  // matched observations, for sensor resetting
+  std::size_t g = 0;
+  while (g < obs.size()) {
+    std::size_t h = g + 1;
+    while (h < obs.size() && obs[h].t - obs[g].t <= 1e-9) ++h;
+    auto t0 = Clock::now();
+    propagateTo(obs[g].t);
+    res.timing.predict_ms += msSince(t0);
+
+    t0 = Clock::now();
+    std::vector<MclBearing> z;
+    std::vector<MclPair> pairs;
+    if (o_.mcl_association == "ids") {
+      for (std::size_t j = g; j < h; ++j) {
+        if (obs[j].landmark_id < 0) continue;
+        const Landmark* l = map_.find(obs[j].landmark_id);
+        if (!l) continue;
+        z.push_back({obs[j].bearing_rad, l->position.head<2>()});
+        MclPair p;
+        p.observation = static_cast<int>(j);
+        p.landmark_id = l->id;
+        p.true_landmark_id = obs[j].landmark_id;
+        p.measured = obs[j].bearing_rad;
+        pairs.push_back(p);
+      }
+    } else {
+      // Ids dropped: Hungarian on the normalised bearing innovation.
+      const std::vector<double> w = filter_.normalizedWeights();
+      const std::size_t L = map_.landmarks.size(), M = h - g;
+      CostMatrix C(static_cast<Eigen::Index>(L), static_cast<Eigen::Index>(M));
+      C.setConstant(kForbiddenCost);
+      const double sig2 = o_.mcl_bearing_sigma * o_.mcl_bearing_sigma;
+      for (std::size_t i = 0; i < L; ++i) {
+        double mu, var;
+        predictedBearingStats(s, w, sensor_, map_.landmarks[i].position.head<2>(), &mu, &var);
+        const double S = sig2 + var;
+        if (std::fabs(mu) > sensor_.fov_half_rad + 3.0 * std::sqrt(S)) continue;
+        for (std::size_t j = 0; j < M; ++j) {
+          const double e = wrapPi(obs[g + j].bearing_rad - mu);
+          const double c = e * e / S;
+          if (c <= o_.mcl_assoc_gate_chi2)
+            C(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = c;
+        }
+      }
+      AssignmentOptions ao;
+      ao.row_unmatched_cost = 0.0;
+      ao.col_unmatched_cost = o_.mcl_assoc_gate_chi2;
+      const AssignmentResult ar = solveAssignment(C, ao);
+      for (std::size_t j = 0; j < M; ++j) {
+        const int i = ar.col_to_row[j];
+        if (i < 0) continue;
+        const Landmark& l = map_.landmarks[static_cast<std::size_t>(i)];
+        z.push_back({obs[g + j].bearing_rad, l.position.head<2>()});
+        MclPair p;
+        p.observation = static_cast<int>(g + j);
+        p.landmark_id = l.id;
+        p.true_landmark_id = obs[g + j].landmark_id;
+        p.measured = obs[g + j].bearing_rad;
+        p.cost = C(i, static_cast<Eigen::Index>(j));
+        pairs.push_back(p);
+      }
+    }
+    res.timing.associate_ms += msSince(t0);
+
+    t0 = Clock::now();
+    const std::vector<double> lik = filter_.updateBearings(z, sensor_);
+    res.timing.update_ms += msSince(t0);
+    for (std::size_t q = 0; q < pairs.size(); ++q) {
+      pairs[q].likelihood = lik[q];
+      res.pairs.push_back(pairs[q]);
+    }
+    for (const auto& b : z) injectFrom.push_back(b);
+    if (!z.empty()) res.updated = true;
+    g = h;
+  }
+  auto t0 = Clock::now();
+  propagateTo(f.t);
+  res.timing.predict_ms += msSince(t0);
+
+  if (keepParticles_) {
+    res.particles_before = s.particles;
+    res.weights_before = filter_.normalizedWeights();
+  }
+  res.n_eff = filter_.nEff();
+  res.n_eff_ratio = s.particles.empty() ? 0.0 : res.n_eff / static_cast<double>(s.particles.size());
+  // The estimate is taken before resampling (resampling only adds noise to it).
+  res.estimate = filter_.estimate();
+
+  t0 = Clock::now();
+  const double rMin = o_.mcl_inject_range_min, rMax = o_.mcl_inject_range_max;
+  const BearingSensor& bs = sensor_;
+  auto inject = [&](Rng& r, Pose2* q) {
+    if (o_.mcl_inject_mode != "observation" || injectFrom.empty()) return false;
+    const MclBearing& b = injectFrom[r.below(injectFrom.size())];
+    const double range = r.uniform(rMin, rMax);
+    const double phi = r.uniform(0.0, kTwoPi);
+    const double px = b.landmark.x() + range * std::cos(phi);
+    const double py = b.landmark.y() + range * std::sin(phi);
+    // Direction robot -> landmark in the x-axis convention, minus the bearing, is the
+    // sensor axis; beta = axis - pi/2 - yaw.
+    const double dir = std::atan2(b.landmark.y() - py, b.landmark.x() - px);
+    const double beta = wrapTwoPi(dir - b.bearing_rad - 0.5 * kPi - bs.yaw_rad);
+    *q = {px, py, beta};
+    return true;
+  };
+  int injected = 0;
+  res.resampled = filter_.finishFrame(bounds_, inject, &injected);
+  res.injected = injected;
+  res.timing.resample_ms = msSince(t0);
+  res.w_slow = s.w_slow;
+  res.w_fast = s.w_fast;
+  res.particle_count = s.particles.size();
+  if (keepParticles_) {
+    res.particles_after = s.particles;
+    res.weights_after = filter_.normalizedWeights();
+  }
+  res.t = s.t;
+  for (auto& p : res.pairs) p.predicted = sensor_.bearing(res.estimate.mean,
+                                                          map_.find(p.landmark_id)->position.head<2>());
+  res.ground_truth = trackAt(data_.groundTruthTrack(), res.t);
+  if (!res.ground_truth && std::fabs(res.t - f.t) < 1e-9) res.ground_truth = f.ground_truth;
+  s.next_frame = k + 1;
+  res.timing.total_ms = msSince(tStart);
+  return res;
+}
+
+MclRunSummary runLocalization(MclLocalizer& loc,
+                              const std::function<bool(std::size_t, std::size_t)>& progress) {
+  MclRunSummary s;
+  double se = 0.0;
+  long ne = 0;
+  std::size_t total = loc.nextFrame();
+  while (!loc.done()) {
+    const MclFrameResult r = loc.step();
+    ++total;
+    s.t.push_back(r.t);
+    s.estimate.push_back(r.estimate.mean);
+    double e = std::numeric_limits<double>::quiet_NaN();
+    if (r.ground_truth) {
+      e = std::hypot(r.estimate.mean.x - r.ground_truth->x, r.estimate.mean.y - r.ground_truth->y);
+      se += e * e;
+      ++ne;
+    }
+    s.error_m.push_back(e);
+    s.n_eff_ratio.push_back(r.n_eff_ratio);
+    s.total_ms.push_back(r.timing.total_ms);
+    for (const auto& p : r.pairs) {
+      ++s.associations;
+      if (p.landmark_id == p.true_landmark_id) ++s.associations_correct;
+    }
+    if (progress && !progress(r.frame + 1, total)) break;
+  }
+  s.rmse_m = ne ? std::sqrt(se / static_cast<double>(ne)) : std::numeric_limits<double>::quiet_NaN();
+  return s;
+}
+
+double rmseFrom(const MclRunSummary& s, std::size_t from) {
+  double se = 0.0;
+  long n = 0;
+  for (std::size_t k = from; k < s.error_m.size(); ++k) {
+    if (std::isnan(s.error_m[k])) continue;
+    se += s.error_m[k] * s.error_m[k];
+    ++n;
+  }
+  return n ? std::sqrt(se / static_cast<double>(n)) : std::numeric_limits<double>::quiet_NaN();
+}
+
+long lockOnFrame(const MclRunSummary& s, double thresh_m, double hold_s) {
+  const std::size_t n = s.error_m.size();
+  std::size_t start = 0;
+  bool in = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    const bool ok = !std::isnan(s.error_m[k]) && s.error_m[k] < thresh_m;
+    if (!ok) {
+      in = false;
+      continue;
+    }
+    if (!in) {
+      in = true;
+      start = k;
+    }
+    if (s.t[k] - s.t[start] >= hold_s) return static_cast<long>(start);
+  }
+  return -1;
+}
+
+}  // namespace monoscope
