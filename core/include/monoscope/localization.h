@@ -78,7 +78,7 @@
 #include "monoscope/rng.h"
 
 #define MONOSCOPE_MCL_PARAMS(REAL, INT, BOOL, CHOICE)                                          \
-  INT(mcl_particles, 5000, 10, 2000000, "",                                                    \
+  INT(mcl_particles, 5000, 1, 2000000, "",                                                    \
       "MCL: number of particles (the maximum when KLD-sampling is on)")                       \
   INT(mcl_threads, 2, 1, 64, "", "MCL: worker threads for the motion and observation updates") \
   REAL(mcl_bearing_sigma, 0.03, 1e-5, 3.0, "rad",                                              \
@@ -335,8 +335,8 @@ class MclLocalizer {
 
 // A synthetic bearing-only log (MemoryDataset) for the demo, tests and benchmarks: a robot
 // driving laps of a rounded rectangle in an 8 m x 6 m room with `landmarks` landmarks on its
-// walls, odometry with noise (FSR components: 5% of the forward step, 5% of the rotation,
-// 0.02 rad per metre), bearings of the landmarks in a +-0.6 rad field of view at rate_hz with
+// walls, odometry with a bias (3% long, 0.03 rad per metre of turn drift) and noise (FSR
+// components: 5% of the forward step, 5% of the rotation, 0.02 rad per metre), bearings of the landmarks in a +-0.6 rad field of view at rate_hz with
 // sigma_rad noise and, when clutter > 0, that many spurious bearings per frame with
 // landmark_id = -1. With kidnap_t_s > 0 the robot is teleported at that time: from then on
 // its true path is the planned one turned by kidnap_dbeta about the room's centre, while the

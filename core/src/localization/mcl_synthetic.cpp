@@ -63,9 +63,10 @@ std::unique_ptr<MemoryDataset> makeSyntheticBearingLog(const SyntheticLogOptions
     const Pose2 planned = plannedPose(t);
     if (k > 0) {
       const FsrStep st = decomposeFsr(prevPlanned, planned);
-      const double f = st.forward_m + rng.gaussian(0.05 * std::fabs(st.forward_m));
+      const double f = 1.03 * st.forward_m + rng.gaussian(0.05 * std::fabs(st.forward_m));
       const double sd = st.side_m + rng.gaussian(0.05 * std::fabs(st.forward_m));
-      const double r = st.rot_rad + rng.gaussian(0.05 * std::fabs(st.rot_rad)) +
+      const double r = st.rot_rad + 0.03 * std::fabs(st.forward_m) +
+                       rng.gaussian(0.05 * std::fabs(st.rot_rad)) +
                        rng.gaussian(0.02 * std::fabs(st.forward_m));
       odom = odom.compose(sd, f, r);
     }
