@@ -4,6 +4,8 @@
 
 #include "monoscope/dataset.h"
 #include "monoscope/evaluation.h"
+#include "monoscope/localization.h"
+#include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
 #include "monoscope/simulator.h"
@@ -30,6 +32,8 @@ const ParamTable& ParamTable::global() {
       DatasetOptions::paramModule(),
       SimulatorOptions::paramModule(),
       EvaluationOptions::paramModule(),
+      MatchOptions::paramModule(),
+      MclOptions::paramModule(),
   });
   return table;
 }
