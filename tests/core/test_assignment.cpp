@@ -323,3 +323,46 @@ TEST(Assignment, EmptyAndTrivialMatrices) {
   one(0, 0) = kInf;
   EXPECT_EQ(solveAssignment(one).matched, 0);
 }
+
+TEST(AssignmentCli, PrintsTotalThenPairsAndNamesFileAndLineOnErrors) {
+  const std::string dir = test::tempDir("assign_cli");
+  {
+    std::ofstream f(dir + "/c.txt");
+    f << "# a 3 x 4 cost matrix\n4 1 3 inf\n2 0 5 3\n\n3 2 2 inf\n";
+  }
+  const auto r = test::runCommand(test::cliPath() + " assign " + dir + "/c.txt");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.out, "5\n0 1\n1 0\n2 2\n");
+  // With unmatched costs the expensive pairs are dropped and their costs counted.
+  const auto u = test::runCommand(test::cliPath() + " assign " + dir +
+                                  "/c.txt --row-unmatched 0.5 --col-unmatched 0.5");
+  ASSERT_EQ(u.exitCode, 0) << u.err;
+  // Only (1, 1) costs less than 0.5 + 0.5; the other 2 rows and 3 columns cost 0.5 each.
+  EXPECT_EQ(u.out, "2.5\n1 1\n");
+  {
+    std::ofstream f(dir + "/bad.txt");
+    f << "1 2 3\n4 5 6\n7 8\n";
+  }
+  const auto b = test::runCommand(test::cliPath() + " assign " + dir + "/bad.txt");
+  EXPECT_EQ(b.exitCode, 1);
+  EXPECT_NE(b.err.find(dir + "/bad.txt:3: row has 2 entries, the first row has 3"), std::string::npos) << b.err;
+  {
+    std::ofstream f(dir + "/nan.txt");
+    f << "1 2\n4 nan\n";
+  }
+  const auto n = test::runCommand(test::cliPath() + " assign " + dir + "/nan.txt");
+  EXPECT_EQ(n.exitCode, 1);
+  EXPECT_NE(n.err.find(dir + "/nan.txt:2: NaN cost in column 1"), std::string::npos) << n.err;
+  {
+    std::ofstream f(dir + "/word.txt");
+    f << "1 x\n";
+  }
+  const auto w = test::runCommand(test::cliPath() + " assign " + dir + "/word.txt");
+  EXPECT_NE(w.err.find("word.txt:1: 'x' is not a number"), std::string::npos) << w.err;
+  {
+    std::ofstream f(dir + "/empty.txt");
+  }
+  const auto e = test::runCommand(test::cliPath() + " assign " + dir + "/empty.txt");
+  EXPECT_EQ(e.exitCode, 0);
+  EXPECT_EQ(e.out, "0\n");
+}

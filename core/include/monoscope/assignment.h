@@ -35,6 +35,7 @@
 #pragma once
 
 #include <limits>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -83,5 +84,11 @@ AssignmentResult solveAssignment(const CostMatrix& cost, const AssignmentOptions
 // The same on a row-major buffer of rows x cols doubles.
 AssignmentResult solveAssignment(const double* cost, int rows, int cols,
                                  const AssignmentOptions& options = {});
+
+// Reads a cost matrix from whitespace-separated text: one row per line, every row with the
+// same number of entries; "inf" (or "+inf", "infinity") marks a forbidden pair; blank lines
+// and lines starting with '#' are skipped; an empty file is a 0 x 0 matrix. Throws Error
+// "path:line: ..." for a malformed number, NaN, -inf or a row of the wrong length.
+CostMatrix readCostMatrixText(const std::string& path);
 
 }  // namespace monoscope

@@ -55,8 +55,12 @@ struct ImageFeatures {
 };
 
 // OpenCV's SIFT (features2d) on the grey image at `path`, keeping at most max_features.
-// Throws Error when the image cannot be read.
-ImageFeatures extractSiftFeatures(const std::string& path, int max_features);
+// SIFT emits one keypoint per dominant orientation, so about a fifth of its keypoints share
+// their location with another; a landmark is one physical point, so with one_per_location
+// only the strongest response per location is kept (ties: the first). Throws Error when the
+// image cannot be read.
+ImageFeatures extractSiftFeatures(const std::string& path, int max_features,
+                                  bool one_per_location = true);
 
 struct PairEvalOptions {
   double sigma_px = 5.0;       // standard deviation of the prediction noise, each axis

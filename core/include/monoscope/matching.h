@@ -46,7 +46,7 @@
          "neighbour; ratio = Lowe's ratio test; mutual = mutual nearest neighbours")            \
   REAL(match_w_desc, 1.0, 0.0, 1000.0, "cost/L2",                                              \
        "Weight of the descriptor term: cost per unit of L2 distance between descriptors")      \
-  REAL(match_w_space, 0.02, 0.0, 1000.0, "cost/chi2",                                           \
+  REAL(match_w_space, 0.05, 0.0, 1000.0, "cost/chi2",                                           \
        "Weight of the spatial term: cost per unit of squared Mahalanobis distance between "     \
        "a feature and a landmark's predicted projection")                                       \
   REAL(match_gate_chi2, 9.21, 0.0, 1.0e6, "chi2 (2 dof)",                                      \

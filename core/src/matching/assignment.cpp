@@ -2,7 +2,10 @@
 #include "monoscope/assignment.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <numeric>
 #include <sstream>
 
@@ -610,6 +613,43 @@ AssignmentResult solveAssignment(const double* data, int n, int m,
     if (std::isfinite(u)) res.total_cost += u; else ++res.unmatched_must_match;
   }
   return res;
+}
+
+CostMatrix readCostMatrixText(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw Error(path + ": cannot open cost matrix file");
+  std::vector<double> values;
+  long cols = -1, rows = 0, lineNo = 0;
+  std::string line;
+  while (std::getline(f, line)) {
+    ++lineNo;
+    std::istringstream is(line);
+    std::string tok;
+    long count = 0;
+    while (is >> tok) {
+      if (count == 0 && tok[0] == '#') break;
+      errno = 0;
+      char* end = nullptr;
+      const double v = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != '\0')
+        throw Error(fileLineMessage(path, lineNo, "'" + tok + "' is not a number (use inf for a forbidden pair)"));
+      if (std::isnan(v)) throw Error(fileLineMessage(path, lineNo, "NaN cost in column " + std::to_string(count)));
+      if (v == -kInf) throw Error(fileLineMessage(path, lineNo, "-inf cost in column " + std::to_string(count) + "; costs must be finite or inf (forbidden)"));
+      values.push_back(v);
+      ++count;
+    }
+    if (count == 0) continue;
+    if (cols >= 0 && count != cols)
+      throw Error(fileLineMessage(path, lineNo, "row has " + std::to_string(count) +
+                                                    " entries, the first row has " + std::to_string(cols)));
+    cols = count;
+    ++rows;
+  }
+  if (f.bad()) throw Error(path + ": read error");
+  if (rows == 0) return CostMatrix(0, 0);
+  CostMatrix c(rows, cols);
+  std::copy(values.begin(), values.end(), c.data());
+  return c;
 }
 
 }  // namespace monoscope

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
+#include <Eigen/Dense>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -81,7 +83,8 @@ MatchScore scoreMatches(const MatchResult& r, const std::vector<Eigen::Vector2d>
   return s;
 }
 
-ImageFeatures extractSiftFeatures(const std::string& path, int max_features) {
+ImageFeatures extractSiftFeatures(const std::string& path, int max_features,
+                                  bool one_per_location) {
   const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw Error(path + ": cannot read image");
   if (max_features < 1) throw Error("extractSiftFeatures: max_features must be >= 1");
@@ -92,6 +95,27 @@ ImageFeatures extractSiftFeatures(const std::string& path, int max_features) {
   sift->detectAndCompute(img, cv::noArray(), f.keypoints, f.descriptors);
   if (f.descriptors.empty()) f.descriptors = cv::Mat(0, 128, CV_32F);
   if (f.descriptors.type() != CV_32F) f.descriptors.convertTo(f.descriptors, CV_32F);
+  if (one_per_location && !f.keypoints.empty()) {
+    std::map<std::pair<float, float>, int> best;  // location -> keypoint index
+    for (int k = 0; k < static_cast<int>(f.keypoints.size()); ++k) {
+      const auto& kp = f.keypoints[static_cast<std::size_t>(k)];
+      auto [it, fresh] = best.emplace(std::make_pair(kp.pt.x, kp.pt.y), k);
+      if (!fresh && kp.response > f.keypoints[static_cast<std::size_t>(it->second)].response) it->second = k;
+    }
+    std::vector<int> keep;
+    for (int k = 0; k < static_cast<int>(f.keypoints.size()); ++k) {
+      const auto& kp = f.keypoints[static_cast<std::size_t>(k)];
+      if (best[std::make_pair(kp.pt.x, kp.pt.y)] == k) keep.push_back(k);
+    }
+    std::vector<cv::KeyPoint> kps;
+    cv::Mat desc(static_cast<int>(keep.size()), f.descriptors.cols, CV_32F);
+    for (std::size_t r = 0; r < keep.size(); ++r) {
+      kps.push_back(f.keypoints[static_cast<std::size_t>(keep[r])]);
+      f.descriptors.row(keep[r]).copyTo(desc.row(static_cast<int>(r)));
+    }
+    f.keypoints.swap(kps);
+    f.descriptors = desc;
+  }
   return f;
 }
 

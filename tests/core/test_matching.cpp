@@ -1,0 +1,295 @@
+// Feature matching: the cost and its gates, the Hungarian matcher against the baselines on
+// constructed cases, input errors, and the Oxford claim (graf, boat, bikes 1->2).
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "monoscope/error.h"
+#include "monoscope/match_eval.h"
+#include "monoscope/matching.h"
+#include "monoscope/params.h"
+#include "test_support.h"
+
+using namespace monoscope;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+cv::Mat descRows(const std::vector<std::vector<float>>& rows) {
+  cv::Mat m(static_cast<int>(rows.size()), static_cast<int>(rows.at(0).size()), CV_32F);
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) m.at<float>(r, c) = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+  return m;
+}
+
+// Two landmarks with the SAME descriptor, predicted at (100, 100) and (200, 100); two features
+// with that descriptor at (201, 101) and (99, 99), and one far-away feature.
+MatchInput twinInput() {
+  MatchInput in;
+  in.landmark_desc = descRows({{1, 0, 0}, {1, 0, 0}});
+  in.feature_desc = descRows({{1, 0.05f, 0}, {1, 0, 0.05f}, {0, 1, 0}});
+  in.predicted_px = {{100, 100}, {200, 100}};
+  in.innovation_cov_px2 = {Eigen::Matrix2d::Identity() * 4.0, Eigen::Matrix2d::Identity() * 4.0};
+  in.feature_px = {{201, 101}, {99, 99}, {400, 300}};
+  return in;
+}
+
+MatchOptions withMatcher(const std::string& m) {
+  MatchOptions o;
+  o.match_matcher = m;
+  return o;
+}
+
+}  // namespace
+
+TEST(Matching, CostIsWeightedDescriptorPlusMahalanobisAndGatesAreMarked) {
+  MatchInput in = twinInput();
+  in.innovation_cov_px2[1] << 4.0, 1.0, 1.0, 9.0;  // a full covariance
+  MatchOptions o = withMatcher("hungarian");
+  o.match_w_desc = 2.0;
+  o.match_w_space = 0.3;
+  const MatchResult r = matchFeatures(in, o);
+  ASSERT_EQ(r.landmarks, 2);
+  ASSERT_EQ(r.features, 3);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector2d e = in.feature_px[static_cast<std::size_t>(j)] - in.predicted_px[static_cast<std::size_t>(i)];
+      const double m2 = e.dot(in.innovation_cov_px2[static_cast<std::size_t>(i)].inverse() * e);
+      EXPECT_NEAR(r.mahal2(i, j), m2, 1e-9);
+      const cv::Mat a = in.landmark_desc.row(i) / cv::norm(in.landmark_desc.row(i));
+      const cv::Mat b = in.feature_desc.row(j) / cv::norm(in.feature_desc.row(j));
+      EXPECT_NEAR(r.desc_dist(i, j), cv::norm(a - b), 1e-6);
+      if (m2 > o.match_gate_chi2) {
+        EXPECT_EQ(r.gateAt(i, j), GateStatus::OutsideGate);
+        EXPECT_EQ(r.cost(i, j), kInf);
+      } else {
+        EXPECT_EQ(r.gateAt(i, j), GateStatus::Allowed);
+        EXPECT_NEAR(r.cost(i, j), 2.0 * r.desc_dist(i, j) + 0.3 * m2, 1e-9);
+      }
+    }
+  EXPECT_EQ(r.gateAt(0, 2), GateStatus::OutsideGate);
+  EXPECT_EQ(r.gateAt(0, 0), GateStatus::OutsideGate);
+}
+
+TEST(Matching, SpatialTermResolvesIdenticalDescriptorsWhereDescriptorsAloneCannot) {
+  const MatchInput in = twinInput();
+  const MatchResult h = matchFeatures(in, withMatcher("hungarian"));
+  ASSERT_EQ(h.matches.size(), 2u);
+  EXPECT_EQ(h.landmark_to_feature[0], 1);  // (100, 100) -> (99, 99)
+  EXPECT_EQ(h.landmark_to_feature[1], 0);  // (200, 100) -> (201, 101)
+  EXPECT_TRUE(h.featureIsNewCandidate(2));
+  EXPECT_FALSE(h.landmarkUnmatched(0));
+  EXPECT_NEAR(h.total_cost, h.matches[0].cost + h.matches[1].cost + 0.5 * h.nonmatch_cost, 1e-12);
+  // Descriptors only: both landmarks look the same, and nn sends both to one feature.
+  const MatchResult nn = matchFeatures(in, withMatcher("nn"));
+  ASSERT_EQ(nn.matches.size(), 2u);
+  EXPECT_EQ(nn.matches[0].feature, nn.matches[1].feature);
+  EXPECT_EQ(nn.feature_to_landmark[static_cast<std::size_t>(nn.matches[0].feature)], 0);  // lowest index on ties
+  // Mutual keeps only one of them; the ratio test rejects both (d1 close to d2).
+  EXPECT_EQ(matchFeatures(in, withMatcher("mutual")).matches.size(), 1u);
+  EXPECT_EQ(matchFeatures(in, withMatcher("ratio")).matches.size(), 0u);
+  // The descriptor-only Hungarian is one-to-one but blind to position: total descriptor cost
+  // is the same either way, so at least one of its pairs is far from its prediction.
+  const MatchResult hd = matchFeatures(in, withMatcher("hungarian-desc"));
+  EXPECT_EQ(hd.matches.size(), 2u);
+  EXPECT_EQ(hd.mahal2.size(), 6);  // spatial input is kept for display even when unused
+}
+
+TEST(Matching, LaplacianSignsForbidOnlyWhenBothKnownAndDifferent) {
+  MatchInput in = twinInput();
+  in.landmark_sign = {+1, 0};
+  in.feature_sign = {-1, -1, +1};
+  const MatchResult r = matchFeatures(in, withMatcher("hungarian"));
+  EXPECT_EQ(r.gateAt(0, 1), GateStatus::SignMismatch);  // +1 vs -1
+  EXPECT_EQ(r.gateAt(0, 2), GateStatus::OutsideGate);   // same sign, but far
+  EXPECT_EQ(r.gateAt(1, 0), GateStatus::Allowed);       // 0 = unknown never forbids
+  EXPECT_EQ(r.landmark_to_feature[0], -1);              // its only gated-in feature is forbidden
+  EXPECT_EQ(r.landmark_to_feature[1], 0);
+  const MatchResult nn = matchFeatures(in, withMatcher("nn"));
+  EXPECT_EQ(nn.gateAt(0, 1), GateStatus::SignMismatch);  // baselines honour the sign too
+  EXPECT_EQ(nn.landmark_to_feature[0], 2);
+}
+
+TEST(Matching, NonMatchCostLeavesExpensivePairsUnmatched) {
+  MatchInput in = twinInput();
+  MatchOptions o = withMatcher("hungarian");
+  o.match_nonmatch_cost = 1e-3;  // below every pair's cost
+  const MatchResult r = matchFeatures(in, o);
+  EXPECT_TRUE(r.matches.empty());
+  EXPECT_NEAR(r.total_cost, 5 * 0.5e-3, 1e-15);  // 2 landmarks + 3 features unmatched
+  for (int j = 0; j < 3; ++j) EXPECT_TRUE(r.featureIsNewCandidate(j));
+}
+
+TEST(Matching, BadInputGivesClearErrors) {
+  auto expectError = [](const MatchInput& in, const std::string& matcher, const std::string& part) {
+    try {
+      matchFeatures(in, withMatcher(matcher));
+      ADD_FAILURE() << "accepted: " << part;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  MatchInput a = twinInput();
+  a.innovation_cov_px2[1] << 1.0, 2.0, 2.0, 1.0;  // indefinite
+  expectError(a, "hungarian", "landmark 1: innovation covariance is not symmetric positive definite");
+  MatchInput b = twinInput();
+  b.feature_px.pop_back();
+  expectError(b, "hungarian", "feature_px has 2 entries for 3 features");
+  MatchInput c = twinInput();
+  c.predicted_px.clear();
+  c.innovation_cov_px2.clear();
+  c.feature_px.clear();
+  expectError(c, "hungarian", "needs predicted_px");
+  EXPECT_NO_THROW(matchFeatures(c, withMatcher("hungarian-desc")));
+  MatchInput d = twinInput();
+  d.feature_sign = {1, 2, 0};
+  expectError(d, "nn", "feature 1: Laplacian sign must be -1, 0 or +1");
+  MatchInput e = twinInput();
+  e.feature_desc.convertTo(e.feature_desc, CV_8U);
+  expectError(e, "nn", "must be CV_32F");
+  MatchInput f = twinInput();
+  f.predicted_px[0].x() = std::numeric_limits<double>::quiet_NaN();
+  expectError(f, "hungarian", "landmark 0: predicted position is not finite");
+  MatchOptions bad = withMatcher("nn");
+  bad.match_ratio = 2.0;
+  EXPECT_THROW(matchFeatures(twinInput(), bad), Error);
+}
+
+TEST(Matching, ParametersAreInTheGlobalTable) {
+  const ParamSet p;
+  EXPECT_EQ(p.choice("match_matcher"), "hungarian");
+  const MatchOptions o = MatchOptions::fromParams(p);
+  EXPECT_EQ(o.match_gate_chi2, MatchOptions{}.match_gate_chi2);
+  const ParamDef* d = p.table().find("match_w_space");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->unit, "cost/chi2");
+  EXPECT_EQ(matcherNames().size(), 5u);
+}
+
+// ---- Oxford: precision and recall against the homography's truth ----
+
+namespace {
+
+struct PairData {
+  PairInput in;
+  Eigen::Matrix3d H;
+};
+
+PairData loadPair(const std::string& seq, const std::string& ext) {
+  const std::string dir = test::sharedDataDir() + "/oxford/" + seq;
+  const ImageFeatures a = extractSiftFeatures(dir + "/img1." + ext, 1000);
+  const ImageFeatures b = extractSiftFeatures(dir + "/img2." + ext, 1000);
+  PairData p;
+  p.H = readHomography(dir + "/H1to2p");
+  p.in = makePairInput(a, b, p.H, PairEvalOptions{});  // sigma 5 px, seed 42
+  return p;
+}
+
+MatchScore score(const PairData& p, const MatchOptions& o) {
+  const MatchResult r = matchFeatures(p.in.input, o);
+  return scoreMatches(r, p.in.landmark_px, p.in.input.feature_px, p.H, 3.0);
+}
+
+// The claim: for every operating point of every baseline (nn, mutual; ratio for thresholds
+// 0.7, 0.8 (Lowe's) and 0.9; hungarian-desc for non-match costs 0.6 .. 1.4), some operating
+// point of the
+// Hungarian matcher with the spatial term (default weights and gate, non-match cost from
+// 0.3 to 1.6) has equal or better recall AND strictly higher precision.
+// Not claimed: the ratio test at 0.6, which on graf and boat 1->2 stays 0.3 to 0.6 points of
+// precision above the Hungarian at equal recall (docs/matching.md gives the numbers).
+void checkClaim(const std::string& seq, const std::string& ext) {
+  const PairData p = loadPair(seq, ext);
+  std::vector<MatchScore> curve;
+  for (double nm = 0.3; nm <= 1.6 + 1e-9; nm += 0.05) {
+    MatchOptions o = withMatcher("hungarian");
+    o.match_nonmatch_cost = nm;
+    curve.push_back(score(p, o));
+  }
+  struct Point {
+    std::string name;
+    MatchOptions o;
+  };
+  std::vector<Point> baselines = {{"nn", withMatcher("nn")}, {"mutual", withMatcher("mutual")}};
+  for (double t : {0.7, 0.8, 0.9}) {
+    Point b{"ratio " + std::to_string(t), withMatcher("ratio")};
+    b.o.match_ratio = t;
+    baselines.push_back(b);
+  }
+  for (double nm : {0.6, 0.8, 1.0, 1.2, 1.4}) {
+    Point b{"hungarian-desc " + std::to_string(nm), withMatcher("hungarian-desc")};
+    b.o.match_nonmatch_cost = nm;
+    baselines.push_back(b);
+  }
+  // The default operating point alone already beats nn, mutual and ratio 0.8 on precision.
+  const MatchScore def = score(p, withMatcher("hungarian"));
+  for (const Point& b : baselines) {
+    const MatchScore s = score(p, b.o);
+    bool dominated = false;
+    double bestPrecisionAtRecall = 0.0;
+    for (const MatchScore& h : curve)
+      if (h.recall >= s.recall) {
+        bestPrecisionAtRecall = std::max(bestPrecisionAtRecall, h.precision);
+        dominated = dominated || h.precision > s.precision;
+      }
+    EXPECT_TRUE(dominated) << seq << " 1->2: baseline " << b.name << " precision " << s.precision
+                           << " recall " << s.recall
+                           << "; best Hungarian precision at equal or better recall "
+                           << bestPrecisionAtRecall;
+    if (b.name == "nn" || b.name == "mutual" || b.name == "ratio 0.800000") {
+      EXPECT_GT(def.precision, s.precision) << seq << " default hungarian vs " << b.name;
+    }
+  }
+  EXPECT_GT(def.recall, 0.6) << seq;
+  EXPECT_GT(def.precision, 0.85) << seq;
+}
+
+}  // namespace
+
+TEST(MatchingOxford, HungarianWithSpatialTermBeatsEveryBaselineOnGraf12) {
+  MONOSCOPE_REQUIRE_SHARED_DATA("oxford/graf");
+  checkClaim("graf", "ppm");
+}
+
+TEST(MatchingOxford, HungarianWithSpatialTermBeatsEveryBaselineOnBoat12) {
+  MONOSCOPE_REQUIRE_SHARED_DATA("oxford/boat");
+  checkClaim("boat", "pgm");
+}
+
+TEST(MatchingOxford, HungarianWithSpatialTermBeatsEveryBaselineOnBikes12) {
+  MONOSCOPE_REQUIRE_SHARED_DATA("oxford/bikes");
+  checkClaim("bikes", "ppm");
+}
+
+TEST(MatchingOxford, SameSeedSameMatches) {
+  MONOSCOPE_REQUIRE_SHARED_DATA("oxford/boat");
+  const PairData p = loadPair("boat", "pgm");
+  const PairData q = loadPair("boat", "pgm");
+  const MatchResult a = matchFeatures(p.in.input, withMatcher("hungarian"));
+  const MatchResult b = matchFeatures(q.in.input, withMatcher("hungarian"));
+  EXPECT_EQ(a.landmark_to_feature, b.landmark_to_feature);
+  EXPECT_EQ(a.total_cost, b.total_cost);
+  EXPECT_GT(a.components, 1);  // the gate splits the problem
+}
+
+// ---- CLI ----
+
+TEST(MatchingCli, MatchPrintsMatchesAndScore) {
+  MONOSCOPE_REQUIRE_SHARED_DATA("oxford/boat");
+  const std::string dir = test::sharedDataDir() + "/oxford/boat";
+  const auto r = test::runCommand(test::cliPath() + " match --matcher hungarian " + dir +
+                                  "/img1.pgm " + dir + "/img2.pgm --homography " + dir +
+                                  "/H1to2p --sigma 5");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("# kp_a kp_b xa ya xb yb cost desc_dist mahal2"), std::string::npos);
+  EXPECT_NE(r.out.find("matcher hungarian precision 0."), std::string::npos) << r.out;
+  const auto bad = test::runCommand(test::cliPath() + " match --matcher greedy a b");
+  EXPECT_EQ(bad.exitCode, 2);
+  const auto missing = test::runCommand(test::cliPath() + " match " + dir + "/nope.pgm " + dir + "/img2.pgm");
+  EXPECT_EQ(missing.exitCode, 1);
+  EXPECT_NE(missing.err.find("nope.pgm: cannot read image"), std::string::npos) << missing.err;
+}
