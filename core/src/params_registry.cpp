@@ -2,6 +2,7 @@
 // A new module adds its Options::paramModule() here (one line) and nothing else.
 #include "monoscope/params.h"
 
+#include "monoscope/features.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
 
@@ -24,6 +25,8 @@ const ParamTable& ParamTable::global() {
       generalModule(),
       MotionOptions::paramModule(),
       PreviewOptions::paramModule(),
+      FeaturesOptions::paramModule(),
+      SurfOptions::paramModule(),
   });
   return table;
 }

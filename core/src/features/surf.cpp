@@ -1,0 +1,514 @@
+// SURF and U-SURF: detector (Fast-Hessian), orientation and descriptor. See features.h for
+// the method and the conventions.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+
+#include <opencv2/core.hpp>
+
+#include "features/surf_internal.h"
+#include "monoscope/error.h"
+#include "monoscope/features.h"
+
+namespace monoscope {
+
+using surf_detail::Integral;
+using surf_detail::LayerGeom;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr float kPi = 3.14159265358979323846f;
+constexpr int kBandRows = 32;          // NMS rows of one detection task
+constexpr float kMaxDescribeSize = 6000.0f;  // keeps every Haar box below 2^32/255 pixels
+// Each box-filter response is divided by 2L²/9, the area of one positive Dxx lobe in the
+// continuum limit: Bay's normalisation by the filter area L², times 4.5. Scale normalisation
+// is exact (∝ 1/L²) and thresholds land close to OpenCV-contrib's, which divides every lobe
+// by its own area (see features.h).
+constexpr float kResponseNorm = 4.5f;
+
+// ---------------------------------------------------------------- scale-space layout
+
+struct OctaveLayout {
+  int octave = 0;
+  int step = 1;
+  int gridRows = 0, gridCols = 0;
+  int inc = 6;                       // filter-size increment between layers
+  std::vector<LayerGeom> layers;     // intervals + 2
+  std::vector<int> rowLo, rowHi, colLo, colHi;  // grid range where each layer's filter fits
+};
+
+int ceilDiv(int a, int b) { return a >= 0 ? (a + b - 1) / b : -((-a) / b); }
+int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+std::vector<OctaveLayout> makeLayout(int w, int h, const SurfOptions& o) {
+  std::vector<OctaveLayout> out;
+  long base = 9;
+  for (int oc = 0; oc < o.surf_octaves; ++oc) {
+    OctaveLayout ol;
+    ol.octave = oc;
+    ol.step = o.surf_init_step << oc;
+    ol.inc = 6 << oc;
+    ol.gridRows = (h - 1) / ol.step + 1;
+    ol.gridCols = (w - 1) / ol.step + 1;
+    for (int k = 0; k < o.surf_intervals + 2; ++k) {
+      LayerGeom g;
+      g.L = static_cast<int>(base + static_cast<long>(k) * ol.inc);
+      g.lobe = g.L / 3;
+      g.invArea = kResponseNorm / (static_cast<float>(g.L) * static_cast<float>(g.L));
+      ol.layers.push_back(g);
+      const int hf = g.half();
+      ol.rowLo.push_back(ceilDiv(hf, ol.step));
+      ol.rowHi.push_back(floorDiv(h - 1 - hf, ol.step));
+      ol.colLo.push_back(ceilDiv(hf, ol.step));
+      ol.colHi.push_back(floorDiv(w - 1 - hf, ol.step));
+    }
+    out.push_back(ol);
+    base += static_cast<long>(o.surf_intervals - 1) * ol.inc;
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- detection
+
+struct BandTask {
+  int octave;
+  int r0, r1;  // NMS grid rows [r0, r1)
+};
+
+// Solves A x = b for a symmetric 3x3 A; false when (nearly) singular.
+bool solve3(const double A[3][3], const double b[3], double x[3]) {
+  const double c00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
+  const double c01 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
+  const double c02 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
+  const double det = A[0][0] * c00 + A[0][1] * c01 + A[0][2] * c02;
+  const double scale = std::fabs(A[0][0]) + std::fabs(A[1][1]) + std::fabs(A[2][2]);
+  if (!(std::fabs(det) > 1e-12 * scale * scale * scale) || !std::isfinite(det)) return false;
+  const double inv[3][3] = {
+      {c00, A[0][2] * A[2][1] - A[0][1] * A[2][2], A[0][1] * A[1][2] - A[0][2] * A[1][1]},
+      {c01, A[0][0] * A[2][2] - A[0][2] * A[2][0], A[0][2] * A[1][0] - A[0][0] * A[1][2]},
+      {c02, A[0][1] * A[2][0] - A[0][0] * A[2][1], A[0][0] * A[1][1] - A[0][1] * A[1][0]}};
+  for (int i = 0; i < 3; ++i)
+    x[i] = (inv[i][0] * b[0] + inv[i][1] * b[1] + inv[i][2] * b[2]) / det;
+  return true;
+}
+
+void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, float threshold,
+                const cv::Mat& mask, std::vector<cv::KeyPoint>* out) {
+  const int nl = static_cast<int>(ol.layers.size());
+  const int bandRows = t.r1 - t.r0 + 2;  // rows r0-1 .. r1
+  const int cols = ol.gridCols;
+  std::vector<float> buf(static_cast<std::size_t>(nl) * bandRows * cols, 0.0f);
+  auto row = [&](int k, int r) -> float* {
+    return buf.data() + (static_cast<std::size_t>(k) * bandRows + (r - (t.r0 - 1))) * cols;
+  };
+  // Layer kk is read by the NMS of layers max(1, kk−1) .. kk+1, whose widest domain (plus its
+  // one-sample ring) is where layer max(2, kk) fits: compute it there only.
+  for (int kk = 0; kk < nl; ++kk) {
+    const int ri = std::min(std::max(2, kk), nl - 1);
+    const int ra = std::max(t.r0 - 1, ol.rowLo[ri]), rb = std::min(t.r1, ol.rowHi[ri]);
+    const int c0 = ol.colLo[ri], n = ol.colHi[ri] - ol.colLo[ri] + 1;
+    if (n <= 0) continue;
+    for (int r = ra; r <= rb; ++r)
+      surf_detail::hessianRow(I, ol.layers[kk], r * ol.step, ol.step, c0, n, row(kk, r) + c0);
+  }
+  const float thr = std::max(threshold, 0.0f);
+  for (int k = 1; k + 1 < nl; ++k) {
+    const int dLo = ol.rowLo[k + 1] + 1, dHi = ol.rowHi[k + 1] - 1;
+    const int cLo = ol.colLo[k + 1] + 1, cHi = ol.colHi[k + 1] - 1;
+    if (dLo > dHi || cLo > cHi) continue;
+    const int ra = std::max(t.r0, dLo), rb = std::min(t.r1 - 1, dHi);
+    for (int r = ra; r <= rb; ++r) {
+      const float* m0 = row(k, r);
+      for (int c = cLo; c <= cHi; ++c) {
+        const float v = m0[c];
+        if (!(v > thr)) continue;
+        const float* a = row(k, r - 1);
+        const float* b = row(k, r + 1);
+        if (!(v > m0[c - 1] && v > m0[c + 1] && v > a[c - 1] && v > a[c] && v > a[c + 1] &&
+              v > b[c - 1] && v > b[c] && v > b[c + 1]))
+          continue;
+        bool isMax = true;
+        for (int kk = k - 1; kk <= k + 1 && isMax; kk += 2)
+          for (int rr = r - 1; rr <= r + 1 && isMax; ++rr) {
+            const float* q = row(kk, rr);
+            if (!(v > q[c - 1] && v > q[c] && v > q[c + 1])) isMax = false;
+          }
+        if (!isMax) continue;
+        // Sub-pixel, sub-scale: one Newton step of the quadratic through the 3x3x3 cube.
+        const float* lo = row(k - 1, r);
+        const float* hi = row(k + 1, r);
+        const double gx = 0.5 * (m0[c + 1] - m0[c - 1]);
+        const double gy = 0.5 * (b[c] - a[c]);
+        const double gs = 0.5 * (hi[c] - lo[c]);
+        const double dxx = m0[c + 1] + m0[c - 1] - 2.0 * v;
+        const double dyy = b[c] + a[c] - 2.0 * v;
+        const double dss = hi[c] + lo[c] - 2.0 * v;
+        const double dxy = 0.25 * (b[c + 1] - b[c - 1] - a[c + 1] + a[c - 1]);
+        const double dxs = 0.25 * (hi[c + 1] - hi[c - 1] - lo[c + 1] + lo[c - 1]);
+        const double dys = 0.25 * (row(k + 1, r + 1)[c] - row(k + 1, r - 1)[c] -
+                                   row(k - 1, r + 1)[c] + row(k - 1, r - 1)[c]);
+        const double A[3][3] = {{dxx, dxy, dxs}, {dxy, dyy, dys}, {dxs, dys, dss}};
+        const double g[3] = {-gx, -gy, -gs};
+        double x[3];
+        if (!solve3(A, g, x)) continue;
+        if (!(std::fabs(x[0]) <= 1.0 && std::fabs(x[1]) <= 1.0 && std::fabs(x[2]) <= 1.0))
+          continue;
+        const float px = static_cast<float>((c + x[0]) * ol.step);
+        const float py = static_cast<float>((r + x[1]) * ol.step);
+        if (!mask.empty()) {
+          const int mx = std::clamp(cvRound(px), 0, mask.cols - 1);
+          const int my = std::clamp(cvRound(py), 0, mask.rows - 1);
+          if (mask.at<std::uint8_t>(my, mx) == 0) continue;
+        }
+        const float size = static_cast<float>(ol.layers[k].L + x[2] * ol.inc);
+        const float trace =
+            surf_detail::hessianTrace(I, ol.layers[k], c * ol.step, r * ol.step);
+        out->emplace_back(px, py, size, -1.0f, v, ol.octave, trace >= 0.0f ? 1 : -1);
+      }
+    }
+  }
+}
+
+std::vector<cv::KeyPoint> detectKeypoints(const Integral& I, const SurfOptions& o,
+                                          const cv::Mat& mask) {
+  const std::vector<OctaveLayout> layout = makeLayout(I.width, I.height, o);
+  std::vector<BandTask> tasks;
+  for (const OctaveLayout& ol : layout) {
+    if (ol.layers.size() < 3) continue;
+    const int dLo = ol.rowLo[2] + 1, dHi = ol.rowHi[2] - 1;  // layer 1's NMS rows: the widest
+    if (dLo > dHi || ol.colLo[2] + 1 > ol.colHi[2] - 1) continue;
+    for (int r = dLo; r <= dHi; r += kBandRows)
+      tasks.push_back({ol.octave, r, std::min(r + kBandRows, dHi + 1)});
+  }
+  std::vector<std::vector<cv::KeyPoint>> found(tasks.size());
+  const float thr = static_cast<float>(o.surf_hessian_threshold);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(tasks.size())), [&](const cv::Range& rg) {
+    for (int i = rg.start; i < rg.end; ++i)
+      detectBand(I, layout[static_cast<std::size_t>(tasks[i].octave)], tasks[i], thr, mask,
+                 &found[static_cast<std::size_t>(i)]);
+  });
+  std::vector<cv::KeyPoint> kps;
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  kps.reserve(total);
+  for (const auto& f : found) kps.insert(kps.end(), f.begin(), f.end());
+  // Strongest first; ties broken by position and size so that the order is a pure function
+  // of the image and the options.
+  std::sort(kps.begin(), kps.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+    if (a.response != b.response) return a.response > b.response;
+    if (a.pt.y != b.pt.y) return a.pt.y < b.pt.y;
+    if (a.pt.x != b.pt.x) return a.pt.x < b.pt.x;
+    return a.size < b.size;
+  });
+  if (o.surf_max_keypoints > 0 && kps.size() > static_cast<std::size_t>(o.surf_max_keypoints))
+    kps.resize(static_cast<std::size_t>(o.surf_max_keypoints));
+  return kps;
+}
+
+// ---------------------------------------------------------------- Haar responses
+
+// Haar wavelets centred on pixel (x, y): dx = right half − left half, dy = bottom − top, each
+// half h x (2h+1) pixels, the centre column (row) left out so the wavelet is symmetric about
+// the pixel. Caller guarantees x−h >= 0, x+h+1 <= width, same for y.
+inline void haar(const Integral& I, int x, int y, int h, int* dx, int* dy) {
+  const std::uint32_t* p = I.ptr();
+  const std::size_t st = I.stride;
+  const std::uint32_t* r0 = p + static_cast<std::size_t>(y - h) * st;
+  const std::uint32_t* r1 = p + static_cast<std::size_t>(y) * st;
+  const std::uint32_t* r2 = p + static_cast<std::size_t>(y + 1) * st;
+  const std::uint32_t* r3 = p + static_cast<std::size_t>(y + h + 1) * st;
+  const int x0 = x - h, x1 = x, x2 = x + 1, x3 = x + h + 1;
+  const std::uint32_t right = r3[x3] - r0[x3] - r3[x2] + r0[x2];
+  const std::uint32_t left = r3[x1] - r0[x1] - r3[x0] + r0[x0];
+  const std::uint32_t bottom = r3[x3] - r2[x3] - r3[x0] + r2[x0];
+  const std::uint32_t top = r1[x3] - r0[x3] - r1[x0] + r0[x0];
+  *dx = static_cast<std::int32_t>(right - left);
+  *dy = static_cast<std::int32_t>(bottom - top);
+}
+
+inline bool haarInside(const Integral& I, int x, int y, int h) {
+  return x - h >= 0 && y - h >= 0 && x + h + 1 <= I.width && y + h + 1 <= I.height;
+}
+
+// ---------------------------------------------------------------- orientation
+
+struct OriTable {
+  int n = 0;
+  std::array<int, 113> i{}, j{};
+  std::array<float, 113> w{};
+  OriTable() {
+    const float sigma = 2.0f;  // in units of s (Bay et al. 2008: σ = 2s)
+    for (int a = -6; a <= 6; ++a)
+      for (int b = -6; b <= 6; ++b)
+        if (a * a + b * b <= 36) {
+          i[static_cast<std::size_t>(n)] = a;
+          j[static_cast<std::size_t>(n)] = b;
+          w[static_cast<std::size_t>(n)] =
+              std::exp(-static_cast<float>(a * a + b * b) / (2.0f * sigma * sigma));
+          ++n;
+        }
+  }
+};
+const OriTable& oriTable() {
+  static const OriTable t;
+  return t;
+}
+
+// Degrees in [0, 360).
+float orientationDeg(const Integral& I, float x, float y, float s) {
+  const OriTable& t = oriTable();
+  const int h = std::max(1, cvRound(2.0f * s));
+  const float R = 6.0f * s + 1.0f + static_cast<float>(h) + 1.0f;
+  const bool inside = x - R >= 0.0f && y - R >= 0.0f && x + R <= static_cast<float>(I.width) &&
+                      y + R <= static_cast<float>(I.height);
+  float bx[72] = {}, by[72] = {};
+  for (int k = 0; k < t.n; ++k) {
+    const int px = cvRound(x + static_cast<float>(t.j[static_cast<std::size_t>(k)]) * s);
+    const int py = cvRound(y + static_cast<float>(t.i[static_cast<std::size_t>(k)]) * s);
+    if (!inside && !haarInside(I, px, py, h)) continue;
+    int dx, dy;
+    haar(I, px, py, h, &dx, &dy);
+    if (dx == 0 && dy == 0) continue;
+    const float w = t.w[static_cast<std::size_t>(k)];
+    const float fx = w * static_cast<float>(dx), fy = w * static_cast<float>(dy);
+    const int bin = std::min(71, static_cast<int>(cv::fastAtan2(fy, fx) * (1.0f / 5.0f)));
+    bx[bin] += fx;
+    by[bin] += fy;
+  }
+  // Window of 60° = 12 bins of 5°, sliding in 5° steps: exactly the discrete search.
+  double best = -1.0, bestX = 0.0, bestY = 0.0;
+  for (int k = 0; k < 72; ++k) {
+    double sx = 0.0, sy = 0.0;
+    for (int m = 0; m < 12; ++m) {
+      const int q = (k + m) % 72;
+      sx += bx[q];
+      sy += by[q];
+    }
+    const double n2 = sx * sx + sy * sy;
+    if (n2 > best) {
+      best = n2;
+      bestX = sx;
+      bestY = sy;
+    }
+  }
+  if (!(best > 0.0)) return 0.0f;
+  float deg = static_cast<float>(std::atan2(bestY, bestX) * (180.0 / 3.14159265358979323846));
+  if (deg < 0.0f) deg += 360.0f;
+  if (deg >= 360.0f) deg -= 360.0f;
+  return deg;
+}
+
+// ---------------------------------------------------------------- descriptor
+
+struct DescTable {
+  float w[20][20];
+  DescTable() {
+    const float sigma = 3.3f;  // in units of s
+    for (int k = 0; k < 20; ++k)
+      for (int l = 0; l < 20; ++l) {
+        const float u = static_cast<float>(l) - 9.5f, v = static_cast<float>(k) - 9.5f;
+        w[k][l] = std::exp(-(u * u + v * v) / (2.0f * sigma * sigma));
+      }
+  }
+};
+const DescTable& descTable() {
+  static const DescTable t;
+  return t;
+}
+
+// Fills the 20x20 weighted responses in the keypoint's frame.
+void sampleResponses(const Integral& I, float x, float y, float s, float angDeg, bool upright,
+                     float du[400], float dv[400]) {
+  const DescTable& t = descTable();
+  const int h = std::max(1, cvRound(s));
+  if (upright) {
+    int px[20], py[20];
+    bool okx[20], oky[20];
+    for (int k = 0; k < 20; ++k) {
+      const float off = (static_cast<float>(k) - 9.5f) * s;
+      px[k] = cvRound(x + off);
+      py[k] = cvRound(y + off);
+      okx[k] = px[k] - h >= 0 && px[k] + h + 1 <= I.width;
+      oky[k] = py[k] - h >= 0 && py[k] + h + 1 <= I.height;
+    }
+    for (int k = 0; k < 20; ++k)
+      for (int l = 0; l < 20; ++l) {
+        float* a = du + k * 20 + l;
+        float* b = dv + k * 20 + l;
+        if (!oky[k] || !okx[l]) {
+          *a = *b = 0.0f;
+          continue;
+        }
+        int dx, dy;
+        haar(I, px[l], py[k], h, &dx, &dy);
+        *a = t.w[k][l] * static_cast<float>(dx);
+        *b = t.w[k][l] * static_cast<float>(dy);
+      }
+    return;
+  }
+  const float ang = angDeg * (kPi / 180.0f);
+  const float co = std::cos(ang), si = std::sin(ang);
+  const float R = 9.5f * 1.41421356f * s + 1.0f + static_cast<float>(h) + 1.0f;
+  const bool inside = x - R >= 0.0f && y - R >= 0.0f && x + R <= static_cast<float>(I.width) &&
+                      y + R <= static_cast<float>(I.height);
+  for (int k = 0; k < 20; ++k) {
+    const float v = (static_cast<float>(k) - 9.5f) * s;
+    const float rx = x - v * si, ry = y + v * co;  // start of the sample row
+    for (int l = 0; l < 20; ++l) {
+      const float u = (static_cast<float>(l) - 9.5f) * s;
+      const int px = cvRound(rx + u * co), py = cvRound(ry + u * si);
+      float* a = du + k * 20 + l;
+      float* b = dv + k * 20 + l;
+      if (!inside && !haarInside(I, px, py, h)) {
+        *a = *b = 0.0f;
+        continue;
+      }
+      int dx, dy;
+      haar(I, px, py, h, &dx, &dy);
+      const float w = t.w[k][l];
+      const float fx = static_cast<float>(dx), fy = static_cast<float>(dy);
+      *a = w * (fx * co + fy * si);
+      *b = w * (fy * co - fx * si);
+    }
+  }
+}
+
+void computeDescriptor(const Integral& I, float x, float y, float s, float angDeg, bool upright,
+                       bool extended, float* out) {
+  float du[400], dv[400];
+  sampleResponses(I, x, y, s, angDeg, upright, du, dv);
+  const int per = extended ? 8 : 4;
+  std::fill(out, out + 16 * per, 0.0f);
+  for (int k = 0; k < 20; ++k)
+    for (int l = 0; l < 20; ++l) {
+      const float a = du[k * 20 + l], b = dv[k * 20 + l];
+      float* o = out + ((k / 5) * 4 + l / 5) * per;
+      if (!extended) {
+        o[0] += a;
+        o[1] += b;
+        o[2] += std::fabs(a);
+        o[3] += std::fabs(b);
+      } else {
+        if (b >= 0.0f) {
+          o[0] += a;
+          o[1] += std::fabs(a);
+        } else {
+          o[2] += a;
+          o[3] += std::fabs(a);
+        }
+        if (a >= 0.0f) {
+          o[4] += b;
+          o[5] += std::fabs(b);
+        } else {
+          o[6] += b;
+          o[7] += std::fabs(b);
+        }
+      }
+    }
+  double n2 = 0.0;
+  for (int i = 0; i < 16 * per; ++i) n2 += static_cast<double>(out[i]) * out[i];
+  if (n2 > 0.0 && std::isfinite(n2)) {
+    const float inv = static_cast<float>(1.0 / std::sqrt(n2));
+    for (int i = 0; i < 16 * per; ++i) out[i] *= inv;
+  } else {
+    std::fill(out, out + 16 * per, 0.0f);
+  }
+}
+
+// Orientation (unless upright) and, when `desc` is non-null, descriptors, in parallel.
+void describeKeypoints(const Integral& I, const SurfOptions& o, std::vector<cv::KeyPoint>* kps,
+                       cv::Mat* desc) {
+  const int n = static_cast<int>(kps->size());
+  const int dim = o.surf_extended ? 128 : 64;
+  if (desc) desc->create(n, dim, CV_32F);
+  constexpr int kChunk = 16;
+  const int tasks = (n + kChunk - 1) / kChunk;
+  cv::parallel_for_(cv::Range(0, tasks), [&](const cv::Range& rg) {
+    for (int t = rg.start; t < rg.end; ++t) {
+      for (int i = t * kChunk; i < std::min(n, (t + 1) * kChunk); ++i) {
+        cv::KeyPoint& kp = (*kps)[static_cast<std::size_t>(i)];
+        const float s = 1.2f * kp.size / 9.0f;
+        kp.angle = o.surf_upright ? 0.0f : orientationDeg(I, kp.pt.x, kp.pt.y, s);
+        if (desc)
+          computeDescriptor(I, kp.pt.x, kp.pt.y, s, kp.angle, o.surf_upright, o.surf_extended,
+                            desc->ptr<float>(i));
+      }
+    }
+  });
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- SurfExtractor
+
+SurfExtractor::SurfExtractor(const SurfOptions& o) : opt_(o) {
+  std::string why;
+  if (!opt_.IsValid(&why)) throw Error("SURF options: " + why);
+}
+
+FeatureSet SurfExtractor::run(const cv::Mat& image, const cv::Mat& mask, bool describe) const {
+  const auto t0 = Clock::now();
+  FeatureSet f;
+  f.extractor = name();
+  f.normType = cv::NORM_L2;
+  const cv::Mat gray = toGray8(image);
+  f.imageSize = gray.size();
+  if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != gray.size()))
+    throw Error("SURF: the mask must be CV_8UC1 and of the image's size (" +
+                std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + ")");
+  Integral I;
+  surf_detail::computeIntegral(gray, &I);
+  f.keypoints = detectKeypoints(I, opt_, mask);
+  f.timing.detect_ms = msSince(t0);
+  const auto t1 = Clock::now();
+  cv::Mat desc;
+  describeKeypoints(I, opt_, &f.keypoints, describe ? &desc : nullptr);
+  f.descriptors = describe ? desc : cv::Mat();
+  f.timing.describe_ms = msSince(t1);
+  f.timing.total_ms = msSince(t0);
+  return f;
+}
+
+FeatureSet SurfExtractor::extract(const cv::Mat& image, const cv::Mat& mask) const {
+  return run(image, mask, true);
+}
+
+FeatureSet SurfExtractor::detect(const cv::Mat& image, const cv::Mat& mask) const {
+  return run(image, mask, false);
+}
+
+FeatureSet SurfExtractor::describe(const cv::Mat& image,
+                                   const std::vector<cv::KeyPoint>& keypoints) const {
+  const auto t0 = Clock::now();
+  FeatureSet f;
+  f.extractor = name();
+  f.normType = cv::NORM_L2;
+  const cv::Mat gray = toGray8(image);
+  f.imageSize = gray.size();
+  Integral I;
+  surf_detail::computeIntegral(gray, &I);
+  f.keypoints.reserve(keypoints.size());
+  for (const cv::KeyPoint& kp : keypoints) {
+    const bool ok = std::isfinite(kp.pt.x) && std::isfinite(kp.pt.y) && kp.pt.x >= 0.0f &&
+                    kp.pt.y >= 0.0f && kp.pt.x <= static_cast<float>(gray.cols - 1) &&
+                    kp.pt.y <= static_cast<float>(gray.rows - 1) && kp.size > 0.0f &&
+                    kp.size <= kMaxDescribeSize;
+    if (ok) f.keypoints.push_back(kp);
+  }
+  f.timing.detect_ms = msSince(t0);
+  const auto t1 = Clock::now();
+  describeKeypoints(I, opt_, &f.keypoints, &f.descriptors);
+  f.timing.describe_ms = msSince(t1);
+  f.timing.total_ms = msSince(t0);
+  return f;
+}
+
+}  // namespace monoscope
