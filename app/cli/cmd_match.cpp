@@ -33,8 +33,11 @@ int runMatch(const Args& a) {
   const Eigen::Matrix3d H = haveH ? readHomography(a.value("homography")) : Eigen::Matrix3d::Identity();
 
   const std::string imgA = a.positionals().at(0), imgB = a.positionals().at(1);
-  const ImageFeatures fa = extractSiftFeatures(imgA, static_cast<int>(maxFeatures));
-  const ImageFeatures fb = extractSiftFeatures(imgB, static_cast<int>(maxFeatures));
+  const std::string extractor = a.valueOr("extractor", "sift");
+  if (extractor != "sift" && extractor != "surf" && extractor != "usurf")
+    throw UsageError("--extractor must be sift, surf or usurf");
+  const ImageFeatures fa = extractImageFeatures(imgA, extractor, static_cast<int>(maxFeatures), p);
+  const ImageFeatures fb = extractImageFeatures(imgB, extractor, static_cast<int>(maxFeatures), p);
   const PairInput pin = makePairInput(fa, fb, H, eo);
   const MatchResult r = matchFeatures(pin.input, mo);
 
@@ -74,7 +77,9 @@ Command makeCommand() {
       "monoscope-cli match --matcher hungarian|hungarian-desc|nn|ratio|mutual IMG_A IMG_B "
       "[--homography H] [--sigma PX]";
   c.details =
-      "Extracts OpenCV SIFT features from both images (at most --features each). The features\n"
+      "Extracts features from both images (--extractor: OpenCV's SIFT by default, or the\n"
+      "project's SURF / U-SURF, whose Laplacian signs then gate pairs; at most --features each,\n"
+      "one keypoint per location). The features\n"
       "of A act as landmarks: each one's predicted position in B is H*x plus Gaussian noise of\n"
       "standard deviation --sigma px per axis (seeded from the seed parameter), and the matcher\n"
       "is told the innovation covariance (sigma^2 + meas_sigma^2) I. Without --homography, H is\n"
@@ -88,7 +93,8 @@ Command makeCommand() {
                {"sigma", 1, false, "PX", "prediction noise standard deviation, px (default 5)"},
                {"meas-sigma", 1, false, "PX", "feature localisation noise in the covariance, px (default 1)"},
                {"tolerance", 1, false, "PX", "truth threshold, px (default 3)"},
-               {"features", 1, false, "N", "at most N SIFT features per image (default 1000)"},
+               {"extractor", 1, false, "NAME", "sift|surf|usurf (default sift)"},
+               {"features", 1, false, "N", "at most N features per image (default 1000)"},
                {"summary", 0, false, "", "print only the score line"}};
   for (auto& o : paramOptions()) c.options.push_back(o);
   c.minPositionals = 2;

@@ -62,6 +62,14 @@ struct ImageFeatures {
 ImageFeatures extractSiftFeatures(const std::string& path, int max_features,
                                   bool one_per_location = true);
 
+// The same for any extractor of features.h: "sift" is the function above; "surf" and "usurf"
+// are the project's SURF (surf_* parameters from `p`, surf_max_keypoints = max_features), whose
+// keypoints carry the Laplacian sign in class_id (then used by the matchers' sign test).
+// Binary descriptors (orb, akaze) are refused: the matchers take L2 descriptors.
+ImageFeatures extractImageFeatures(const std::string& path, const std::string& extractor,
+                                   int max_features, const ParamSet& p,
+                                   bool one_per_location = true);
+
 struct PairEvalOptions {
   double sigma_px = 5.0;       // standard deviation of the prediction noise, each axis
   double meas_sigma_px = 1.0;  // feature localisation noise added to the innovation covariance
