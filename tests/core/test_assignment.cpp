@@ -360,6 +360,19 @@ TEST(AssignmentCli, PrintsTotalThenPairsAndNamesFileAndLineOnErrors) {
   const auto w = test::runCommand(test::cliPath() + " assign " + dir + "/word.txt");
   EXPECT_NE(w.err.find("word.txt:1: 'x' is not a number"), std::string::npos) << w.err;
   {
+    std::ofstream f(dir + "/big.txt");
+    f << "1 2\n3 4\n5 1e999\n";
+  }
+  const auto g = test::runCommand(test::cliPath() + " assign " + dir + "/big.txt");
+  EXPECT_NE(g.err.find("big.txt:3: '1e999' is out of range"), std::string::npos) << g.err;
+  {
+    std::ofstream f(dir + "/forbidden.txt");
+    f << "inf 1\n+inf INF\n";
+  }
+  const auto fb = test::runCommand(test::cliPath() + " assign " + dir + "/forbidden.txt");
+  EXPECT_EQ(fb.exitCode, 0) << fb.err;
+  EXPECT_EQ(fb.out, "1\n0 1\n");
+  {
     std::ofstream f(dir + "/empty.txt");
   }
   const auto e = test::runCommand(test::cliPath() + " assign " + dir + "/empty.txt");

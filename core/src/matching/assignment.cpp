@@ -633,6 +633,8 @@ CostMatrix readCostMatrixText(const std::string& path) {
       const double v = std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0')
         throw Error(fileLineMessage(path, lineNo, "'" + tok + "' is not a number (use inf for a forbidden pair)"));
+      if (errno == ERANGE && std::isinf(v))
+        throw Error(fileLineMessage(path, lineNo, "'" + tok + "' is out of range (write inf for a forbidden pair)"));
       if (std::isnan(v)) throw Error(fileLineMessage(path, lineNo, "NaN cost in column " + std::to_string(count)));
       if (v == -kInf) throw Error(fileLineMessage(path, lineNo, "-inf cost in column " + std::to_string(count) + "; costs must be finite or inf (forbidden)"));
       values.push_back(v);
