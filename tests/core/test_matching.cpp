@@ -1,6 +1,7 @@
 // Feature matching: the cost and its gates, the Hungarian matcher against the baselines on
 // constructed cases, input errors, and the Oxford claim (graf, boat, bikes 1->2).
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -292,4 +293,44 @@ TEST(MatchingCli, MatchPrintsMatchesAndScore) {
   const auto missing = test::runCommand(test::cliPath() + " match " + dir + "/nope.pgm " + dir + "/img2.pgm");
   EXPECT_EQ(missing.exitCode, 1);
   EXPECT_NE(missing.err.find("nope.pgm: cannot read image"), std::string::npos) << missing.err;
+}
+
+TEST(Matching, EmptyInputsGiveEmptyResults) {
+  for (const std::string& m : matcherNames()) {
+    MatchInput in = twinInput();
+    in.landmark_desc = cv::Mat(0, 3, CV_32F);
+    in.predicted_px.clear();
+    in.innovation_cov_px2.clear();
+    const MatchResult r = matchFeatures(in, withMatcher(m));
+    EXPECT_EQ(r.landmarks, 0) << m;
+    EXPECT_EQ(r.features, 3) << m;
+    EXPECT_TRUE(r.matches.empty()) << m;
+    EXPECT_EQ(r.feature_to_landmark, std::vector<int>(3, -1)) << m;
+  }
+}
+
+TEST(Matching, HomographyFileErrorsNameFileAndLine) {
+  const std::string dir = test::tempDir("homography");
+  {
+    std::ofstream f(dir + "/h.txt");
+    f << "1 0 0\n0 1 0\n0 0 x\n";
+  }
+  try {
+    readHomography(dir + "/h.txt");
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/h.txt:3: 'x' is not a finite number"), std::string::npos) << e.what();
+  }
+  {
+    std::ofstream f(dir + "/short.txt");
+    f << "1 0 0\n0 1 0\n";
+  }
+  EXPECT_THROW(readHomography(dir + "/short.txt"), Error);
+  EXPECT_THROW(readHomography(dir + "/missing.txt"), Error);
+  {
+    std::ofstream f(dir + "/ok.txt");
+    f << "2 0 10\n0 2 -5\n0 0 1\n";
+  }
+  const Eigen::Matrix3d H = readHomography(dir + "/ok.txt");
+  EXPECT_TRUE(applyHomography(H, {1.0, 2.0}).isApprox(Eigen::Vector2d(12.0, -1.0)));
 }
