@@ -5,6 +5,7 @@
 #include "monoscope/dataset.h"
 #include "monoscope/evaluation.h"
 #include "monoscope/localization.h"
+#include "monoscope/features.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
@@ -32,6 +33,8 @@ const ParamTable& ParamTable::global() {
       DatasetOptions::paramModule(),
       SimulatorOptions::paramModule(),
       EvaluationOptions::paramModule(),
+      FeaturesOptions::paramModule(),
+      SurfOptions::paramModule(),
       MatchOptions::paramModule(),
       MclOptions::paramModule(),
   });

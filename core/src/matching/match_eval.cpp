@@ -4,12 +4,15 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
+#include <Eigen/Dense>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "monoscope/error.h"
+#include "monoscope/features.h"
 #include "monoscope/rng.h"
 
 namespace monoscope {
@@ -81,7 +84,37 @@ MatchScore scoreMatches(const MatchResult& r, const std::vector<Eigen::Vector2d>
   return s;
 }
 
-ImageFeatures extractSiftFeatures(const std::string& path, int max_features) {
+namespace {
+
+// Keeps the strongest keypoint of each exact location (ties: the first), in order.
+void keepOnePerLocation(ImageFeatures* fp) {
+  ImageFeatures& f = *fp;
+  if (f.keypoints.empty()) return;
+  std::map<std::pair<float, float>, int> best;  // location -> keypoint index
+  for (int k = 0; k < static_cast<int>(f.keypoints.size()); ++k) {
+    const auto& kp = f.keypoints[static_cast<std::size_t>(k)];
+    auto [it, fresh] = best.emplace(std::make_pair(kp.pt.x, kp.pt.y), k);
+    if (!fresh && kp.response > f.keypoints[static_cast<std::size_t>(it->second)].response) it->second = k;
+  }
+  std::vector<int> keep;
+  for (int k = 0; k < static_cast<int>(f.keypoints.size()); ++k) {
+    const auto& kp = f.keypoints[static_cast<std::size_t>(k)];
+    if (best[std::make_pair(kp.pt.x, kp.pt.y)] == k) keep.push_back(k);
+  }
+  std::vector<cv::KeyPoint> kps;
+  cv::Mat desc(static_cast<int>(keep.size()), f.descriptors.cols, CV_32F);
+  for (std::size_t r = 0; r < keep.size(); ++r) {
+    kps.push_back(f.keypoints[static_cast<std::size_t>(keep[r])]);
+    f.descriptors.row(keep[r]).copyTo(desc.row(static_cast<int>(r)));
+  }
+  f.keypoints.swap(kps);
+  f.descriptors = desc;
+}
+
+}  // namespace
+
+ImageFeatures extractSiftFeatures(const std::string& path, int max_features,
+                                  bool one_per_location) {
   const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw Error(path + ": cannot read image");
   if (max_features < 1) throw Error("extractSiftFeatures: max_features must be >= 1");
@@ -92,6 +125,28 @@ ImageFeatures extractSiftFeatures(const std::string& path, int max_features) {
   sift->detectAndCompute(img, cv::noArray(), f.keypoints, f.descriptors);
   if (f.descriptors.empty()) f.descriptors = cv::Mat(0, 128, CV_32F);
   if (f.descriptors.type() != CV_32F) f.descriptors.convertTo(f.descriptors, CV_32F);
+  if (one_per_location) keepOnePerLocation(&f);
+  return f;
+}
+
+ImageFeatures extractImageFeatures(const std::string& path, const std::string& extractor,
+                                   int max_features, const ParamSet& p, bool one_per_location) {
+  if (extractor == "sift") return extractSiftFeatures(path, max_features, one_per_location);
+  if (extractor != "surf" && extractor != "usurf")
+    throw Error("extractor '" + extractor + "': the matchers need L2 descriptors: sift, surf or usurf");
+  const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw Error(path + ": cannot read image");
+  if (max_features < 1) throw Error("extractImageFeatures: max_features must be >= 1");
+  ParamSet q = p;
+  q.setOrThrow("surf_max_keypoints", static_cast<double>(max_features));
+  const auto ex = makeFeatureExtractor(extractor, q);
+  FeatureSet fs = ex->extract(img);
+  ImageFeatures f;
+  f.image_size = img.size();
+  f.extractor = extractor;
+  f.keypoints = std::move(fs.keypoints);
+  f.descriptors = fs.descriptors.empty() ? cv::Mat(0, ex->descriptorSize(), CV_32F) : fs.descriptors;
+  if (one_per_location) keepOnePerLocation(&f);
   return f;
 }
 
@@ -128,7 +183,8 @@ PairInput makePairInput(const ImageFeatures& a, const ImageFeatures& b, const Ei
   for (const auto& kp : b.keypoints) p.input.feature_px.emplace_back(kp.pt.x, kp.pt.y);
   // Laplacian signs: SURF stores them in class_id (+1 / -1); other extractors leave it -1
   // or 0 with no such meaning, so signs are used only when the extractor says so.
-  const bool haveSigns = a.extractor.rfind("surf", 0) == 0 && b.extractor.rfind("surf", 0) == 0;
+  auto isSurf = [](const std::string& e) { return e == "surf" || e == "usurf"; };
+  const bool haveSigns = isSurf(a.extractor) && isSurf(b.extractor);
   if (haveSigns) {
     for (int k : rows) p.input.landmark_sign.push_back(a.keypoints[static_cast<std::size_t>(k)].class_id);
     for (const auto& kp : b.keypoints) p.input.feature_sign.push_back(kp.class_id);
