@@ -314,13 +314,14 @@ void MainWindow::onOpened(std::shared_ptr<const Dataset> d, const QString& path)
 }
 
 void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
-                          std::shared_ptr<const std::vector<std::pair<std::size_t, Pose2>>> track) {
+                          std::shared_ptr<const std::vector<FrameSummary>> track) {
   if (!dataset_ || !r) return;
   result_ = r;
   track_ = std::move(track);
   imageView_->setModel(imageModel(*dataset_, *r));
   bearingStrip_->setModel(bearingModel(*dataset_, *r));
   mapView_->setModel(mapModel(*dataset_, *r, *track_));
+  particleView_->setModel(particleModel(*dataset_, *r, *track_));
   timeline_->setCurrent(static_cast<long>(r->frame));
 }
 
@@ -368,7 +369,8 @@ bool MainWindow::exportData(const QString& kind, const QString& path, QString* w
     const std::string out = path.toStdString();
     std::vector<TimedPose> est;
     if (track_)
-      for (const auto& [k, p] : *track_) est.push_back({dataset_->frame(k).t, p});
+      for (const auto& s : *track_)
+        if (s.has_estimate) est.push_back({s.time_s, s.estimate});
     if (kind == "tum") {
       writeTumTrajectory(out, est);
     } else if (kind == "kitti") {
@@ -382,9 +384,10 @@ bool MainWindow::exportData(const QString& kind, const QString& path, QString* w
       f << "frame,t_s,est_x_m,est_y_m,est_beta_rad,gt_x_m,gt_y_m,gt_beta_rad\n";
       f.precision(10);
       if (track_)
-        for (const auto& [k, p] : *track_) {
-          const Frame& fr = dataset_->frame(k);
-          f << k << "," << fr.t << "," << p.x << "," << p.y << "," << p.beta;
+        for (const auto& s : *track_) {
+          const Frame& fr = dataset_->frame(s.frame);
+          const Pose2& p = s.estimate;
+          f << s.frame << "," << fr.t << "," << p.x << "," << p.y << "," << p.beta;
           if (fr.ground_truth) f << "," << fr.ground_truth->x << "," << fr.ground_truth->y << "," << fr.ground_truth->beta;
           else f << ",,,";
           f << "\n";

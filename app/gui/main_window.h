@@ -96,7 +96,7 @@ class MainWindow : public QMainWindow {
   void onParamsChanged(const QString& name);
   void onOpened(std::shared_ptr<const Dataset> d, const QString& path);
   void onResult(std::shared_ptr<const FrameResult> r,
-                std::shared_ptr<const std::vector<std::pair<std::size_t, Pose2>>> track);
+                std::shared_ptr<const std::vector<FrameSummary>> track);
   void onFailed(const QString& msg);
   void updatePreview();
   void updateTitle();
@@ -125,7 +125,7 @@ class MainWindow : public QMainWindow {
   SessionController* controller_ = nullptr;
   std::shared_ptr<const Dataset> dataset_;
   std::shared_ptr<const FrameResult> result_;
-  std::shared_ptr<const std::vector<std::pair<std::size_t, Pose2>>> track_;
+  std::shared_ptr<const std::vector<FrameSummary>> track_;
   QString autosavePath_;
   bool keepRecent_ = false;
   bool headless_ = false;

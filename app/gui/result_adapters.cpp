@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "monoscope/estimators.h"
 #include "monoscope/replay.h"
 
 namespace monoscope::gui {
@@ -24,9 +25,14 @@ QImage frameImage(const Dataset& d, std::size_t k) {
 }
 
 namespace {
-const std::vector<LandmarkPrediction>* predictionsOf(const FrameResult& r) {
-  if (auto* rr = dynamic_cast<const ReplayFrameResult*>(&r)) return &rr->predictions;
-  return nullptr;
+// The landmark predictions of a result: the replay carries them; for other estimators they
+// are computed from the estimate (the views show where the estimator expects the landmarks).
+std::shared_ptr<const std::vector<LandmarkPrediction>> predictionsOf(const Dataset& d,
+                                                                     const FrameResult& r) {
+  if (auto* rr = dynamic_cast<const ReplayFrameResult*>(&r))
+    return std::shared_ptr<const std::vector<LandmarkPrediction>>(&rr->predictions, [](auto*) {});
+  if (!r.has_estimate) return nullptr;
+  return std::make_shared<const std::vector<LandmarkPrediction>>(predictLandmarks(d, r.estimate));
 }
 }  // namespace
 
@@ -35,7 +41,7 @@ widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r) {
   m.image = frameImage(d, r.frame);
   m.caption = "frame " + std::to_string(r.frame) + "   t = " +
               std::to_string(r.time_s - d.frame(0).t).substr(0, 7) + " s";
-  if (const auto* preds = predictionsOf(r)) {
+  if (const auto preds = predictionsOf(d, r)) {
     for (const auto& p : *preds) {
       if (!p.visible || !d.camera()) continue;
       widgets::ImagePrediction ip;
@@ -57,7 +63,7 @@ widgets::BearingStripModel bearingModel(const Dataset& d, const FrameResult& r) 
     m.measured.push_back(b.bearing_rad);
     m.measured_id.push_back(b.landmark_id);
   }
-  if (const auto* preds = predictionsOf(r)) {
+  if (const auto preds = predictionsOf(d, r)) {
     for (const auto& p : *preds) {
       if (!p.visible) continue;
       m.predicted.push_back(p.bearing_rad);
@@ -89,8 +95,30 @@ std::vector<double> datasetBounds(const Dataset& d) {
   return {x0 - pad, x1 + pad, y0 - pad, y1 + pad};
 }
 
+widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,
+                                              const std::vector<FrameSummary>& track) {
+  widgets::ParticleHistogramModel m;
+  if (const auto* mr = dynamic_cast<const MclSessionResult*>(&r)) {
+    m.particles = mr->mcl.particles_after;
+    m.weights = mr->mcl.weights_after;
+  }
+  for (const auto& s : track)
+    for (const auto& [name, v] : s.metrics)
+      if (name == "neff_ratio") {
+        if (m.neff_fraction.size() < s.frame) m.neff_fraction.resize(s.frame, 0.0);
+        m.neff_fraction.resize(s.frame + 1);
+        m.neff_fraction[s.frame] = v;
+      }
+  m.current_frame = static_cast<long>(r.frame);
+  if (const auto& gt = d.frame(r.frame).ground_truth) {
+    m.has_truth = true;
+    m.truth = *gt;
+  }
+  return m;
+}
+
 widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
-                           const std::vector<std::pair<std::size_t, Pose2>>& track) {
+                           const std::vector<FrameSummary>& track) {
   widgets::MapModel m;
   m.bounds = datasetBounds(d);
   const std::size_t k = r.frame;
@@ -104,13 +132,17 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
   m.trajectories.push_back(odo);
   if (!gt.poses.empty()) m.trajectories.push_back(gt);
   widgets::MapTrajectory est{"estimate", {}, 40, 80, 220};
-  for (const auto& [i, p] : track)
-    if (i <= k) est.poses.push_back(p);
+  for (const auto& s : track)
+    if (s.frame <= k && s.has_estimate) est.poses.push_back(s.estimate);
+  if (const auto* mr = dynamic_cast<const MclSessionResult*>(&r)) {
+    m.particles = mr->mcl.particles_after;
+    m.weights = mr->mcl.weights_after;
+  }
   // The replay's estimate is the odometry itself: drawn once, as the odometry.
   if (est.poses.size() > 1 && !dynamic_cast<const ReplayFrameResult*>(&r)) m.trajectories.push_back(est);
   std::vector<int> seen;
   for (const auto& b : d.frame(k).bearings) seen.push_back(b.landmark_id);
-  if (const auto* preds = predictionsOf(r))
+  if (const auto preds = predictionsOf(d, r))
     for (const auto& p : *preds)
       if (p.visible && d.camera()) seen.push_back(p.landmark_id);
   if (d.landmarks())

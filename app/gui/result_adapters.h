@@ -18,9 +18,11 @@ QImage frameImage(const Dataset& d, std::size_t k);
 
 widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r);
 widgets::BearingStripModel bearingModel(const Dataset& d, const FrameResult& r);
-// `track`: the estimator's poses of the frames computed so far, (frame, pose) in frame order.
+// `track`: the session's summaries of the frames computed so far, in frame order.
 widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
-                           const std::vector<std::pair<std::size_t, Pose2>>& track);
+                           const std::vector<FrameSummary>& track);
+widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,
+                                              const std::vector<FrameSummary>& track);
 // Fixed map bounds for a dataset (odometry, ground truth, landmarks), so the view holds still.
 std::vector<double> datasetBounds(const Dataset& d);
 

@@ -4,7 +4,7 @@
 #include <QMetaObject>
 
 #include "monoscope/error.h"
-#include "monoscope/replay.h"
+#include "monoscope/estimators.h"
 #include "monoscope/simulator.h"
 
 namespace monoscope::gui {
@@ -29,7 +29,7 @@ class SessionWorker : public QObject {
       }
       std::shared_ptr<const Dataset> ds(openDataset(dir, DatasetOptions::fromParams(params)));
       if (ds->empty()) throw Error(dir + ": the log has no frames");
-      auto session = std::make_unique<Session>(std::make_unique<ReplayFilter>(ds), params);
+      auto session = makeSession(ds, params);
       // Only now replace the old session: a failed open keeps the previous one.
       session_ = std::move(session);
       dataset_ = ds;
@@ -56,6 +56,18 @@ class SessionWorker : public QObject {
     Busy b(this);
     if (!session_) return;
     try {
+      // Another estimator or other session settings: a new session, run to the same frame.
+      const SessionParams now = SessionParams::fromParams(session_->params());
+      const SessionParams next = SessionParams::fromParams(p);
+      if (now.session_estimator != next.session_estimator ||
+          now.session_snapshot_every != next.session_snapshot_every ||
+          now.session_cached_results != next.session_cached_results) {
+        const long at = std::max(0L, session_->current());
+        auto s = makeSession(dataset_, p);
+        session_ = std::move(s);
+        emitResult(session_->seek(static_cast<std::size_t>(at), progressFn("re-running")));
+        return;
+      }
       emitResult(session_->setParams(p, fromStart ? Session::Rerun::FromStart
                                                   : Session::Rerun::FromCurrentFrame,
                                      progressFn("re-running")));
@@ -90,11 +102,15 @@ class SessionWorker : public QObject {
       return !cancel_->load();
     };
   }
+  static std::unique_ptr<Session> makeSession(const std::shared_ptr<const Dataset>& ds,
+                                              const ParamSet& p) {
+    const SessionParams sp = SessionParams::fromParams(p);
+    return std::make_unique<Session>(makeEstimator(sp.session_estimator, ds), p, sp.sessionOptions());
+  }
   void emitResult(std::shared_ptr<const FrameResult> r) {
     if (!r && session_) r = session_->result();  // cancelled: show where we stopped
     if (!r) return;
-    auto track = std::make_shared<std::vector<std::pair<std::size_t, Pose2>>>(
-        session_->estimateTrack(r->frame));
+    auto track = std::make_shared<std::vector<FrameSummary>>(session_->summaries(r->frame));
     emit resultReady(std::move(r), std::move(track));
   }
 

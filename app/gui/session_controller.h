@@ -19,7 +19,7 @@
 Q_DECLARE_METATYPE(std::shared_ptr<const monoscope::FrameResult>)
 Q_DECLARE_METATYPE(std::shared_ptr<const monoscope::Dataset>)
 Q_DECLARE_METATYPE(monoscope::ParamSet)
-using EstimateTrack = std::shared_ptr<const std::vector<std::pair<std::size_t, monoscope::Pose2>>>;
+using EstimateTrack = std::shared_ptr<const std::vector<monoscope::FrameSummary>>;
 Q_DECLARE_METATYPE(EstimateTrack)
 
 namespace monoscope::gui {

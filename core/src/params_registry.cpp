@@ -3,6 +3,7 @@
 #include "monoscope/params.h"
 
 #include "monoscope/dataset.h"
+#include "monoscope/estimators.h"
 #include "monoscope/evaluation.h"
 #include "monoscope/localization.h"
 #include "monoscope/features.h"
@@ -37,6 +38,7 @@ const ParamTable& ParamTable::global() {
       SurfOptions::paramModule(),
       MatchOptions::paramModule(),
       MclOptions::paramModule(),
+      SessionParams::paramModule(),
   });
   return table;
 }

@@ -72,12 +72,12 @@ void Session::stepOnce() {
   auto r = filter_->step(k);
   if (!r) throw Error("Session: the filter returned no result for frame " + std::to_string(k));
   ++framesStepped_;
-  if (estimates_.size() <= k) {
-    estimates_.resize(k + 1);
-    hasEstimate_.resize(k + 1, false);
+  if (summaries_.size() <= k) {
+    summaries_.resize(k + 1);
+    computed_.resize(k + 1, false);
   }
-  estimates_[k] = r->estimate;
-  hasEstimate_[k] = r->has_estimate;
+  summaries_[k] = FrameSummary{k, r->time_s, r->has_estimate, r->estimate, r->metrics};
+  computed_[k] = true;
   current_ = static_cast<long>(k);
   currentResult_ = r;
   cache(std::move(r));
@@ -160,18 +160,25 @@ std::size_t Session::frameAtTime(double t) const {
   return lo == 0 ? 0 : lo - 1;
 }
 
+std::vector<FrameSummary> Session::summaries(std::size_t upTo) const {
+  std::vector<FrameSummary> out;
+  for (std::size_t k = 0; k <= upTo && k < summaries_.size(); ++k)
+    if (computed_[k]) out.push_back(summaries_[k]);
+  return out;
+}
+
 std::vector<std::pair<std::size_t, Pose2>> Session::estimateTrack(std::size_t upTo) const {
   std::vector<std::pair<std::size_t, Pose2>> out;
-  for (std::size_t k = 0; k <= upTo && k < estimates_.size(); ++k)
-    if (hasEstimate_[k]) out.emplace_back(k, estimates_[k]);
+  for (std::size_t k = 0; k <= upTo && k < summaries_.size(); ++k)
+    if (computed_[k] && summaries_[k].has_estimate) out.emplace_back(k, summaries_[k].estimate);
   return out;
 }
 
 void Session::invalidateAfter(long frame) {
   const std::size_t keep = static_cast<std::size_t>(frame + 1);
-  if (estimates_.size() > keep) {
-    estimates_.resize(keep);
-    hasEstimate_.resize(keep);
+  if (summaries_.size() > keep) {
+    summaries_.resize(keep);
+    computed_.resize(keep);
   }
   for (auto it = snapshots_.begin(); it != snapshots_.end();) {
     // A snapshot keyed n holds the state after n frames: valid iff n - 1 <= frame.
@@ -220,8 +227,8 @@ std::shared_ptr<const FrameResult> Session::setParams(const ParamSet& p, Rerun m
   snapshots_.clear();
   results_.clear();
   lru_.clear();
-  estimates_.clear();
-  hasEstimate_.clear();
+  summaries_.clear();
+  computed_.clear();
   snapshotEvery_ = options_.snapshot_every;
   filter_->reset(p);
   snapshots_[0] = filter_->snapshot();

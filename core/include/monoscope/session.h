@@ -39,6 +39,18 @@ struct FrameResult {
   Pose2 estimate;          // the estimator's pose estimate after this frame
   // Wall-clock time per stage, in milliseconds, in stage order ("predict", "update", ...).
   std::vector<std::pair<std::string, double>> timings_ms;
+  // Scalars worth plotting over time ("neff_ratio", "landmarks", ...): the session keeps them
+  // for every frame (see Session::summaries).
+  std::vector<std::pair<std::string, double>> metrics;
+};
+
+// What the session keeps of every computed frame, after the result itself is evicted.
+struct FrameSummary {
+  std::size_t frame = 0;
+  double time_s = 0.0;
+  bool has_estimate = false;
+  Pose2 estimate;
+  std::vector<std::pair<std::string, double>> metrics;
 };
 
 // An opaque, immutable copy of an estimator's whole state (particles, maps, RNG state, ...).
@@ -98,9 +110,10 @@ class Session {
   std::shared_ptr<const FrameResult> seek(std::size_t k, const ProgressCallback& progress = {});
   std::shared_ptr<const FrameResult> next();   // nullptr at the end
   std::shared_ptr<const FrameResult> prev();   // nullptr at frame 0
-  // The estimates of every frame computed so far with the current parameters history, in
-  // frame order, up to and including `upTo` (the trajectory the views draw). Kept for every
-  // frame (a pose each), independent of the result cache.
+  // The summaries (estimate, metrics) of every frame computed so far under the current
+  // parameter history, in frame order, up to and including `upTo`: the trajectory and the
+  // series the views draw. Kept for every frame, independent of the result cache.
+  std::vector<FrameSummary> summaries(std::size_t upTo) const;
   std::vector<std::pair<std::size_t, Pose2>> estimateTrack(std::size_t upTo) const;
   // The last frame whose time is <= t (0 if t is before the first frame).
   std::size_t frameAtTime(double t) const;
@@ -147,8 +160,8 @@ class Session {
                      std::pair<std::shared_ptr<const FrameResult>, std::list<std::size_t>::iterator>>
       results_;
   std::size_t framesStepped_ = 0;
-  std::vector<Pose2> estimates_;      // per frame
-  std::vector<bool> hasEstimate_;     // per frame
+  std::vector<FrameSummary> summaries_;  // per frame; frame == index when computed
+  std::vector<bool> computed_;          // per frame
 };
 
 }  // namespace monoscope
