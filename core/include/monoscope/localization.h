@@ -44,12 +44,14 @@
 // DATA ASSOCIATION (mcl_association):
 // * ids: the observation's landmark_id (MRCLAM barcodes mapped to landmarks by the reader);
 //   observations without one (other robots) are ignored.
-// * hungarian: the ids are dropped. Per frame, the predicted bearing of every landmark in view
-//   from the particles (circular mean and spread over the weighted set) gives an innovation
-//   variance S = mcl_bearing_sigma^2 + spread^2; the cost of (landmark, observation) is the
-//   squared normalised innovation e^2 / S, gated at mcl_assoc_gate_chi2 (1 degree of freedom);
-//   an observation left unmatched (clutter: another robot) costs mcl_assoc_gate_chi2, a
-//   landmark left unmatched costs nothing. Solved with solveAssignment (assignment.h).
+// * hungarian: the ids are dropped. Per group of simultaneous observations, the cost of
+//   (landmark l, observation j) is the expected bearing likelihood over the weighted particle
+//   cloud (about 500 particles, evenly strided), in chi-square units:
+//   c = -2 log E_x[exp(-e^2 / (2 sigma^2))], e = z_j - bearing of l from x; for a single
+//   particle this is e^2 / sigma^2, and it accounts for a spread or multi-modal cloud. Pairs
+//   with c > mcl_assoc_gate_chi2 are forbidden; an observation left unmatched (clutter:
+//   another robot) costs mcl_assoc_gate_chi2, a landmark left unmatched costs nothing.
+//   Solved with solveAssignment (assignment.h).
 // * camera logs: matchFeatures (matching.h, descriptor + spatial cost, Hungarian) of the map's
 //   landmarks (stored descriptors, predicted projections from the weighted mean pose, covariance
 //   from the particle spread through the projection Jacobian) against the frame's features.
@@ -80,7 +82,8 @@
 #define MONOSCOPE_MCL_PARAMS(REAL, INT, BOOL, CHOICE)                                          \
   INT(mcl_particles, 5000, 1, 2000000, "",                                                    \
       "MCL: number of particles (the maximum when KLD-sampling is on)")                       \
-  INT(mcl_threads, 2, 1, 64, "", "MCL: worker threads for the motion and observation updates") \
+  INT(mcl_threads, 1, 1, 64, "",                                                           \
+      "MCL: worker threads for the motion and observation updates (results do not depend on it)") \
   REAL(mcl_bearing_sigma, 0.03, 1e-5, 3.0, "rad",                                              \
        "MCL: standard deviation of a bearing error (bearing-only logs)")                       \
   REAL(mcl_pixel_sigma, 2.0, 0.01, 1000.0, "px",                                               \

@@ -36,35 +36,6 @@ std::optional<Pose2> trackAt(const std::vector<TimedPose>& tr, double t) {
   return lerpPose(a.pose, b.pose, u);
 }
 
-// Weighted circular mean and variance of the predicted bearing of landmark `l`, over at most
-// `maxSamples` particles (evenly strided).
-void predictedBearingStats(const MclState& s, const std::vector<double>& w, const BearingSensor& bs,
-                           const Eigen::Vector2d& l, double* mean, double* var) {
-  const std::size_t n = s.particles.size();
-  const std::size_t stride = std::max<std::size_t>(1, n / 2000);
-  double ss = 0, cs = 0, sw = 0;
-  std::vector<double> b;
-  b.reserve(n / stride + 1);
-  std::vector<double> ww;
-  ww.reserve(n / stride + 1);
-  for (std::size_t i = 0; i < n; i += stride) {
-    const double v = bs.bearing(s.particles[i], l);
-    b.push_back(v);
-    ww.push_back(w[i]);
-    ss += w[i] * std::sin(v);
-    cs += w[i] * std::cos(v);
-    sw += w[i];
-  }
-  const double m = std::atan2(ss, cs);
-  double acc = 0;
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    const double d = wrapPi(b[k] - m);
-    acc += ww[k] * d * d;
-  }
-  *mean = m;
-  *var = sw > 0 ? acc / sw : 0.0;
-}
-
 }  // namespace
 
 std::vector<MclPixel> associateFeatures(const MclFilter& f, const MclFeatures& z,
@@ -232,20 +203,34 @@ MclFrameResult MclLocalizer::step() {
         pairs.push_back(p);
       }
     } else {
-      // Ids dropped: Hungarian on the normalised bearing innovation.
+      // Ids dropped: Hungarian on the expected bearing likelihood over the particle cloud,
+      // in chi-square units: c = -2 log(E_x[N(z - b(x, l); 0, sigma^2)] sqrt(2 pi) sigma),
+      // which is e^2 / sigma^2 for a single particle and accounts for a spread or
+      // multi-modal cloud. Pairs beyond the gate are forbidden.
       const std::vector<double> w = filter_.normalizedWeights();
       const std::size_t L = map_.landmarks.size(), M = h - g;
       CostMatrix C(static_cast<Eigen::Index>(L), static_cast<Eigen::Index>(M));
       C.setConstant(kForbiddenCost);
-      const double sig2 = o_.mcl_bearing_sigma * o_.mcl_bearing_sigma;
+      const double sig = o_.mcl_bearing_sigma;
+      const std::size_t n = s.particles.size();
+      const std::size_t stride = std::max<std::size_t>(1, n / 500);
+      std::vector<double> lik(M);
       for (std::size_t i = 0; i < L; ++i) {
-        double mu, var;
-        predictedBearingStats(s, w, sensor_, map_.landmarks[i].position.head<2>(), &mu, &var);
-        const double S = sig2 + var;
-        if (std::fabs(mu) > sensor_.fov_half_rad + 3.0 * std::sqrt(S)) continue;
+        const Eigen::Vector2d lp = map_.landmarks[i].position.head<2>();
+        std::fill(lik.begin(), lik.end(), 0.0);
+        double sw = 0.0;
+        for (std::size_t q = 0; q < n; q += stride) {
+          const double b = sensor_.bearing(s.particles[q], lp);
+          sw += w[q];
+          for (std::size_t j = 0; j < M; ++j) {
+            const double e = wrapPi(obs[g + j].bearing_rad - b) / sig;
+            lik[j] += w[q] * std::exp(-0.5 * e * e);
+          }
+        }
         for (std::size_t j = 0; j < M; ++j) {
-          const double e = wrapPi(obs[g + j].bearing_rad - mu);
-          const double c = e * e / S;
+          const double v = sw > 0 ? lik[j] / sw : 0.0;
+          if (!(v > 0)) continue;
+          const double c = -2.0 * std::log(v);
           if (c <= o_.mcl_assoc_gate_chi2)
             C(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = c;
         }
