@@ -3,6 +3,7 @@
 // camera (pixel) update and feature association, determinism and snapshot/restore, the CLI.
 // The MRCLAM acceptance numbers are in test_localization_mrclam.cpp.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -140,6 +141,7 @@ TEST(MclSynthetic, TrackingBeatsDeadReckoning) {
   const auto d = makeSyntheticBearingLog({});
   const MclRunSummary s = runAll(*d, syntheticParams(), false);
   const double dr = deadReckoningRmse(*d);
+  std::printf("synthetic tracking RMSE %.4f m, dead reckoning %.4f m\n", s.rmse_m, dr);
   EXPECT_LT(s.rmse_m, 0.10);
   EXPECT_GT(dr, 3.0 * s.rmse_m);
   EXPECT_EQ(s.associations, s.associations_correct);
@@ -166,6 +168,8 @@ TEST(MclSynthetic, GlobalLocalizationLocksOn) {
   const MclRunSummary s = runAll(*d, p, true);
   const long k = lockOnFrame(s, 0.3, 10.0);
   ASSERT_GE(k, 0);
+  std::printf("global: locked on after %.1f s, RMSE after %.4f m\n",
+              s.t[static_cast<std::size_t>(k)] - s.t[0], rmseFrom(s, static_cast<std::size_t>(k)));
   EXPECT_LT(s.t[static_cast<std::size_t>(k)] - s.t[0], 60.0);
   EXPECT_LT(rmseFrom(s, static_cast<std::size_t>(k)), 0.15);
 }
@@ -189,6 +193,8 @@ TEST(MclSynthetic, RecoversFromKidnapping) {
   after.error_m.erase(after.error_m.begin(), after.error_m.begin() + static_cast<std::ptrdiff_t>(kid));
   const long k = lockOnFrame(after, 0.3, 10.0);
   ASSERT_GE(k, 0);
+  std::printf("kidnapped at %.1f s (error %.2f m): locked on again %.1f s later\n",
+              so.kidnap_t_s, s.error_m[kid], after.t[static_cast<std::size_t>(k)] - so.kidnap_t_s);
   EXPECT_LT(after.t[static_cast<std::size_t>(k)] - so.kidnap_t_s, 60.0);
   // Without injection it does not recover within the log.
   ParamSet q = syntheticParams(3000);
