@@ -55,9 +55,9 @@ TEST(MclMrclam, TrackingKnownIds) {
     EXPECT_EQ(s.associations, s.associations_correct);
   }
   std::printf("tracking: mean %.4f m, worst %.4f m\n", sum / 5, worst);
-  // Acceptance asks mean <= 0.16 m; measured 0.162-0.166 (seed 42: 0.164) (docs/localization.md). The test
-  // holds the line we reach, so a regression fails.
-  EXPECT_LE(sum / 5, 0.175);
+  // Acceptance: mean <= 0.16 m, none above 0.25 m (seed 42: 0.158 / 0.210; seeds 1-3:
+  // 0.153-0.157 mean; docs/localization.md).
+  EXPECT_LE(sum / 5, 0.16);
   EXPECT_LE(worst, 0.25);
 }
 
