@@ -1,7 +1,7 @@
 #!/bin/sh
 # The MCL acceptance table of docs/localization.md, from the CLI: MRCLAM Dataset 6, five robots,
 # tracking with known ids, ids dropped (Hungarian), global localization (lock-on: error < 0.3 m
-# for 10 s). Usage: eval/eval_localization.sh [BUILD_DIR] [DATA_DIR] [extra --set ...]
+# for 10 s), numbers as in docs/localization.md. Usage: eval/eval_localization.sh [BUILD_DIR] [DATA_DIR] [extra --set ...]
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-$here/../build}; data=${2:-$here/../../shared/data/mrclam/MRCLAM_Dataset6}
@@ -14,7 +14,7 @@ for r in 1 2 3 4 5; do
     --out "$out/track$r" 2>/dev/null >/dev/null
   "$cli" localize --dataset "$data" --robot $r --params "$here/mcl_mrclam.json" "$@" \
     --set mcl_association=hungarian --set mcl_assoc_gate_chi2=25 --set mcl_outlier_weight=0.5 \
-    --out "$out/ids$r" 2>/dev/null >/dev/null
+    --out "$out/ids$r" 2>/dev/null >"$out/ids$r.txt"
   "$cli" localize --dataset "$data" --robot $r --params "$here/mcl_mrclam.json" "$@" --global \
     --set mcl_particles=100000 --set mcl_kld=true --set mcl_kld_min_particles=3000 \
     --out "$out/global$r" 2>/dev/null >/dev/null
@@ -35,6 +35,10 @@ def lock(d, thr=0.3, hold=10.0):
             j += 1
         k = j
     return -1
+import re
+def frac(r):
+    m = re.search(r"matching the log's ids ([0-9.]+)", open(f"{out}/ids{r}.txt").read())
+    return float(m.group(1)) if m else float("nan")
 print("| robot | tracking RMSE (m) | ids dropped RMSE (m) | ids dropped: pairs matching barcodes | global lock-on (s) | global RMSE after lock (m) | tracking RMSE, same frames (m) | ratio |")
 print("|---|---|---|---|---|---|---|---|")
 tr, idr = [], []
@@ -44,6 +48,6 @@ for r in range(1, 6):
     ta, tb = rmse(a["error_m"]), rmse(b["error_m"]); tr.append(ta); idr.append(tb)
     ga = rmse(g["error_m"][k:]) if k >= 0 else float("nan"); tk = rmse(a["error_m"][k:]) if k >= 0 else float("nan")
     tl = g["t"][k] - g["t"][0] if k >= 0 else float("nan")
-    print(f"| {r} | {ta:.4f} | {tb:.4f} | see test | {tl:.1f} | {ga:.4f} | {tk:.4f} | {ga/tk:.3f} |")
+    print(f"| {r} | {ta:.4f} | {tb:.4f} | {frac(r):.3f} | {tl:.1f} | {ga:.4f} | {tk:.4f} | {ga/tk:.3f} |")
 print(f"| mean | {np.mean(tr):.4f} (worst {max(tr):.4f}) | {np.mean(idr):.4f} | | | | | |")
 PY
