@@ -3,10 +3,12 @@
 #include "monoscope/params.h"
 
 #include "monoscope/dataset.h"
+#include "monoscope/evaluation.h"
 #include "monoscope/localization.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
+#include "monoscope/simulator.h"
 
 namespace monoscope {
 
@@ -28,6 +30,8 @@ const ParamTable& ParamTable::global() {
       MotionOptions::paramModule(),
       PreviewOptions::paramModule(),
       DatasetOptions::paramModule(),
+      SimulatorOptions::paramModule(),
+      EvaluationOptions::paramModule(),
       MatchOptions::paramModule(),
       MclOptions::paramModule(),
   });
