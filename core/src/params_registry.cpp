@@ -9,6 +9,7 @@
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
 #include "monoscope/simulator.h"
+#include "monoscope/slam.h"
 
 namespace monoscope {
 
@@ -34,6 +35,7 @@ const ParamTable& ParamTable::global() {
       EvaluationOptions::paramModule(),
       MatchOptions::paramModule(),
       MclOptions::paramModule(),
+      SlamOptions::paramModule(),
   });
   return table;
 }

@@ -1,0 +1,140 @@
+// monoscope-cli slam: FastSLAM of a bearing-only log (known landmark ids, no map given).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "cli.h"
+#include "monoscope/dataset.h"
+#include "monoscope/error.h"
+#include "monoscope/evaluation.h"
+#include "monoscope/localization.h"
+#include "monoscope/slam.h"
+
+namespace monoscope::cli {
+namespace {
+
+std::ofstream openOut(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw Error(p.string() + ": cannot open for writing");
+  f.precision(10);
+  return f;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+int runSlamCommand(const Args& a) {
+  ParamSet p = paramsFromArgs(a);
+  if (a.has("dataset") == a.has("demo")) throw UsageError("give exactly one of --dataset, --demo");
+  if (!a.has("out")) throw UsageError("--out DIR is required");
+  if (a.has("robot")) {
+    std::string why;
+    if (!p.set("data_robot", static_cast<double>(a.integer("robot")), &why))
+      throw UsageError("--robot: " + why);
+  }
+  std::string why;
+  if (!p.validate(&why)) throw Error(why);
+  std::unique_ptr<Dataset> owned;
+  if (a.has("dataset")) {
+    owned = openDataset(a.value("dataset"), DatasetOptions::fromParams(p));
+  } else {
+    SyntheticLogOptions so;
+    so.seed = p.seed();
+    owned = makeSyntheticBearingLog(so);
+  }
+  const Dataset& d = *owned;
+  for (const auto& w : d.warnings()) std::cerr << "warning: " << w << "\n";
+  SlamRunner runner(d, p);
+
+  const std::filesystem::path out(a.value("out"));
+  std::filesystem::create_directories(out);
+  std::ofstream csv = openOut(out / "frames.csv");
+  csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
+         "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms\n";
+  const std::size_t n = d.size();
+  std::size_t lastPct = 101;
+  const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
+    const Pose2& m = r.estimate;
+    csv << r.frame << ',' << r.time_s << ',' << m.x << ',' << m.y << ',' << m.beta << ','
+        << r.best_pose.x << ',' << r.best_pose.y << ',' << r.best_pose.beta << ',' << r.n_eff
+        << ',' << r.n_eff_ratio << ',' << (r.resampled ? 1 : 0) << ',' << r.observations << ','
+        << r.pairs.size() << ',' << r.landmark_count << ',' << r.candidate_count << ','
+        << r.timing.predict_ms << ',' << r.timing.update_ms << ',' << r.timing.resample_ms << ','
+        << r.timing.total_ms << '\n';
+    const std::size_t pct = (r.frame + 1) * 100 / n;
+    if (pct != lastPct && pct % 5 == 0) {
+      std::cerr << "\rslam: " << pct << "% (" << r.frame + 1 << "/" << n << " frames, "
+                << r.landmark_count << " landmarks, " << r.candidate_count << " candidates)";
+      lastPct = pct;
+    }
+  });
+  std::cerr << "\n";
+  writeTumTrajectory((out / "best.tum").string(), sum.best_path);
+  writeTumTrajectory((out / "mean.tum").string(), sum.mean_track);
+  {
+    std::ofstream m = openOut(out / "map.txt");
+    m << "# monoscope slam map (best particle): id x y z cxx cxy cxz cyy cyz czz observations\n";
+    for (const auto& l : sum.map)
+      m << l.id << ' ' << l.mean.x() << ' ' << l.mean.y() << ' ' << l.mean.z() << ' '
+        << l.cov(0, 0) << ' ' << l.cov(0, 1) << ' ' << l.cov(0, 2) << ' ' << l.cov(1, 1) << ' '
+        << l.cov(1, 2) << ' ' << l.cov(2, 2) << ' ' << l.observations << '\n';
+    if (!m) throw Error((out / "map.txt").string() + ": write failed");
+  }
+  p.save((out / "params.json").string());
+  if (!csv) throw Error(out.string() + ": write failed");
+  std::fprintf(stdout, "frames %zu  landmarks %zu", sum.frames, sum.map.size());
+  if (!d.groundTruthTrack().empty()) {
+    const EvaluationOptions eo = EvaluationOptions::fromParams(p);
+    const EvaluationResult eb = evaluateTrajectory(d.groundTruthTrack(), sum.best_path, eo);
+    const EvaluationResult em = evaluateTrajectory(d.groundTruthTrack(), sum.mean_track, eo);
+    std::fprintf(stdout, "  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
+                 em.ate_aligned_m.rmse);
+    if (d.landmarks()) {
+      const auto e = landmarkErrors(sum.map, *d.landmarks(), eb.align_rotation_rad,
+                                    eb.align_translation_m);
+      std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks)", median(e), e.size());
+    }
+  }
+  std::fprintf(stdout, "\n");
+  return std::fflush(stdout) == 0 ? 0 : 1;
+}
+
+Command makeCommand() {
+  Command c;
+  c.name = "slam";
+  c.summary = "FastSLAM of a bearing-only log (known ids, no map given)";
+  c.usage =
+      "monoscope-cli slam --dataset PATH|--demo [--robot N] [--params FILE] "
+      "[--set name=value ...] --out DIR";
+  c.details =
+      "Runs FastSLAM 1.0 with Davison's depth-histogram landmark initialization (parameters\n"
+      "slam_*, the motion alphas and seed; see 'monoscope-cli params') over every frame of the\n"
+      "log, from the first ground-truth pose, without the log's landmark map. Writes into DIR:\n"
+      "  best.tum     the final best particle's path (TUM, yaw = beta + pi/2)\n"
+      "  mean.tum     the weighted-mean pose per frame (TUM)\n"
+      "  map.txt      the best particle's landmarks with covariances\n"
+      "  frames.csv   N_eff, landmark and candidate counts, timing per frame\n"
+      "  params.json  the parameters used\n"
+      "and prints the aligned ATE and the median landmark error when the log has ground truth.\n"
+      "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N --params eval/slam_mrclam.json\n"
+      "(docs/slam.md).";
+  c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
+               {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
+               {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},
+               {"out", 1, false, "DIR", "output folder (created)"}};
+  for (auto& o : paramOptions()) c.options.push_back(o);
+  c.run = runSlamCommand;
+  return c;
+}
+
+const Registrar reg{makeCommand()};
+
+}  // namespace
+}  // namespace monoscope::cli

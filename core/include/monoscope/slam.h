@@ -1,0 +1,342 @@
+// Monoscope: FastSLAM (Rao-Blackwellized particle filter) with Davison's histogram-based
+// landmark initialization, bearing-only (MRCLAM) with known landmark ids.
+//
+// PARTICLES. Each particle has a pose (the poses are one contiguous array, so the motion model
+// propagates them in place), a log-weight, a path and a landmark map.
+// * Path: a shared parent-pointer tree (SlamPathNode): each frame every particle appends one
+//   node (time, pose) whose parent is its previous node; resampling copies only the pointer,
+//   so particles descending from the same ancestor share the common history. Dead branches are
+//   freed as soon as no particle refers to them (iteratively: no deep recursion).
+// * Map: a persistent 16-ary trie keyed by landmark id (SlamMap). Nodes are immutable and
+//   shared between particles; updating one landmark copies only the path from the root to its
+//   leaf (log16 M nodes of 16 pointers). Resampling copies the root pointer: it never copies a
+//   whole map. Per-frame cost: O(N * observations * log M).
+// * Landmark: an EKF with a 3-D mean and a 3x3 covariance, and an optional descriptor. For
+//   bearing-only 2-D logs (MRCLAM) the height is fixed: z = 0 and the z row/column of the
+//   covariance are not updated (the bearing does not observe it).
+//
+// PROPOSAL. FastSLAM 1.0: MotionModel::propagate (motion.h) in steps of at most slam_step_max_s
+// with the odometry read at t - slam_odom_delay_s and its FSR components scaled by
+// slam_odom_scale_for / slam_odom_scale_rot (MRCLAM's odometry is the commanded velocity), plus
+// a random walk slam_time_sigma_xy / slam_time_sigma_beta per square root of a second.
+// FastSLAM 2.0 is not implemented.
+//
+// WEIGHTS. Each observation of a mapped landmark updates that particle's landmark EKF and adds
+// to its log-weight the log of the robust likelihood
+//   p(e) = (1 - slam_outlier_weight) N(e; 0, S) + slam_outlier_weight / (2 fov_half),
+// e = measured - predicted bearing, S = H P H^T + slam_bearing_sigma^2. An innovation beyond
+// the gate (e^2 / S > slam_gate_chi2) scores the outlier term only and does not update the EKF.
+// Resampling: low-variance (systematic) when N_eff / N < slam_resample_threshold.
+//
+// LANDMARK INITIALIZATION (Davison, ICCV 2003). The first sighting of an id creates a
+// CANDIDATE: slam_hyp_count depth hypotheses along the ray from the sensor at the weighted-mean
+// pose, in [slam_hyp_min_depth, slam_hyp_max_depth], uniform in depth or (slam_hyp_spacing =
+// inverse) uniform in inverse depth, with equal weights. Each later observation of the id
+// multiplies each surviving hypothesis' weight by the bearing likelihood N(e; 0, S) of its
+// point seen from the current weighted-mean pose, S = slam_bearing_sigma^2 + J Sigma J^T
+// (Sigma: the particles' pose covariance, J: d bearing / d pose), then renormalises; a
+// hypothesis whose weight falls below slam_hyp_prune times the largest is pruned for good.
+// When sigma_depth / mean_depth < slam_init_ratio with at least slam_init_min_hyps hypotheses
+// alive, the candidate becomes a landmark: its mean and covariance (the weighted spread of the
+// surviving points along the ray plus the lateral spread depth * slam_bearing_sigma) are
+// expressed in the frame of the current weighted-mean pose and put into each particle's map in
+// that particle's own frame, so each particle's landmark is consistent with its own pose. A
+// candidate observed slam_cand_max_frames times without converging is dropped (the next
+// sighting starts a new one).
+//   Candidates are SHARED, not per particle: (1) cost: a histogram per particle costs
+//   N * slam_hyp_count per observation and memory N * candidates * hypotheses, and the
+//   hypotheses would be copied at each resampling; (2) what the histogram resolves is depth
+//   along the ray, which the pose spread of a tracked filter hardly affects (it is accounted
+//   for in S); (3) the GUI draws one histogram per candidate. The price: at conversion every
+//   particle gets the same landmark relative to its pose, so the pose-landmark correlation of
+//   the first sightings is not represented.
+//
+// DATA ASSOCIATION: known ids (the observation's landmark_id); observations without an id
+// (other robots) are ignored. Association without ids is not implemented.
+//
+// DETERMINISM. Every draw comes from the state's Rng (seeded from `seed`), in particle order.
+// Single-threaded. Same seed, same bits.
+//
+// STATE. SlamState is a copyable value (pose array, weights, map roots, path nodes,
+// candidates, RNG, bookkeeping); copying it is O(N + candidates * hypotheses): maps and paths
+// are shared immutable nodes. SlamRunner implements SteppableFilter (session.h) with it.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "monoscope/camera.h"
+#include "monoscope/dataset.h"
+#include "monoscope/geometry.h"
+#include "monoscope/motion.h"
+#include "monoscope/params.h"
+#include "monoscope/rng.h"
+#include "monoscope/session.h"
+
+#define MONOSCOPE_SLAM_PARAMS(REAL, INT, BOOL, CHOICE)                                         \
+  INT(slam_particles, 100, 1, 100000, "", "SLAM: number of particles")                         \
+  REAL(slam_bearing_sigma, 0.02, 1e-5, 3.0, "rad",                                             \
+       "SLAM: standard deviation of a bearing error (bearing-only logs)")                      \
+  REAL(slam_outlier_weight, 0.05, 0.0, 0.999, "",                                              \
+       "SLAM: weight of the uniform outlier term mixed with the Gaussian likelihood")          \
+  REAL(slam_gate_chi2, 16.0, 0.01, 1e6, "chi2 (1 dof)",                                        \
+       "SLAM: an innovation with e^2/S above this scores as an outlier and does not update "  \
+       "the landmark")                                                                         \
+  REAL(slam_resample_threshold, 0.5, 0.0, 1.0, "",                                             \
+       "SLAM: resample (low-variance) when N_eff / N falls below this")                        \
+  INT(slam_hyp_count, 100, 2, 100000, "",                                                      \
+      "SLAM init: depth hypotheses per candidate (Davison's SceneLib: 100)")                   \
+  REAL(slam_hyp_min_depth, 0.5, 0.01, 1000.0, "m", "SLAM init: nearest depth hypothesis")     \
+  REAL(slam_hyp_max_depth, 5.0, 0.02, 10000.0, "m", "SLAM init: farthest depth hypothesis")   \
+  CHOICE(slam_hyp_spacing, "uniform", "uniform|inverse",                                       \
+         "SLAM init: hypotheses uniform in depth or uniform in inverse depth")                 \
+  REAL(slam_hyp_prune, 0.01, 0.0, 1.0, "",                                                     \
+       "SLAM init: a hypothesis whose weight falls below this times the largest is pruned")   \
+  REAL(slam_init_ratio, 0.3, 1e-4, 10.0, "",                                                   \
+       "SLAM init: a candidate converges when sigma_depth / mean_depth is below this")         \
+  INT(slam_init_min_hyps, 20, 1, 100000, "",                                                   \
+      "SLAM init: hypotheses that must survive for a candidate to converge")                   \
+  INT(slam_cand_max_frames, 10, 1, 100000, "",                                                 \
+      "SLAM init: a candidate observed this many times without converging is dropped")         \
+  REAL(slam_init_sigma_xy, 0.0, 0.0, 100.0, "m",                                               \
+       "SLAM: standard deviation of the initial particles around the start, x and y")          \
+  REAL(slam_init_sigma_beta, 0.0, 0.0, 10.0, "rad",                                            \
+       "SLAM: standard deviation of the initial heading")                                      \
+  REAL(slam_odom_delay_s, 0.0, -2.0, 2.0, "s",                                                 \
+       "SLAM: the motion at time t is the odometry's at t minus this")                         \
+  REAL(slam_odom_scale_for, 1.0, 0.01, 10.0, "",                                               \
+       "SLAM: factor on the odometry's forward and sideward translation")                     \
+  REAL(slam_odom_scale_rot, 1.0, 0.01, 10.0, "", "SLAM: factor on the odometry's rotation")    \
+  REAL(slam_step_max_s, 0.25, 0.001, 100.0, "s",                                               \
+       "SLAM: longest motion step; longer intervals are propagated in several steps")          \
+  REAL(slam_time_sigma_xy, 0.0, 0.0, 10.0, "m/sqrt(s)",                                        \
+       "SLAM: random-walk position noise per square root of a second")                         \
+  REAL(slam_time_sigma_beta, 0.0, 0.0, 10.0, "rad/sqrt(s)",                                    \
+       "SLAM: random-walk heading noise per square root of a second")
+
+namespace monoscope {
+
+struct SlamOptions {
+  MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_SLAM_PARAMS)
+
+  static ParamModule paramModule();
+  static SlamOptions fromParams(const ParamSet& p);
+  void toParams(ParamSet* p) const;
+  bool IsValid(std::string* why) const;
+};
+
+// One landmark's EKF.
+struct SlamLandmark {
+  int id = -1;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();      // world (m); z = 0 for 2-D logs
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();   // m^2
+  int observations = 0;
+  std::vector<float> descriptor;                       // optional
+};
+
+// The persistent copy-on-write map: a 16-ary trie keyed by id (>= 0). A value type whose copy
+// is one pointer; set() returns nothing but replaces only the nodes on one root-to-leaf path.
+class SlamMap {
+ public:
+  static constexpr int kBits = 4;
+  static constexpr int kFan = 1 << kBits;
+  struct Node;
+  using NodePtr = std::shared_ptr<const Node>;
+  struct Node {
+    std::array<NodePtr, kFan> child;               // inner nodes
+    std::shared_ptr<const SlamLandmark> leaf;      // level-0 nodes
+  };
+
+  std::size_t size() const { return size_; }
+  int depth() const { return depth_; }
+  const SlamLandmark* find(int id) const;
+  // Inserts or replaces landmark l (l.id >= 0).
+  void set(const SlamLandmark& l);
+  // Every landmark, by increasing id.
+  void forEach(const std::function<void(const SlamLandmark&)>& f) const;
+  // A map with the same content and no node shared with this one (the benchmark's naive peer).
+  SlamMap deepCopy() const;
+  const Node* root() const { return root_.get(); }
+
+ private:
+  NodePtr root_;
+  int depth_ = 0;  // levels above the leaves; capacity 16^(depth+1)
+  std::size_t size_ = 0;
+};
+
+// One node of the particles' shared path tree.
+struct SlamPathNode {
+  double t = 0.0;
+  Pose2 pose;
+  mutable std::shared_ptr<const SlamPathNode> parent;  // mutable only for iterative release
+  SlamPathNode(double t_, const Pose2& p, std::shared_ptr<const SlamPathNode> par)
+      : t(t_), pose(p), parent(std::move(par)) {}
+  ~SlamPathNode();
+};
+using SlamPath = std::shared_ptr<const SlamPathNode>;
+// The path ending at node, oldest first.
+std::vector<TimedPose> slamPathPoses(const SlamPath& node);
+
+// A candidate landmark: Davison's depth histogram along a ray.
+struct SlamCandidate {
+  int id = -1;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // sensor position at the first sighting
+  double direction_rad = 0.0;                        // ray direction, x-axis convention
+  std::vector<double> depth_m;                       // hypotheses along the ray
+  std::vector<double> weight;                        // normalised over the alive ones
+  std::vector<std::uint8_t> pruned;                  // 1 = pruned
+  int frames = 0;                                    // observations since creation
+  double mean_depth_m = 0.0, sigma_depth_m = 0.0;
+  int alive = 0;
+};
+
+struct SlamState {
+  std::vector<Pose2> poses;
+  std::vector<double> logw;  // max 0 after normalisation
+  std::vector<SlamMap> maps;
+  std::vector<SlamPath> paths;
+  std::vector<SlamCandidate> candidates;
+  Rng rng{42};
+  std::uint64_t steps = 0;
+  // Runner bookkeeping.
+  double t = 0.0;
+  Pose2 odom;
+  std::size_t next_frame = 0;
+  bool initialized = false;
+};
+
+struct SlamEstimate {
+  Pose2 mean;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();  // (x, y, wrapPi(beta - mean))
+};
+
+// A matched observation of a frame.
+struct SlamPair {
+  int observation = -1;    // index in the frame's bearing list
+  int landmark_id = -1;
+  double measured = 0.0;   // rad
+  double predicted = 0.0;  // rad, from the best particle (landmarks) or the mean (candidates)
+  enum Kind { Landmark, Candidate, NewCandidate } kind = Landmark;
+};
+
+struct SlamTiming {
+  double predict_ms = 0, update_ms = 0, init_ms = 0, resample_ms = 0, total_ms = 0;
+};
+
+// Per-frame result for the GUI and the CLI.
+struct SlamFrameResult : FrameResult {
+  std::vector<Pose2> particles;   // after the update, before resampling
+  std::vector<double> weights;    // normalised
+  double n_eff = 0.0, n_eff_ratio = 0.0;
+  bool resampled = false;
+  std::size_t best = 0;           // index of the best particle (before resampling)
+  Pose2 best_pose;
+  SlamPath best_path;             // the best particle's whole path (shared nodes)
+  SlamEstimate mean;              // weighted mean (also FrameResult::estimate)
+  std::size_t landmark_count = 0; // in the best particle's map
+  std::size_t candidate_count = 0;
+  std::vector<SlamCandidate> candidates;  // every candidate's histogram, after this frame
+  std::vector<SlamLandmark> map;          // the best particle's map
+  std::vector<int> converged_ids;         // candidates that became landmarks this frame
+  std::vector<SlamPair> pairs;
+  int observations = 0;
+  std::optional<Pose2> ground_truth;
+  SlamTiming timing;
+};
+
+// The filter proper, independent of any log.
+class SlamFilter {
+ public:
+  SlamFilter(const SlamOptions& o, const MotionOptions& m, std::uint64_t seed);
+  const SlamOptions& options() const { return o_; }
+  SlamState& state() { return s_; }
+  const SlamState& state() const { return s_; }
+  std::size_t size() const { return s_.poses.size(); }
+
+  void init(const Pose2& start, double t);
+  void predict(const Pose2& odomPrev, const Pose2& odomCur, double dt_s);
+  // The observations of one instant: (bearing, id) pairs; returns the pairs made (observation
+  // = index into z) and appends the ids of converged candidates.
+  std::vector<SlamPair> observe(const std::vector<std::pair<double, int>>& z,
+                                const BearingSensor& s, std::vector<int>* converged);
+  // Appends each particle's pose at time t to its path.
+  void recordPaths(double t);
+  double nEff() const;
+  std::vector<double> normalizedWeights() const;
+  SlamEstimate estimate() const;
+  std::size_t bestParticle() const;
+  // Resamples when N_eff / N is below the threshold; returns whether it did.
+  bool maybeResample();
+
+  // Benchmark peer: resampling deep-copies every map (no sharing).
+  void setDeepCopyOnResample(bool on) { deepCopy_ = on; }
+  // Replaces options from now on (particle count changes apply at init).
+  void setOptions(const SlamOptions& o, const MotionOptions& m);
+
+ private:
+  void normalize();
+  void updateCandidate(SlamCandidate& c, double z, const BearingSensor& s, const SlamEstimate& e,
+                       std::vector<int>* converged);
+  void convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e);
+
+  SlamOptions o_;
+  std::unique_ptr<MotionModel> motion_;
+  SlamState s_;
+  bool deepCopy_ = false;
+};
+
+// Drives a SlamFilter over a bearing-only Dataset; implements the session's SteppableFilter.
+class SlamRunner final : public SteppableFilter {
+ public:
+  // Throws Error when the log has no bearings or the parameters are invalid.
+  SlamRunner(const Dataset& d, const ParamSet& p);
+
+  std::string name() const override { return "fastslam"; }
+  std::size_t frameCount() const override { return data_.size(); }
+  double frameTime(std::size_t k) const override { return data_.frame(k).t; }
+  void reset(const ParamSet& p) override;
+  void setParams(const ParamSet& p) override;
+  std::shared_ptr<const FrameResult> step(std::size_t k) override;
+  std::shared_ptr<const FilterState> snapshot() const override;
+  void restore(const FilterState& s) override;
+
+  bool done() const { return filter_.state().next_frame >= data_.size(); }
+  // Processes the next frame.
+  SlamFrameResult stepNext();
+  const SlamFilter& filter() const { return filter_; }
+
+ private:
+  Pose2 odometryAt(double t) const;
+  void propagateTo(double t);
+
+  const Dataset& data_;
+  SlamOptions o_;
+  SlamFilter filter_;
+  BearingSensor sensor_;
+  std::vector<double> frameT_;
+  std::vector<Pose2> frameOdom_;
+};
+
+// A whole run, for the CLI, tests and docs.
+struct SlamRunSummary {
+  std::vector<TimedPose> mean_track;   // weighted mean per frame
+  std::vector<TimedPose> best_path;    // the final best particle's path
+  std::vector<SlamLandmark> map;       // the final best particle's map
+  std::size_t frames = 0;
+};
+SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameResult&)>& each = {});
+
+// Landmark errors of an estimated map against the true one, after the SE(2) transform
+// (rotation, translation) est -> truth; ids matched. Returns per-landmark errors (m).
+std::vector<double> landmarkErrors(const std::vector<SlamLandmark>& est, const LandmarkMap& truth,
+                                   double rotation_rad, const Eigen::Vector2d& translation_m);
+
+}  // namespace monoscope

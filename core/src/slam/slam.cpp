@@ -1,0 +1,649 @@
+// FastSLAM with Davison's histogram landmark initialization (slam.h).
+#include "monoscope/slam.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "monoscope/error.h"
+#include "monoscope/evaluation.h"
+
+namespace monoscope {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+Pose2 lerpPose2(const Pose2& a, const Pose2& b, double u) {
+  return {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y),
+          wrapTwoPi(a.beta + u * wrapPi(b.beta - a.beta))};
+}
+
+Eigen::Matrix2d rot2(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix2d R;
+  R << c, -s, s, c;
+  return R;
+}
+
+constexpr double kLog2Pi = 1.8378770664093453;
+
+}  // namespace
+
+// ---------------------------------------------------------------- options
+
+ParamModule SlamOptions::paramModule() {
+  return {"slam", "FastSLAM", MONOSCOPE_PARAM_DEFS(MONOSCOPE_SLAM_PARAMS, "slam"),
+          [](const ParamSet& p, std::string* why) {
+            SlamOptions o = SlamOptions::fromParams(p);
+            return o.IsValid(why);
+          }};
+}
+
+SlamOptions SlamOptions::fromParams(const ParamSet& p_) {
+  SlamOptions o_;
+  MONOSCOPE_READ_PARAMS(MONOSCOPE_SLAM_PARAMS)
+  return o_;
+}
+
+void SlamOptions::toParams(ParamSet* p) const {
+  ParamSet& p_ = *p;
+  const SlamOptions& o_ = *this;
+  MONOSCOPE_WRITE_PARAMS(MONOSCOPE_SLAM_PARAMS)
+}
+
+bool SlamOptions::IsValid(std::string* why_) const {
+  const SlamOptions& o_ = *this;
+  MONOSCOPE_VALIDATE_FIELDS(MONOSCOPE_SLAM_PARAMS)
+  if (slam_hyp_min_depth >= slam_hyp_max_depth) {
+    if (why_) *why_ = "parameter 'slam_hyp_min_depth' must be below slam_hyp_max_depth";
+    return false;
+  }
+  if (slam_init_min_hyps > slam_hyp_count) {
+    if (why_) *why_ = "parameter 'slam_init_min_hyps' must not exceed slam_hyp_count";
+    return false;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------- map
+
+const SlamLandmark* SlamMap::find(int id) const {
+  if (id < 0 || !root_) return nullptr;
+  if (depth_ * kBits < 31 && id >= (1 << (depth_ * kBits))) return nullptr;
+  const Node* n = root_.get();
+  for (int level = depth_; level >= 1; --level) {
+    n = n->child[static_cast<std::size_t>((id >> ((level - 1) * kBits)) & (kFan - 1))].get();
+    if (!n) return nullptr;
+  }
+  return n->leaf.get();
+}
+
+namespace {
+SlamMap::NodePtr setRec(const SlamMap::Node* n, int level, int id,
+                        std::shared_ptr<const SlamLandmark> leaf, bool* added) {
+  auto copy = n ? std::make_shared<SlamMap::Node>(*n) : std::make_shared<SlamMap::Node>();
+  if (level == 0) {
+    *added = !copy->leaf;
+    copy->leaf = std::move(leaf);
+  } else {
+    const auto idx = static_cast<std::size_t>((id >> ((level - 1) * SlamMap::kBits)) &
+                                              (SlamMap::kFan - 1));
+    copy->child[idx] = setRec(copy->child[idx].get(), level - 1, id, std::move(leaf), added);
+  }
+  return copy;
+}
+
+void forEachRec(const SlamMap::Node* n, int level,
+                const std::function<void(const SlamLandmark&)>& f) {
+  if (!n) return;
+  if (level == 0) {
+    if (n->leaf) f(*n->leaf);
+    return;
+  }
+  for (const auto& c : n->child) forEachRec(c.get(), level - 1, f);
+}
+
+SlamMap::NodePtr deepRec(const SlamMap::Node* n, int level) {
+  if (!n) return nullptr;
+  auto copy = std::make_shared<SlamMap::Node>();
+  if (level == 0) {
+    if (n->leaf) copy->leaf = std::make_shared<SlamLandmark>(*n->leaf);
+  } else {
+    for (int i = 0; i < SlamMap::kFan; ++i)
+      copy->child[static_cast<std::size_t>(i)] =
+          deepRec(n->child[static_cast<std::size_t>(i)].get(), level - 1);
+  }
+  return copy;
+}
+}  // namespace
+
+void SlamMap::set(const SlamLandmark& l) {
+  if (l.id < 0) throw Error("slam map: landmark id must be >= 0, got " + std::to_string(l.id));
+  while (depth_ * kBits < 31 && l.id >= (1 << (depth_ * kBits))) {
+    if (root_) {
+      auto r = std::make_shared<Node>();
+      r->child[0] = root_;
+      root_ = r;
+    }
+    ++depth_;
+  }
+  bool added = false;
+  root_ = setRec(root_.get(), depth_, l.id, std::make_shared<const SlamLandmark>(l), &added);
+  if (added) ++size_;
+}
+
+void SlamMap::forEach(const std::function<void(const SlamLandmark&)>& f) const {
+  forEachRec(root_.get(), depth_, f);
+}
+
+SlamMap SlamMap::deepCopy() const {
+  SlamMap m;
+  m.root_ = deepRec(root_.get(), depth_);
+  m.depth_ = depth_;
+  m.size_ = size_;
+  return m;
+}
+
+// ---------------------------------------------------------------- paths
+
+SlamPathNode::~SlamPathNode() {
+  // Release the chain iteratively: a long unshared history would otherwise recurse once per
+  // frame in the shared_ptr destructors.
+  auto p = std::move(parent);
+  while (p && p.use_count() == 1) {
+    auto next = std::move(p->parent);
+    p = std::move(next);
+  }
+}
+
+std::vector<TimedPose> slamPathPoses(const SlamPath& node) {
+  std::vector<TimedPose> out;
+  for (const SlamPathNode* n = node.get(); n; n = n->parent.get()) out.push_back({n->t, n->pose});
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+// ---------------------------------------------------------------- filter
+
+SlamFilter::SlamFilter(const SlamOptions& o, const MotionOptions& m, std::uint64_t seed)
+    : o_(o), motion_(makeMotionModel(m)) {
+  std::string why;
+  if (!o_.IsValid(&why)) throw Error(why);
+  s_.rng.reseed(seed);
+}
+
+void SlamFilter::setOptions(const SlamOptions& o, const MotionOptions& m) {
+  std::string why;
+  if (!o.IsValid(&why)) throw Error(why);
+  o_ = o;
+  motion_ = makeMotionModel(m);
+}
+
+void SlamFilter::init(const Pose2& start, double t) {
+  const auto n = static_cast<std::size_t>(o_.slam_particles);
+  s_.poses.assign(n, start);
+  s_.logw.assign(n, 0.0);
+  s_.maps.assign(n, SlamMap());
+  s_.paths.assign(n, nullptr);
+  s_.candidates.clear();
+  for (auto& p : s_.poses) {
+    p.x += s_.rng.gaussian(o_.slam_init_sigma_xy);
+    p.y += s_.rng.gaussian(o_.slam_init_sigma_xy);
+    p.beta = wrapTwoPi(p.beta + s_.rng.gaussian(o_.slam_init_sigma_beta));
+  }
+  (void)t;
+}
+
+void SlamFilter::predict(const Pose2& odomPrev, const Pose2& odomCur, double dt_s) {
+  if (s_.poses.empty()) return;
+  motion_->propagate(odomPrev, odomCur, s_.poses.data(), s_.poses.size(), s_.rng);
+  if (dt_s > 0.0 && (o_.slam_time_sigma_xy > 0.0 || o_.slam_time_sigma_beta > 0.0)) {
+    const double r = std::sqrt(dt_s);
+    const double sxy = o_.slam_time_sigma_xy * r, sb = o_.slam_time_sigma_beta * r;
+    for (auto& p : s_.poses) {
+      p.x += s_.rng.gaussian(sxy);
+      p.y += s_.rng.gaussian(sxy);
+      p.beta = wrapTwoPi(p.beta + s_.rng.gaussian(sb));
+    }
+  }
+}
+
+void SlamFilter::normalize() {
+  if (s_.logw.empty()) return;
+  const double m = *std::max_element(s_.logw.begin(), s_.logw.end());
+  if (!std::isfinite(m)) {
+    std::fill(s_.logw.begin(), s_.logw.end(), 0.0);
+    return;
+  }
+  for (auto& w : s_.logw) w -= m;
+}
+
+std::vector<double> SlamFilter::normalizedWeights() const {
+  std::vector<double> w(s_.logw.size());
+  double sum = 0.0;
+  for (std::size_t i = 0; i < w.size(); ++i) sum += (w[i] = std::exp(s_.logw[i]));
+  if (!(sum > 0.0)) {
+    std::fill(w.begin(), w.end(), w.empty() ? 0.0 : 1.0 / static_cast<double>(w.size()));
+    return w;
+  }
+  for (auto& x : w) x /= sum;
+  return w;
+}
+
+double SlamFilter::nEff() const {
+  const auto w = normalizedWeights();
+  double s2 = 0.0;
+  for (double x : w) s2 += x * x;
+  return s2 > 0.0 ? 1.0 / s2 : 0.0;
+}
+
+std::size_t SlamFilter::bestParticle() const {
+  return s_.logw.empty() ? 0
+                         : static_cast<std::size_t>(
+                               std::max_element(s_.logw.begin(), s_.logw.end()) - s_.logw.begin());
+}
+
+SlamEstimate SlamFilter::estimate() const {
+  SlamEstimate e;
+  if (s_.poses.empty()) return e;
+  const auto w = normalizedWeights();
+  double x = 0, y = 0, sn = 0, cs = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    x += w[i] * s_.poses[i].x;
+    y += w[i] * s_.poses[i].y;
+    sn += w[i] * std::sin(s_.poses[i].beta);
+    cs += w[i] * std::cos(s_.poses[i].beta);
+  }
+  e.mean = {x, y, wrapTwoPi(std::atan2(sn, cs))};
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const Eigen::Vector3d d(s_.poses[i].x - x, s_.poses[i].y - y,
+                            wrapPi(s_.poses[i].beta - e.mean.beta));
+    e.cov += w[i] * d * d.transpose();
+  }
+  return e;
+}
+
+void SlamFilter::recordPaths(double t) {
+  for (std::size_t i = 0; i < s_.poses.size(); ++i)
+    s_.paths[i] = std::make_shared<const SlamPathNode>(t, s_.poses[i], std::move(s_.paths[i]));
+}
+
+std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, int>>& z,
+                                          const BearingSensor& s, std::vector<int>* converged) {
+  std::vector<SlamPair> pairs;
+  if (s_.poses.empty()) return pairs;
+  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
+  const double wOut = o_.slam_outlier_weight;
+  const double uniform = wOut / (2.0 * s.fov_half_rad);
+  bool haveEst = false;
+  SlamEstimate est;
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    const double b = z[j].first;
+    const int id = z[j].second;
+    if (id < 0) continue;
+    SlamPair pr;
+    pr.observation = static_cast<int>(j);
+    pr.landmark_id = id;
+    pr.measured = b;
+    // Known ids: every particle's map holds the same ids (candidates convert into all maps).
+    if (s_.maps[0].find(id)) {
+      pr.kind = SlamPair::Landmark;
+      const std::size_t best = bestParticle();
+      for (std::size_t i = 0; i < s_.poses.size(); ++i) {
+        const SlamLandmark* L = s_.maps[i].find(id);
+        Eigen::RowVector2d J;
+        const double pred = s.bearing(s_.poses[i], L->mean.head<2>(), nullptr, &J);
+        if (i == best) pr.predicted = pred;
+        const double e = wrapPi(b - pred);
+        const Eigen::Matrix2d P = L->cov.topLeftCorner<2, 2>();
+        const double S = (J * P * J.transpose())(0, 0) + sig2;
+        const double chi = e * e / S;
+        const double g = (1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(S)));
+        s_.logw[i] += std::log(g + uniform);
+        if (chi <= o_.slam_gate_chi2) {
+          SlamLandmark u = *L;
+          const Eigen::Vector2d K = P * J.transpose() / S;
+          u.mean.head<2>() += K * e;
+          Eigen::Matrix2d Pn = (Eigen::Matrix2d::Identity() - K * J) * P;
+          Pn = 0.5 * (Pn + Pn.transpose());
+          u.cov.topLeftCorner<2, 2>() = Pn;
+          ++u.observations;
+          s_.maps[i].set(u);
+        }
+      }
+      pairs.push_back(pr);
+      continue;
+    }
+    if (!haveEst) {
+      est = estimate();
+      haveEst = true;
+    }
+    auto it = std::find_if(s_.candidates.begin(), s_.candidates.end(),
+                           [id](const SlamCandidate& c) { return c.id == id; });
+    if (it != s_.candidates.end()) {
+      pr.kind = SlamPair::Candidate;
+      const Eigen::Vector2d u(std::cos(it->direction_rad), std::sin(it->direction_rad));
+      pr.predicted = s.bearing(est.mean, it->origin + it->mean_depth_m * u);
+      updateCandidate(*it, b, s, est, converged);
+      pairs.push_back(pr);
+      continue;
+    }
+    // A first sighting: a new candidate along the ray from the mean pose.
+    SlamCandidate c;
+    c.id = id;
+    c.origin = s.position(est.mean);
+    c.direction_rad = wrapPi(est.mean.beta + s.yaw_rad + b + 0.5 * kPi);
+    const int H = o_.slam_hyp_count;
+    c.depth_m.resize(static_cast<std::size_t>(H));
+    const double lo = o_.slam_hyp_min_depth, hi = o_.slam_hyp_max_depth;
+    for (int k = 0; k < H; ++k) {
+      const double u = static_cast<double>(k) / static_cast<double>(H - 1);
+      c.depth_m[static_cast<std::size_t>(k)] =
+          o_.slam_hyp_spacing == "inverse" ? 1.0 / (1.0 / lo + u * (1.0 / hi - 1.0 / lo))
+                                           : lo + u * (hi - lo);
+    }
+    c.weight.assign(static_cast<std::size_t>(H), 1.0 / H);
+    c.pruned.assign(static_cast<std::size_t>(H), 0);
+    c.alive = H;
+    double m = 0, m2 = 0;
+    for (double d : c.depth_m) {
+      m += d / H;
+      m2 += d * d / H;
+    }
+    c.mean_depth_m = m;
+    c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+    pr.kind = SlamPair::NewCandidate;
+    pr.predicted = b;
+    s_.candidates.push_back(std::move(c));
+    pairs.push_back(pr);
+  }
+  normalize();
+  return pairs;
+}
+
+void SlamFilter::updateCandidate(SlamCandidate& c, double z, const BearingSensor& s,
+                                 const SlamEstimate& e, std::vector<int>* converged) {
+  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
+  const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
+  const std::size_t H = c.depth_m.size();
+  std::vector<double> lw(H, -std::numeric_limits<double>::infinity());
+  double mx = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    const Eigen::Vector2d pt = c.origin + c.depth_m[k] * u;
+    Eigen::RowVector3d J;
+    const double pred = s.bearing(e.mean, pt, &J);
+    const double S = sig2 + (J * e.cov * J.transpose())(0, 0);
+    const double d = wrapPi(z - pred);
+    lw[k] = std::log(c.weight[k]) - 0.5 * (d * d / S + std::log(S));
+    mx = std::max(mx, lw[k]);
+  }
+  double sum = 0.0;
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    c.weight[k] = std::exp(lw[k] - mx);  // the largest is 1
+    if (c.weight[k] < o_.slam_hyp_prune) {
+      c.pruned[k] = 1;
+      c.weight[k] = 0.0;
+    } else {
+      sum += c.weight[k];
+    }
+  }
+  double m = 0, m2 = 0;
+  c.alive = 0;
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    c.weight[k] /= sum;
+    m += c.weight[k] * c.depth_m[k];
+    m2 += c.weight[k] * c.depth_m[k] * c.depth_m[k];
+    ++c.alive;
+  }
+  c.mean_depth_m = m;
+  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+  ++c.frames;
+  const bool ok = c.alive >= o_.slam_init_min_hyps && c.mean_depth_m > 0.0 &&
+                  c.sigma_depth_m / c.mean_depth_m < o_.slam_init_ratio;
+  const int id = c.id;
+  if (ok) {
+    convert(c, s, e);
+    if (converged) converged->push_back(id);
+  }
+  if (ok || c.frames >= o_.slam_cand_max_frames) {
+    s_.candidates.erase(std::find_if(s_.candidates.begin(), s_.candidates.end(),
+                                     [id](const SlamCandidate& x) { return x.id == id; }));
+  }
+}
+
+void SlamFilter::convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e) {
+  const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
+  const Eigen::Vector2d nrm(-u.y(), u.x());
+  const Eigen::Vector2d mean = c.origin + c.mean_depth_m * u;
+  // Lateral spread: the bearing noise at the distance seen from the current pose.
+  const double dist = (mean - s.position(e.mean)).norm();
+  const double lat = std::max(c.mean_depth_m, dist) * o_.slam_bearing_sigma;
+  const Eigen::Matrix2d C = c.sigma_depth_m * c.sigma_depth_m * u * u.transpose() +
+                            lat * lat * nrm * nrm.transpose();
+  const Eigen::Vector2d pe(e.mean.x, e.mean.y);
+  for (std::size_t i = 0; i < s_.poses.size(); ++i) {
+    const Pose2& p = s_.poses[i];
+    const Eigen::Matrix2d R = rot2(wrapPi(p.beta - e.mean.beta));
+    SlamLandmark L;
+    L.id = c.id;
+    L.mean.head<2>() = Eigen::Vector2d(p.x, p.y) + R * (mean - pe);
+    L.mean.z() = 0.0;
+    L.cov.setZero();
+    L.cov.topLeftCorner<2, 2>() = R * C * R.transpose();
+    L.observations = c.frames + 1;
+    s_.maps[i].set(L);
+  }
+}
+
+bool SlamFilter::maybeResample() {
+  const std::size_t n = s_.poses.size();
+  if (n == 0) return false;
+  if (nEff() / static_cast<double>(n) >= o_.slam_resample_threshold) return false;
+  const auto w = normalizedWeights();
+  std::vector<Pose2> poses(n);
+  std::vector<SlamMap> maps(n);
+  std::vector<SlamPath> paths(n);
+  const double step = 1.0 / static_cast<double>(n);
+  double u = s_.rng.uniform() * step, c = w[0];
+  std::size_t i = 0;
+  for (std::size_t m = 0; m < n; ++m) {
+    while (u > c && i + 1 < n) c += w[++i];
+    poses[m] = s_.poses[i];
+    maps[m] = deepCopy_ ? s_.maps[i].deepCopy() : s_.maps[i];
+    paths[m] = s_.paths[i];
+    u += step;
+  }
+  s_.poses = std::move(poses);
+  s_.maps = std::move(maps);
+  s_.paths = std::move(paths);
+  std::fill(s_.logw.begin(), s_.logw.end(), 0.0);
+  return true;
+}
+
+// ---------------------------------------------------------------- runner
+
+namespace {
+struct SlamFilterState final : FilterState {
+  SlamState s;
+  std::size_t bytes() const override {
+    std::size_t b = sizeof(SlamState) + s.poses.size() * (sizeof(Pose2) + 8 + 2 * 16);
+    for (const auto& c : s.candidates) b += c.depth_m.size() * 17 + sizeof(c);
+    return b;
+  }
+};
+}  // namespace
+
+SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
+    : data_(d), o_(SlamOptions::fromParams(p)),
+      filter_(o_, MotionOptions::fromParams(p), p.seed()) {
+  if (d.empty()) throw Error(d.name() + ": the log has no frames");
+  if (!d.bearingSensor())
+    throw Error(d.name() + ": SLAM needs bearing observations; this log has none");
+  sensor_ = *d.bearingSensor();
+  frameT_.reserve(d.size());
+  frameOdom_.reserve(d.size());
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    frameT_.push_back(d.frame(k).t);
+    frameOdom_.push_back(d.frame(k).odometry);
+  }
+}
+
+void SlamRunner::reset(const ParamSet& p) {
+  o_ = SlamOptions::fromParams(p);
+  filter_ = SlamFilter(o_, MotionOptions::fromParams(p), p.seed());
+}
+
+void SlamRunner::setParams(const ParamSet& p) {
+  o_ = SlamOptions::fromParams(p);
+  filter_.setOptions(o_, MotionOptions::fromParams(p));
+}
+
+std::shared_ptr<const FilterState> SlamRunner::snapshot() const {
+  auto s = std::make_shared<SlamFilterState>();
+  s->s = filter_.state();
+  return s;
+}
+
+void SlamRunner::restore(const FilterState& st) {
+  const auto* s = dynamic_cast<const SlamFilterState*>(&st);
+  if (!s) throw Error("slam: restore() given a state that is not a SLAM state");
+  filter_.state() = s->s;
+}
+
+std::shared_ptr<const FrameResult> SlamRunner::step(std::size_t k) {
+  if (k != filter_.state().next_frame)
+    throw Error("slam: step(" + std::to_string(k) + ") but the next frame is " +
+                std::to_string(filter_.state().next_frame));
+  return std::make_shared<const SlamFrameResult>(stepNext());
+}
+
+Pose2 SlamRunner::odometryAt(double t) const {
+  const double tq = t - o_.slam_odom_delay_s;
+  if (tq <= frameT_.front()) return frameOdom_.front();
+  if (tq >= frameT_.back()) return frameOdom_.back();
+  const auto it = std::upper_bound(frameT_.begin(), frameT_.end(), tq);
+  const auto k = static_cast<std::size_t>(it - frameT_.begin());
+  const double t0 = frameT_[k - 1], t1 = frameT_[k];
+  const double u = t1 > t0 ? (tq - t0) / (t1 - t0) : 0.0;
+  return lerpPose2(frameOdom_[k - 1], frameOdom_[k], u);
+}
+
+void SlamRunner::propagateTo(double t) {
+  SlamState& s = filter_.state();
+  while (s.t < t) {
+    const double t1 = std::min(t, s.t + o_.slam_step_max_s);
+    const Pose2 o1 = odometryAt(t1);
+    const FsrStep st = decomposeFsr(s.odom, o1);
+    const Pose2 scaled = s.odom.compose(st.side_m * o_.slam_odom_scale_for,
+                                        st.forward_m * o_.slam_odom_scale_for,
+                                        st.rot_rad * o_.slam_odom_scale_rot);
+    filter_.predict(s.odom, scaled, t1 - s.t);
+    s.odom = o1;
+    s.t = t1;
+  }
+}
+
+SlamFrameResult SlamRunner::stepNext() {
+  if (done()) throw Error("slam: no frame left to process");
+  const auto tStart = Clock::now();
+  SlamState& s = filter_.state();
+  const std::size_t k = s.next_frame;
+  const Frame& f = data_.frame(k);
+  SlamFrameResult res;
+  res.frame = k;
+  res.time_s = f.t;
+  res.ground_truth = f.ground_truth;
+  if (!s.initialized) {
+    filter_.init(f.ground_truth ? *f.ground_truth : f.odometry, f.t);
+    s.t = f.t;
+    s.odom = odometryAt(f.t);
+    s.initialized = true;
+  }
+  const auto& obs = f.bearings;
+  res.observations = static_cast<int>(obs.size());
+  std::size_t g = 0;
+  while (g < obs.size()) {
+    std::size_t h = g + 1;
+    while (h < obs.size() && obs[h].t - obs[g].t <= 1e-9) ++h;
+    auto t0 = Clock::now();
+    propagateTo(obs[g].t);
+    res.timing.predict_ms += msSince(t0);
+    t0 = Clock::now();
+    std::vector<std::pair<double, int>> z;
+    for (std::size_t j = g; j < h; ++j) z.emplace_back(obs[j].bearing_rad, obs[j].landmark_id);
+    auto pairs = filter_.observe(z, sensor_, &res.converged_ids);
+    for (auto& p : pairs) {
+      p.observation += static_cast<int>(g);
+      res.pairs.push_back(p);
+    }
+    res.timing.update_ms += msSince(t0);
+    g = h;
+  }
+  auto t0 = Clock::now();
+  propagateTo(f.t);
+  res.timing.predict_ms += msSince(t0);
+  filter_.recordPaths(f.t);
+
+  res.particles = s.poses;
+  res.weights = filter_.normalizedWeights();
+  res.n_eff = filter_.nEff();
+  res.n_eff_ratio = s.poses.empty() ? 0.0 : res.n_eff / static_cast<double>(s.poses.size());
+  res.best = filter_.bestParticle();
+  res.best_pose = s.poses[res.best];
+  res.best_path = s.paths[res.best];
+  res.mean = filter_.estimate();
+  res.has_estimate = true;
+  res.estimate = res.mean.mean;
+  s.maps[res.best].forEach([&](const SlamLandmark& l) { res.map.push_back(l); });
+  res.landmark_count = res.map.size();
+  res.candidates = s.candidates;
+  res.candidate_count = s.candidates.size();
+
+  t0 = Clock::now();
+  res.resampled = filter_.maybeResample();
+  res.timing.resample_ms = msSince(t0);
+  ++s.steps;
+  s.next_frame = k + 1;
+  res.timing.total_ms = msSince(tStart);
+  res.timings_ms = {{"predict", res.timing.predict_ms},
+                    {"update", res.timing.update_ms},
+                    {"resample", res.timing.resample_ms}};
+  return res;
+}
+
+SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameResult&)>& each) {
+  SlamRunSummary out;
+  SlamPath best;
+  while (!r.done()) {
+    SlamFrameResult f = r.stepNext();
+    out.mean_track.push_back({f.time_s, f.estimate});
+    best = f.best_path;
+    if (r.done()) out.map = f.map;
+    if (each) each(f);
+    ++out.frames;
+  }
+  out.best_path = slamPathPoses(best);
+  return out;
+}
+
+std::vector<double> landmarkErrors(const std::vector<SlamLandmark>& est, const LandmarkMap& truth,
+                                   double rotation_rad, const Eigen::Vector2d& translation_m) {
+  std::vector<double> e;
+  for (const auto& l : est) {
+    const Landmark* t = truth.find(l.id);
+    if (!t) continue;
+    const Pose2 a = applySe2(Pose2(l.mean.x(), l.mean.y(), 0.0), rotation_rad, translation_m);
+    e.push_back(std::hypot(a.x - t->position.x(), a.y - t->position.y()));
+  }
+  return e;
+}
+
+}  // namespace monoscope

@@ -1,0 +1,375 @@
+// FastSLAM: the copy-on-write map, the shared path tree, Davison's candidate initialization on
+// exact data, the filter on the synthetic bearing log, determinism, snapshot/restore through a
+// Session, memory at 100 particles x 10^4 landmarks, parameter rules and the CLI.
+// The MRCLAM numbers are in test_slam_mrclam.cpp.
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "monoscope/error.h"
+#include "monoscope/evaluation.h"
+#include "monoscope/localization.h"
+#include "monoscope/session.h"
+#include "monoscope/slam.h"
+#include "test_support.h"
+
+using namespace monoscope;
+
+namespace {
+
+SlamLandmark lm(int id, double x, double y) {
+  SlamLandmark l;
+  l.id = id;
+  l.mean = Eigen::Vector3d(x, y, 0.0);
+  return l;
+}
+
+ParamSet demoParams(int particles = 100) {
+  ParamSet p;
+  p.setOrThrow("slam_particles", static_cast<double>(particles));
+  p.setOrThrow("alpha_for", 0.1);
+  p.setOrThrow("alpha_side", 0.1);
+  p.setOrThrow("alpha_rot", 0.1);
+  p.setOrThrow("alpha_rot_for", 0.04);
+  p.setOrThrow("slam_bearing_sigma", 0.02);
+  p.setOrThrow("slam_hyp_max_depth", 10.0);
+  p.setOrThrow("slam_time_sigma_xy", 0.005);
+  p.setOrThrow("slam_time_sigma_beta", 0.005);
+  return p;
+}
+
+long residentBytes() {
+  std::ifstream f("/proc/self/statm");
+  long size = 0, rss = 0;
+  f >> size >> rss;
+  return rss * sysconf(_SC_PAGESIZE);
+}
+
+}  // namespace
+
+TEST(SlamMap, SetFindReplaceAndOrder) {
+  SlamMap m;
+  EXPECT_EQ(m.find(3), nullptr);
+  for (int id : {7, 0, 300, 15, 16, 4095, 4096})
+    m.set(lm(id, id * 1.0, -id * 1.0));
+  EXPECT_EQ(m.size(), 7u);
+  ASSERT_NE(m.find(300), nullptr);
+  EXPECT_EQ(m.find(300)->mean.x(), 300.0);
+  EXPECT_EQ(m.find(1), nullptr);
+  EXPECT_EQ(m.find(-1), nullptr);
+  EXPECT_EQ(m.find(100000), nullptr);
+  m.set(lm(300, 1.5, 2.5));  // replace
+  EXPECT_EQ(m.size(), 7u);
+  EXPECT_EQ(m.find(300)->mean.x(), 1.5);
+  std::vector<int> ids;
+  m.forEach([&](const SlamLandmark& l) { ids.push_back(l.id); });
+  EXPECT_EQ(ids, (std::vector<int>{0, 7, 15, 16, 300, 4095, 4096}));
+  EXPECT_THROW(m.set(lm(-2, 0, 0)), Error);
+}
+
+TEST(SlamMap, CopyOnWriteSharesUntouchedNodes) {
+  SlamMap a;
+  for (int id = 0; id < 10000; ++id) a.set(lm(id, id, 0));
+  EXPECT_EQ(a.depth(), 4);  // 16^4 = 65536 >= 10^4
+  SlamMap b = a;            // one pointer
+  EXPECT_EQ(a.root(), b.root());
+  b.set(lm(5000, -1, -1));
+  EXPECT_EQ(a.find(5000)->mean.x(), 5000.0);  // the original is unchanged
+  EXPECT_EQ(b.find(5000)->mean.x(), -1.0);
+  EXPECT_NE(a.root(), b.root());
+  // Only the root-to-leaf path of id 5000 was copied: the other subtrees are the same nodes.
+  int shared = 0;
+  for (int i = 0; i < SlamMap::kFan; ++i)
+    if (a.root()->child[static_cast<std::size_t>(i)] == b.root()->child[static_cast<std::size_t>(i)])
+      ++shared;
+  EXPECT_EQ(shared, SlamMap::kFan - 1);
+  EXPECT_EQ(a.find(17), b.find(17));  // the same leaf object
+  const SlamMap c = a.deepCopy();
+  EXPECT_EQ(c.size(), a.size());
+  EXPECT_NE(c.find(17), a.find(17));
+  EXPECT_EQ(c.find(17)->mean, a.find(17)->mean);
+}
+
+TEST(SlamPath, SharedTreeAndLongChainRelease) {
+  SlamPath root = std::make_shared<const SlamPathNode>(0.0, Pose2(0, 0, 0), nullptr);
+  SlamPath a = std::make_shared<const SlamPathNode>(1.0, Pose2(1, 0, 0), root);
+  SlamPath b = std::make_shared<const SlamPathNode>(1.0, Pose2(0, 1, 0), root);
+  const auto pa = slamPathPoses(a), pb = slamPathPoses(b);
+  ASSERT_EQ(pa.size(), 2u);
+  EXPECT_EQ(pa[0].t, 0.0);
+  EXPECT_EQ(pa[1].pose.x, 1.0);
+  EXPECT_EQ(pb[1].pose.y, 1.0);
+  // Two million frames of unshared history: released without recursion (no stack overflow).
+  SlamPath chain;
+  for (int i = 0; i < 2000000; ++i)
+    chain = std::make_shared<const SlamPathNode>(i, Pose2(i, 0, 0), std::move(chain));
+  EXPECT_EQ(chain->pose.x, 1999999.0);
+  chain.reset();
+  SUCCEED();
+}
+
+TEST(SlamParams, RegisteredAndChecked) {
+  ParamSet p;
+  EXPECT_EQ(p.integer("slam_hyp_count"), 100);
+  EXPECT_EQ(p.real("slam_hyp_min_depth"), 0.5);
+  EXPECT_EQ(p.real("slam_hyp_max_depth"), 5.0);
+  EXPECT_EQ(p.real("slam_init_ratio"), 0.3);
+  EXPECT_EQ(p.integer("slam_init_min_hyps"), 20);
+  EXPECT_EQ(p.integer("slam_cand_max_frames"), 10);
+  std::string why;
+  EXPECT_TRUE(p.validate(&why)) << why;
+  ASSERT_TRUE(p.set("slam_hyp_min_depth", 6.0, &why));
+  EXPECT_FALSE(p.validate(&why));
+  EXPECT_NE(why.find("slam_hyp_min_depth"), std::string::npos) << why;
+  SlamOptions o;
+  o.slam_init_min_hyps = 200;  // > slam_hyp_count
+  EXPECT_THROW(SlamFilter(o, MotionOptions{}, 1), Error);
+}
+
+// Exact motion and bearings: a robot driving past a landmark sideways. The candidate's
+// histogram narrows around the true depth, converges, and the landmark lands near the truth.
+TEST(SlamCandidate, HistogramConvergesToTheTrueDepth) {
+  SlamOptions o;
+  o.slam_particles = 10;
+  o.slam_bearing_sigma = 0.005;
+  MotionOptions m;
+  m.alpha_for = m.alpha_side = m.alpha_rot = m.alpha_rot_for = 0.0;
+  SlamFilter f(o, m, 5);
+  const BearingSensor s;
+  const Eigen::Vector2d L(-0.5, 3.0);  // ahead (+y), slightly left
+  Pose2 odom(0, 0, 0);
+  f.init(odom, 0.0);
+  f.recordPaths(0.0);
+  std::vector<int> conv;
+  auto pairs = f.observe({{s.bearing(odom, L), 4}}, s, &conv);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0].kind, SlamPair::NewCandidate);
+  ASSERT_EQ(f.state().candidates.size(), 1u);
+  {
+    const SlamCandidate& c = f.state().candidates[0];
+    EXPECT_EQ(c.depth_m.size(), 100u);
+    EXPECT_DOUBLE_EQ(c.depth_m.front(), 0.5);
+    EXPECT_DOUBLE_EQ(c.depth_m.back(), 5.0);
+    // Every hypothesis lies on the ray: its bearing from the pose is the measured one.
+    const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
+    for (double d : {0.5, 2.0, 5.0})
+      EXPECT_NEAR(s.bearing(odom, c.origin + d * u), s.bearing(odom, L), 1e-12);
+  }
+  int frames = 0;
+  while (conv.empty() && frames < 9) {
+    const Pose2 next = odom.compose(0.05, 0.0, 0.0);  // 5 cm sideways (+x)
+    f.predict(odom, next, 0.1);
+    odom = next;
+    f.observe({{s.bearing(odom, L), 4}}, s, &conv);
+    ++frames;
+    if (!f.state().candidates.empty()) {
+      const SlamCandidate& c = f.state().candidates[0];
+      int alive = 0;
+      for (auto pr : c.pruned) alive += pr ? 0 : 1;
+      EXPECT_EQ(alive, c.alive);
+    }
+  }
+  ASSERT_EQ(conv, std::vector<int>{4}) << "no convergence in " << frames << " frames";
+  EXPECT_TRUE(f.state().candidates.empty());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const SlamLandmark* l = f.state().maps[i].find(4);
+    ASSERT_NE(l, nullptr);
+    // At conversion sigma_depth / mean_depth < 0.3: the mean is within ~1 sigma (0.9 m at 3 m).
+    EXPECT_LT((l->mean.head<2>() - L).norm(), 0.6);
+    EXPECT_LT((l->mean.head<2>() - L).norm(), std::sqrt(l->cov.trace()));
+    EXPECT_GT(l->cov(0, 0), 0.0);
+  }
+  // The next observation is a landmark update that shrinks the covariance.
+  const double before = f.state().maps[0].find(4)->cov.trace();
+  pairs = f.observe({{s.bearing(odom.compose(0.05, 0, 0), L), 4}}, s, &conv);
+  EXPECT_EQ(pairs[0].kind, SlamPair::Landmark);
+  EXPECT_LT(f.state().maps[0].find(4)->cov.trace(), before);
+}
+
+TEST(SlamCandidate, DroppedWithoutParallax) {
+  SlamOptions o;
+  o.slam_particles = 4;
+  MotionOptions m;
+  m.alpha_for = m.alpha_side = m.alpha_rot = m.alpha_rot_for = 0.0;
+  SlamFilter f(o, m, 5);
+  const BearingSensor s;
+  f.init(Pose2(0, 0, 0), 0.0);
+  std::vector<int> conv;
+  for (int k = 0; k < 10; ++k) {
+    f.observe({{0.1, 2}}, s, &conv);  // the robot never moves: no depth information
+    EXPECT_EQ(f.state().candidates.size(), 1u) << k;
+  }
+  // Creation + 9 updates kept it; the 10th update drops it.
+  f.observe({{0.1, 2}}, s, &conv);
+  EXPECT_TRUE(f.state().candidates.empty());
+  EXPECT_TRUE(conv.empty());
+  EXPECT_EQ(f.state().maps[0].size(), 0u);
+  f.observe({{0.1, 2}}, s, &conv);  // a new sighting starts a new candidate
+  EXPECT_EQ(f.state().candidates.size(), 1u);
+}
+
+TEST(SlamFilter, LowVarianceResamplingSharesMaps) {
+  SlamOptions o;
+  o.slam_particles = 4;
+  o.slam_resample_threshold = 1.0;
+  SlamFilter f(o, MotionOptions{}, 3);
+  f.init(Pose2(0, 0, 0), 0.0);
+  for (std::size_t i = 0; i < 4; ++i) f.state().maps[i].set(lm(1, static_cast<double>(i), 0));
+  f.state().logw = {0.0, -50.0, -50.0, -50.0};  // particle 0 holds all the weight
+  f.recordPaths(0.0);
+  ASSERT_TRUE(f.maybeResample());
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(f.state().maps[i].find(1)->mean.x(), 0.0);
+    EXPECT_EQ(f.state().maps[i].root(), f.state().maps[0].root());  // shared, not copied
+    EXPECT_EQ(f.state().paths[i], f.state().paths[0]);
+    EXPECT_EQ(f.state().logw[i], 0.0);
+  }
+  f.setDeepCopyOnResample(true);
+  f.state().logw = {0.0, -50.0, -50.0, -50.0};
+  ASSERT_TRUE(f.maybeResample());
+  EXPECT_NE(f.state().maps[1].root(), f.state().maps[0].root());
+}
+
+TEST(SlamRunner, DemoLogMapsAndBeatsDeadReckoning) {
+  SyntheticLogOptions so;
+  auto d = makeSyntheticBearingLog(so);
+  SlamRunner r(*d, demoParams());
+  const SlamRunSummary s = runSlam(r);
+  EXPECT_EQ(s.frames, d->size());
+  EXPECT_EQ(s.map.size(), d->landmarks()->size());
+  EXPECT_EQ(s.best_path.size(), d->size());
+  const auto eb = evaluateTrajectory(d->groundTruthTrack(), s.best_path);
+  std::vector<TimedPose> odo = d->odometryTrack();
+  const auto eo = evaluateTrajectory(d->groundTruthTrack(), odo);
+  std::printf("demo: best ATE %.3f m, dead reckoning %.3f m\n", eb.ate_aligned_m.rmse,
+              eo.ate_aligned_m.rmse);
+  EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse);
+  auto e = landmarkErrors(s.map, *d->landmarks(), eb.align_rotation_rad, eb.align_translation_m);
+  std::sort(e.begin(), e.end());
+  EXPECT_LT(e[e.size() / 2], 1.0);
+}
+
+TEST(SlamRunner, SameSeedSameBitsOtherSeedDiffers) {
+  SyntheticLogOptions so;
+  auto d = makeSyntheticBearingLog(so);
+  ParamSet p = demoParams(50);
+  SlamRunner a(*d, p), b(*d, p);
+  const auto sa = runSlam(a), sb = runSlam(b);
+  ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
+  for (std::size_t k = 0; k < sa.best_path.size(); ++k) {
+    EXPECT_EQ(sa.best_path[k].pose, sb.best_path[k].pose);
+    EXPECT_EQ(sa.mean_track[k].pose, sb.mean_track[k].pose);
+  }
+  ASSERT_EQ(sa.map.size(), sb.map.size());
+  for (std::size_t i = 0; i < sa.map.size(); ++i) {
+    EXPECT_EQ(sa.map[i].mean, sb.map[i].mean);
+    EXPECT_EQ(sa.map[i].cov, sb.map[i].cov);
+  }
+  p.setOrThrow("seed", 43.0);
+  SlamRunner c(*d, p);
+  const auto sc = runSlam(c);
+  EXPECT_NE(sc.mean_track.back().pose, sa.mean_track.back().pose);
+}
+
+TEST(SlamRunner, SessionStepsBackExactly) {
+  SyntheticLogOptions so;
+  so.duration_s = 40;
+  auto d = makeSyntheticBearingLog(so);
+  const ParamSet p = demoParams(30);
+  SessionOptions opt;
+  opt.snapshot_every = 7;
+  Session sess(std::make_unique<SlamRunner>(*d, p), p, opt);
+  auto r60 = sess.seek(60);
+  ASSERT_NE(r60, nullptr);
+  const auto* f60 = dynamic_cast<const SlamFrameResult*>(r60.get());
+  ASSERT_NE(f60, nullptr);
+  EXPECT_GT(f60->landmark_count + f60->candidate_count, 0u);
+  const Pose2 e60 = f60->estimate;
+  const std::vector<Pose2> parts = f60->particles;
+  sess.seek(150);
+  auto back = sess.seek(60);
+  // A fresh session forced to recompute from a snapshot.
+  Session s2(std::make_unique<SlamRunner>(*d, p), p, opt);
+  s2.seek(150);
+  auto again = s2.seek(60);
+  const auto* g = dynamic_cast<const SlamFrameResult*>(again.get());
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->estimate, e60);
+  EXPECT_EQ(g->particles, parts);
+  EXPECT_EQ(dynamic_cast<const SlamFrameResult*>(back.get())->estimate, e60);
+  // Stepping out of order is refused with a clear error.
+  SlamRunner r(*d, p);
+  EXPECT_THROW(r.step(3), Error);
+  {
+    struct Other : FilterState {
+      std::size_t bytes() const override { return 0; }
+    } other;
+    EXPECT_THROW(r.restore(other), Error);
+  }
+}
+
+TEST(SlamRunner, RefusesLogsWithoutBearings) {
+  MemoryDataset d;
+  Frame f;
+  f.t = 0;
+  d.frames.push_back(f);
+  d.info_.name = "no-bearings";
+  d.finalize();
+  EXPECT_THROW(SlamRunner(d, ParamSet()), Error);
+}
+
+// 100 particles sharing maps of 10^4 landmarks, each particle then updating its own landmarks
+// over 50 frames with resampling: resident memory grows by far less than 200 MB.
+TEST(SlamMemory, HundredParticlesTenThousandLandmarks) {
+  const long before = residentBytes();
+  SlamOptions o;
+  o.slam_particles = 100;
+  o.slam_resample_threshold = 0.9;
+  SlamFilter f(o, MotionOptions{}, 9);
+  f.init(Pose2(0, 0, 0), 0.0);
+  SlamMap m;
+  for (int id = 0; id < 10000; ++id) {
+    SlamLandmark l = lm(id, std::cos(id) * 50.0, std::sin(id) * 50.0);
+    l.cov = Eigen::Matrix3d::Identity() * 0.1;
+    l.descriptor.assign(64, 0.5f);
+    m.set(l);
+  }
+  for (auto& pm : f.state().maps) pm = m;
+  const BearingSensor s;
+  Rng rng(3);
+  for (int frame = 0; frame < 50; ++frame) {
+    std::vector<std::pair<double, int>> z;
+    for (int j = 0; j < 30; ++j)
+      z.emplace_back(rng.uniform(-0.5, 0.5), static_cast<int>(rng.below(10000)));
+    f.predict(Pose2(0, 0, 0), Pose2(0.01, 0.1, 0.01), 0.1);
+    f.observe(z, s, nullptr);
+    f.recordPaths(frame);
+    f.maybeResample();
+  }
+  const long grown = residentBytes() - before;
+  std::printf("resident growth %.1f MB\n", static_cast<double>(grown) / 1e6);
+  EXPECT_EQ(f.state().maps[0].size(), 10000u);
+  EXPECT_LT(grown, 200l * 1000 * 1000);
+}
+
+TEST(SlamCli, DemoWritesOutputs) {
+  const std::string dir = test::tempDir("slam_cli");
+  const auto r = test::runCommand(test::cliPath() + " slam --demo --set slam_particles=30 "
+                                  "--set slam_hyp_max_depth=10 --out " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.out.find("ATE RMSE aligned"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("slam: 100%"), std::string::npos);
+  for (const char* f : {"best.tum", "mean.tum", "map.txt", "frames.csv", "params.json"})
+    EXPECT_FALSE(test::readFile(dir + "/" + f).empty()) << f;
+  EXPECT_EQ(readTrajectory(dir + "/best.tum").size(), readTrajectory(dir + "/mean.tum").size());
+  const auto bad = test::runCommand(test::cliPath() + " slam --demo --set slam_hyp_min_depth=9 "
+                                    "--out " + dir);
+  EXPECT_NE(bad.exitCode, 0);
+  EXPECT_NE(bad.err.find("slam_hyp_min_depth"), std::string::npos) << bad.err;
+  const auto usage = test::runCommand(test::cliPath() + " slam --demo");
+  EXPECT_EQ(usage.exitCode, 2);
+}
