@@ -1,0 +1,89 @@
+// FastSLAM per-frame time: predict, 300 bearing observations of mapped landmarks (per-particle
+// EKF updates and weights), path record, and resampling at every frame (threshold 1), for
+// N = 50, 100, 500 particles. In the same run, for each N:
+//   * ours at M = 100 and at M = 10^4 landmarks (the O(N log M) claim: growth = M10000/M100,
+//     goal <= 2);
+//   * the peer: the same filter whose resampling deep-copies every particle's map (what a
+//     filter without shared copy-on-write maps does), at M = 10^4; naive_over_ours = its time
+//     over ours at the same M.
+// Feature extraction and association are not included (known ids).
+#include <chrono>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "monoscope/slam.h"
+
+using namespace monoscope;
+
+namespace {
+
+SlamFilter makeFilter(int n, int m, bool naive) {
+  SlamOptions o;
+  o.slam_particles = n;
+  o.slam_resample_threshold = 1.0;
+  MotionOptions mo;
+  SlamFilter f(o, mo, 42);
+  f.init(Pose2(0, 0, 0), 0.0);
+  SlamMap map;
+  for (int id = 0; id < m; ++id) {
+    SlamLandmark l;
+    l.id = id;
+    l.mean = Eigen::Vector3d(20.0 * std::cos(id * 0.37), 20.0 * std::sin(id * 0.37), 0.0);
+    l.cov = Eigen::Matrix3d::Identity() * 0.05;
+    map.set(l);
+  }
+  for (auto& pm : f.state().maps) pm = map;
+  f.setDeepCopyOnResample(naive);
+  return f;
+}
+
+double frame(SlamFilter& f, int m, Rng& rng, int k) {
+  static const BearingSensor s{3.14159, 0.0, 0.0};
+  std::vector<std::pair<double, int>> z;
+  z.reserve(300);
+  for (int j = 0; j < 300; ++j)
+    z.emplace_back(rng.uniform(-0.5, 0.5), static_cast<int>(rng.below(static_cast<std::uint64_t>(m))));
+  const auto t0 = std::chrono::steady_clock::now();
+  f.predict(Pose2(0, 0, 0), Pose2(0.0, 0.05, 0.01), 0.1);
+  f.observe(z, s, nullptr);
+  f.recordPaths(k);
+  f.maybeResample();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BM_SlamFrame(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  SlamFilter small = makeFilter(n, 100, false);
+  SlamFilter big = makeFilter(n, 10000, false);
+  SlamFilter naive = makeFilter(n, 10000, true);
+  Rng r1(1), r2(1), r3(1);
+  double tSmall = 0, tBig = 0, tNaive = 0;
+  int k = 0;
+  for (auto _ : st) {
+    tSmall += frame(small, 100, r1, k);
+    const double b = frame(big, 10000, r2, k);
+    tBig += b;
+    tNaive += frame(naive, 10000, r3, k);
+    ++k;
+    st.SetIterationTime(b);
+  }
+  st.counters["ours_ms_M100"] = 1e3 * tSmall / k;
+  st.counters["ours_ms_M10000"] = 1e3 * tBig / k;
+  st.counters["growth_M10000_over_M100"] = tBig / tSmall;
+  st.counters["naive_ms_M10000"] = 1e3 * tNaive / k;
+  st.counters["naive_over_ours"] = tNaive / tBig;
+}
+
+}  // namespace
+
+BENCHMARK(BM_SlamFrame)
+    ->ArgNames({"particles"})
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(500)
+    ->Iterations(20)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
