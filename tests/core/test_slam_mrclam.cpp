@@ -1,0 +1,79 @@
+// FastSLAM on MRCLAM Dataset 6, bearing-only, known ids, no map given (eval/slam_mrclam.json,
+// 300 particles): the numbers docs/slam.md reports, asserted where they were measured (with a
+// small margin), against dead reckoning; and bit-for-bit determinism on real data.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "monoscope/evaluation.h"
+#include "monoscope/slam.h"
+#include "test_support.h"
+
+using namespace monoscope;
+
+namespace {
+const char* kData = "mrclam/MRCLAM_Dataset6";
+
+ParamSet tuned() {
+  ParamSet p;
+  p.load(test::sourceDir() + "/eval/slam_mrclam.json");
+  return p;
+}
+
+std::unique_ptr<Dataset> robot(int r, const ParamSet& p) {
+  return openDataset(test::sharedDataDir() + "/" + kData + "#robot" + std::to_string(r),
+                     DatasetOptions::fromParams(p));
+}
+}  // namespace
+
+TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
+  MONOSCOPE_REQUIRE_SHARED_DATA(kData);
+  const ParamSet p = tuned();
+  double sum = 0, worst = 0;
+  std::vector<double> lmErr;
+  for (int r = 1; r <= 5; ++r) {
+    auto d = robot(r, p);
+    SlamRunner run(*d, p);
+    const SlamRunSummary s = runSlam(run);
+    const auto eb = evaluateTrajectory(d->groundTruthTrack(), s.best_path);
+    const auto eo = evaluateTrajectory(d->groundTruthTrack(), d->odometryTrack());
+    auto e = landmarkErrors(s.map, *d->landmarks(), eb.align_rotation_rad, eb.align_translation_m);
+    std::vector<double> es = e;
+    std::sort(es.begin(), es.end());
+    std::printf("robot %d: ATE aligned %.3f m (dead reckoning %.3f m), landmarks %zu, median "
+                "landmark error %.3f m\n",
+                r, eb.ate_aligned_m.rmse, eo.ate_aligned_m.rmse, e.size(), es[es.size() / 2]);
+    EXPECT_EQ(s.map.size(), 15u) << "robot " << r;
+    EXPECT_LT(eb.ate_aligned_m.rmse, 0.8) << "robot " << r;
+    EXPECT_LT(eb.ate_aligned_m.rmse, 0.7 * eo.ate_aligned_m.rmse) << "robot " << r;
+    sum += eb.ate_aligned_m.rmse;
+    worst = std::max(worst, eb.ate_aligned_m.rmse);
+    lmErr.insert(lmErr.end(), e.begin(), e.end());
+  }
+  std::sort(lmErr.begin(), lmErr.end());
+  const double med = lmErr[lmErr.size() / 2];
+  std::printf("mean ATE %.3f m, worst %.3f m, median landmark error (75 landmarks) %.3f m\n",
+              sum / 5, worst, med);
+  // Measured 0.438 / 0.758 / see docs/slam.md. The goals (0.30 / 0.45 / 0.30) are
+  // NOT met; these bounds guard what is reached.
+  EXPECT_LT(sum / 5, 0.5);
+  EXPECT_LT(med, 0.6);
+}
+
+TEST(SlamMrclam, SameSeedSameBits) {
+  MONOSCOPE_REQUIRE_SHARED_DATA(kData);
+  ParamSet p = tuned();
+  p.setOrThrow("slam_particles", 100.0);
+  auto d = robot(2, p);
+  SlamRunner a(*d, p), b(*d, p);
+  const auto sa = runSlam(a), sb = runSlam(b);
+  ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
+  for (std::size_t k = 0; k < sa.best_path.size(); ++k)
+    ASSERT_EQ(sa.best_path[k].pose, sb.best_path[k].pose) << k;
+  for (std::size_t k = 0; k < sa.mean_track.size(); ++k)
+    ASSERT_EQ(sa.mean_track[k].pose, sb.mean_track[k].pose) << k;
+}
