@@ -5,12 +5,13 @@
 #include "monoscope/dataset.h"
 #include "monoscope/estimators.h"
 #include "monoscope/evaluation.h"
-#include "monoscope/localization.h"
 #include "monoscope/features.h"
+#include "monoscope/localization.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/preview.h"
 #include "monoscope/simulator.h"
+#include "monoscope/slam.h"
 
 namespace monoscope {
 
@@ -38,6 +39,7 @@ const ParamTable& ParamTable::global() {
       SurfOptions::paramModule(),
       MatchOptions::paramModule(),
       MclOptions::paramModule(),
+      SlamOptions::paramModule(),
       SessionParams::paramModule(),
   });
   return table;
