@@ -322,6 +322,7 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   bearingStrip_->setModel(bearingModel(*dataset_, *r));
   mapView_->setModel(mapModel(*dataset_, *r, *track_));
   particleView_->setModel(particleModel(*dataset_, *r, *track_));
+  depthView_->setModel(depthModel(*r));
   timeline_->setCurrent(static_cast<long>(r->frame));
 }
 

@@ -6,6 +6,7 @@
 
 #include "monoscope/estimators.h"
 #include "monoscope/replay.h"
+#include "monoscope/slam.h"
 
 namespace monoscope::gui {
 
@@ -95,12 +96,35 @@ std::vector<double> datasetBounds(const Dataset& d) {
   return {x0 - pad, x1 + pad, y0 - pad, y1 + pad};
 }
 
+widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate) {
+  widgets::DepthHistogramModel m;
+  const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
+  if (!sr || sr->candidates.empty()) return m;
+  const SlamCandidate* c = nullptr;
+  for (const auto& cc : sr->candidates)
+    if ((candidate < 0 && cc.alive > 0) || cc.id == candidate) c = &cc;
+  if (!c) c = &sr->candidates.back();
+  m.title = "candidate " + std::to_string(c->id) + " (" + std::to_string(c->alive) +
+            " hypotheses alive, " + std::to_string(c->frames) + " observations)";
+  m.depths_m = c->depth_m;
+  m.weights = c->weight;
+  for (auto p : c->pruned) m.pruned.push_back(p != 0);
+  m.mean_m = c->mean_depth_m;
+  m.sigma_m = c->sigma_depth_m;
+  m.converted = std::find(sr->converged_ids.begin(), sr->converged_ids.end(), c->id) != sr->converged_ids.end();
+  return m;
+}
+
 widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,
                                               const std::vector<FrameSummary>& track) {
   widgets::ParticleHistogramModel m;
   if (const auto* mr = dynamic_cast<const MclSessionResult*>(&r)) {
     m.particles = mr->mcl.particles_after;
     m.weights = mr->mcl.weights_after;
+  }
+  if (const auto* sr = dynamic_cast<const SlamFrameResult*>(&r)) {
+    m.particles = sr->particles;
+    m.weights = sr->weights;
   }
   for (const auto& s : track)
     for (const auto& [name, v] : s.metrics)
@@ -138,6 +162,11 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
     m.particles = mr->mcl.particles_after;
     m.weights = mr->mcl.weights_after;
   }
+  const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
+  if (sr) {
+    m.particles = sr->particles;
+    m.weights = sr->weights;
+  }
   // The replay's estimate is the odometry itself: drawn once, as the odometry.
   if (est.poses.size() > 1 && !dynamic_cast<const ReplayFrameResult*>(&r)) m.trajectories.push_back(est);
   std::vector<int> seen;
@@ -145,7 +174,22 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
   if (const auto preds = predictionsOf(d, r))
     for (const auto& p : *preds)
       if (p.visible && d.camera()) seen.push_back(p.landmark_id);
-  if (d.landmarks())
+  if (sr) {
+    // SLAM: the best particle's map with its covariances (the true map stays hidden), and the
+    // candidates' histogram means along their rays.
+    for (const auto& l : sr->map) {
+      widgets::MapLandmark ml;
+      ml.position = l.mean;
+      ml.covariance = l.cov;
+      ml.id = l.id;
+      ml.matched = std::find(seen.begin(), seen.end(), l.id) != seen.end();
+      m.landmarks.push_back(ml);
+    }
+    for (const auto& c : sr->candidates)
+      if (c.alive > 0)
+        m.candidates.emplace_back(c.origin.x() + c.mean_depth_m * std::cos(c.direction_rad),
+                                  c.origin.y() + c.mean_depth_m * std::sin(c.direction_rad), 0.0);
+  } else if (d.landmarks())
     for (const auto& l : d.landmarks()->landmarks) {
       widgets::MapLandmark ml;
       ml.position = l.position;

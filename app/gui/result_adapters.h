@@ -21,6 +21,8 @@ widgets::BearingStripModel bearingModel(const Dataset& d, const FrameResult& r);
 // `track`: the session's summaries of the frames computed so far, in frame order.
 widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
                            const std::vector<FrameSummary>& track);
+// The depth histogram of a SLAM candidate: `candidate` = its id, or -1 for the newest alive one.
+widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate = -1);
 widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,
                                               const std::vector<FrameSummary>& track);
 // Fixed map bounds for a dataset (odometry, ground truth, landmarks), so the view holds still.

@@ -2,6 +2,7 @@
 
 #include "monoscope/error.h"
 #include "monoscope/replay.h"
+#include "monoscope/slam.h"
 
 namespace monoscope {
 
@@ -81,6 +82,27 @@ class MclEstimator final : public SteppableFilter {
   std::unique_ptr<MclLocalizer> loc_;
 };
 
+// SlamRunner behind the session interface, owning its dataset.
+class SlamEstimator final : public SteppableFilter {
+ public:
+  explicit SlamEstimator(std::shared_ptr<const Dataset> d) : d_(std::move(d)) {}
+  std::string name() const override { return "slam"; }
+  std::size_t frameCount() const override { return d_->size(); }
+  double frameTime(std::size_t k) const override { return d_->frame(k).t; }
+  void reset(const ParamSet& p) override {
+    runner_ = std::make_unique<SlamRunner>(*d_, p);
+    runner_->reset(p);
+  }
+  void setParams(const ParamSet& p) override { runner_->setParams(p); }
+  std::shared_ptr<const FrameResult> step(std::size_t k) override { return runner_->step(k); }
+  std::shared_ptr<const FilterState> snapshot() const override { return runner_->snapshot(); }
+  void restore(const FilterState& s) override { runner_->restore(s); }
+
+ private:
+  std::shared_ptr<const Dataset> d_;
+  std::unique_ptr<SlamRunner> runner_;
+};
+
 }  // namespace
 
 std::unique_ptr<SteppableFilter> makeEstimator(const std::string& name,
@@ -93,7 +115,13 @@ std::unique_ptr<SteppableFilter> makeEstimator(const std::string& name,
                   "' has no landmark map (localization needs one); use replay");
     return std::make_unique<MclEstimator>(std::move(dataset), name == "mcl-global");
   }
-  throw Error("unknown estimator '" + name + "' (replay|mcl|mcl-global)");
+  if (name == "slam") {
+    if (!dataset->bearingSensor())
+      throw Error("session_estimator=slam: the log '" + dataset->name() +
+                  "' has no bearing observations (FastSLAM here is bearing-only); use replay");
+    return std::make_unique<SlamEstimator>(std::move(dataset));
+  }
+  throw Error("unknown estimator '" + name + "' (replay|mcl|mcl-global|slam)");
 }
 
 }  // namespace monoscope

@@ -3,6 +3,7 @@
 //   replay      dead reckoning: the odometry with landmark predictions (replay.h)
 //   mcl         Monte Carlo localization from the known start (localization.h)
 //   mcl-global  Monte Carlo localization with the start unknown
+//   slam        FastSLAM with depth-histogram landmark initialization (slam.h); no map needed
 //
 // The `session_estimator` parameter picks one; the GUI opens every log with it (replay by
 // default, since it works on every log), the CLI's commands use their own.
@@ -17,9 +18,10 @@
 #include "monoscope/session.h"
 
 #define MONOSCOPE_SESSION_PARAMS(REAL, INT, BOOL, CHOICE)                                      \
-  CHOICE(session_estimator, "replay", "replay|mcl|mcl-global",                                 \
+  CHOICE(session_estimator, "replay", "replay|mcl|mcl-global|slam",                            \
          "The estimator stepped through the log: replay = dead reckoning (any log), mcl = "     \
-         "Monte Carlo localization from the known start, mcl-global = start unknown")          \
+         "Monte Carlo localization from the known start, mcl-global = start unknown, slam = "   \
+         "FastSLAM (bearing-only logs, no map needed)")                                         \
   INT(session_snapshot_every, 10, 1, 100000, "frames",                                          \
       "Session: frames between filter snapshots (stepping back re-runs at most this many)")    \
   INT(session_cached_results, 2000, 1, 1000000, "frames",                                       \

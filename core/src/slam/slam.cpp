@@ -616,6 +616,9 @@ SlamFrameResult SlamRunner::stepNext() {
   res.timings_ms = {{"predict", res.timing.predict_ms},
                     {"update", res.timing.update_ms},
                     {"resample", res.timing.resample_ms}};
+  res.metrics = {{"neff_ratio", res.n_eff_ratio},
+                 {"landmarks", static_cast<double>(res.landmark_count)},
+                 {"candidates", static_cast<double>(res.candidate_count)}};
   return res;
 }
 
