@@ -23,6 +23,7 @@
 #include <opencv2/core.hpp>
 
 #include "monoscope/matching.h"
+#include "monoscope/simulator.h"
 
 namespace monoscope {
 
@@ -45,6 +46,11 @@ struct MatchScore {
 MatchScore scoreMatches(const MatchResult& r, const std::vector<Eigen::Vector2d>& landmark_px,
                         const std::vector<Eigen::Vector2d>& feature_px, const Eigen::Matrix3d& H,
                         double tolerance_px);
+
+// The same with each landmark's true position in image B given directly (non-finite: the
+// landmark is not visible in B, so it has no true correspondence).
+MatchScore scoreMatchesAt(const MatchResult& r, const std::vector<Eigen::Vector2d>& true_px,
+                          const std::vector<Eigen::Vector2d>& feature_px, double tolerance_px);
 
 // Keypoints and descriptors of one image.
 struct ImageFeatures {
@@ -70,6 +76,11 @@ ImageFeatures extractImageFeatures(const std::string& path, const std::string& e
                                    int max_features, const ParamSet& p,
                                    bool one_per_location = true);
 
+// The same on an 8-bit grey image in memory (e.g. a simulator frame).
+ImageFeatures extractImageFeatures(const cv::Mat& grey, const std::string& extractor,
+                                   int max_features, const ParamSet& p,
+                                   bool one_per_location = true);
+
 struct PairEvalOptions {
   double sigma_px = 5.0;       // standard deviation of the prediction noise, each axis
   double meas_sigma_px = 1.0;  // feature localisation noise added to the innovation covariance
@@ -87,5 +98,51 @@ struct PairInput {
 // H may be the identity when unknown (consecutive video frames); then the truth is unknown.
 PairInput makePairInput(const ImageFeatures& a, const ImageFeatures& b, const Eigen::Matrix3d& H,
                         const PairEvalOptions& o);
+
+// ---- Synthetic sequences (simulator.h): truth from the simulator's known geometry ----
+//
+// How a filter matches (localization.h, associateFeatures): the map side is a set of landmarks,
+// each a 3-D point with the descriptor stored when it was first seen; the filter predicts each
+// landmark's projection from its pose estimate and the innovation covariance through the
+// projection Jacobian. Here, for frames a and b = a + gap of a simulated log:
+// * landmarks: the features of frame a, each back-projected to its TRUE 3-D point (the ray
+//   through the keypoint, intersected with the simulator's walls and floor; keypoints on the
+//   ceiling are dropped), with frame a's descriptor;
+// * truth: the landmark's projection into frame b from the ground-truth pose, when the point is
+//   not hidden by a wall there; feature j of frame b is its true correspondence when within
+//   tolerance_px;
+// * prediction: the filter's pose estimate at a is the true pose perturbed by a draw of
+//   N(0, diag(pose_sigma_xy_m^2, pose_sigma_xy_m^2, pose_sigma_rad^2)) (Rng from seed, split per
+//   pair); it is carried to b by the noisy ODOMETRY step from a to b. The predicted pixel is the
+//   projection from that pose; the innovation covariance is J P J^T + meas_sigma_px^2 I, with
+//   J = d(u, v) / d(x, y, beta) (projectWorldPoint) and P the stated pose covariance.
+//   Landmarks predicted outside frame b are not offered (as on the Oxford pairs).
+struct SimPairEvalOptions {
+  int gap = 1;                   // frames between a and b
+  int stride = 1;                // a = 0, stride, 2 stride, ... while a + gap < frames
+  double pose_sigma_xy_m = 0.05;  // stated (and drawn) pose uncertainty, each axis
+  double pose_sigma_rad = 0.02;
+  double meas_sigma_px = 1.0;
+  double tolerance_px = 3.0;
+  std::string extractor = "surf";  // sift, surf, usurf
+  int max_features = 1000;
+  std::uint64_t seed = 42;
+};
+
+struct SimPair {
+  int frame_a = 0, frame_b = 0;
+  MatchInput input;
+  std::vector<Eigen::Vector2d> true_px;  // per landmark: true position in b, NaN when hidden
+};
+
+// Renders the frames of the simulated log `so` in memory (the simulator's world, trajectory,
+// odometry, camera, mount and renderer, image noise from Rng(so.seed)) and builds the pairs.
+// `p` supplies the surf_* parameters. Throws Error on bad options.
+std::vector<SimPair> makeSimulatedPairs(const SimulatorOptions& so, const SimPairEvalOptions& o,
+                                        const ParamSet& p);
+
+// Sums of returned, correct and possible over all pairs, then precision and recall.
+MatchScore scoreSimulatedPairs(const std::vector<SimPair>& pairs, const MatchOptions& mo,
+                               double tolerance_px);
 
 }  // namespace monoscope

@@ -59,15 +59,22 @@ Eigen::Vector2d applyHomography(const Eigen::Matrix3d& H, const Eigen::Vector2d&
 MatchScore scoreMatches(const MatchResult& r, const std::vector<Eigen::Vector2d>& landmark_px,
                         const std::vector<Eigen::Vector2d>& feature_px, const Eigen::Matrix3d& H,
                         double tolerance_px) {
-  if (landmark_px.size() != static_cast<std::size_t>(r.landmarks) ||
+  if (landmark_px.size() != static_cast<std::size_t>(r.landmarks))
+    throw Error("scoreMatches: positions do not match the result's size");
+  std::vector<Eigen::Vector2d> mapped(landmark_px.size());
+  for (std::size_t i = 0; i < landmark_px.size(); ++i) mapped[i] = applyHomography(H, landmark_px[i]);
+  return scoreMatchesAt(r, mapped, feature_px, tolerance_px);
+}
+
+MatchScore scoreMatchesAt(const MatchResult& r, const std::vector<Eigen::Vector2d>& true_px,
+                          const std::vector<Eigen::Vector2d>& feature_px, double tolerance_px) {
+  if (true_px.size() != static_cast<std::size_t>(r.landmarks) ||
       feature_px.size() != static_cast<std::size_t>(r.features))
     throw Error("scoreMatches: positions do not match the result's size");
   const double tol2 = tolerance_px * tolerance_px;
-  std::vector<Eigen::Vector2d> mapped(landmark_px.size());
-  for (std::size_t i = 0; i < landmark_px.size(); ++i) mapped[i] = applyHomography(H, landmark_px[i]);
   auto isTrue = [&](int i, int j) {
-    return (mapped[static_cast<std::size_t>(i)] - feature_px[static_cast<std::size_t>(j)])
-               .squaredNorm() < tol2;
+    const Eigen::Vector2d& t = true_px[static_cast<std::size_t>(i)];
+    return t.allFinite() && (t - feature_px[static_cast<std::size_t>(j)]).squaredNorm() < tol2;
   };
   MatchScore s;
   for (int i = 0; i < r.landmarks; ++i)
@@ -117,35 +124,42 @@ ImageFeatures extractSiftFeatures(const std::string& path, int max_features,
                                   bool one_per_location) {
   const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw Error(path + ": cannot read image");
-  if (max_features < 1) throw Error("extractSiftFeatures: max_features must be >= 1");
-  ImageFeatures f;
-  f.image_size = img.size();
-  f.extractor = "opencv-sift";
-  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(max_features);
-  sift->detectAndCompute(img, cv::noArray(), f.keypoints, f.descriptors);
-  if (f.descriptors.empty()) f.descriptors = cv::Mat(0, 128, CV_32F);
-  if (f.descriptors.type() != CV_32F) f.descriptors.convertTo(f.descriptors, CV_32F);
-  if (one_per_location) keepOnePerLocation(&f);
-  return f;
+  return extractImageFeatures(img, "sift", max_features, ParamSet(), one_per_location);
 }
 
 ImageFeatures extractImageFeatures(const std::string& path, const std::string& extractor,
                                    int max_features, const ParamSet& p, bool one_per_location) {
-  if (extractor == "sift") return extractSiftFeatures(path, max_features, one_per_location);
-  if (extractor != "surf" && extractor != "usurf")
-    throw Error("extractor '" + extractor + "': the matchers need L2 descriptors: sift, surf or usurf");
   const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw Error(path + ": cannot read image");
+  return extractImageFeatures(img, extractor, max_features, p, one_per_location);
+}
+
+ImageFeatures extractImageFeatures(const cv::Mat& grey, const std::string& extractor,
+                                   int max_features, const ParamSet& p, bool one_per_location) {
+  if (grey.empty() || grey.type() != CV_8UC1)
+    throw Error("extractImageFeatures: expected a non-empty 8-bit grey image");
   if (max_features < 1) throw Error("extractImageFeatures: max_features must be >= 1");
-  ParamSet q = p;
-  q.setOrThrow("surf_max_keypoints", static_cast<double>(max_features));
-  const auto ex = makeFeatureExtractor(extractor, q);
-  FeatureSet fs = ex->extract(img);
   ImageFeatures f;
-  f.image_size = img.size();
-  f.extractor = extractor;
-  f.keypoints = std::move(fs.keypoints);
-  f.descriptors = fs.descriptors.empty() ? cv::Mat(0, ex->descriptorSize(), CV_32F) : fs.descriptors;
+  f.image_size = grey.size();
+  if (extractor == "sift") {
+    f.extractor = "opencv-sift";
+    cv::Ptr<cv::SIFT> sift = cv::SIFT::create(max_features);
+    sift->detectAndCompute(grey, cv::noArray(), f.keypoints, f.descriptors);
+    if (f.descriptors.empty()) f.descriptors = cv::Mat(0, 128, CV_32F);
+    if (f.descriptors.type() != CV_32F) f.descriptors.convertTo(f.descriptors, CV_32F);
+  } else if (extractor == "surf" || extractor == "usurf") {
+    ParamSet q = p;
+    q.setOrThrow("surf_max_keypoints", static_cast<double>(max_features));
+    const auto ex = makeFeatureExtractor(extractor, q);
+    FeatureSet fs = ex->extract(grey);
+    f.extractor = extractor;
+    f.keypoints = std::move(fs.keypoints);
+    f.descriptors =
+        fs.descriptors.empty() ? cv::Mat(0, ex->descriptorSize(), CV_32F) : fs.descriptors;
+  } else {
+    throw Error("extractor '" + extractor +
+                "': the matchers need L2 descriptors: sift, surf or usurf");
+  }
   if (one_per_location) keepOnePerLocation(&f);
   return f;
 }
