@@ -2,6 +2,7 @@
 // precision and recall against the truth from the simulator's geometry, with the prediction
 // from a perturbed pose carried by the noisy odometry (match_eval.h, docs/matching.md).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -110,8 +111,9 @@ TEST(MatchingSynthetic, PairsHaveTruthAndCalibratedPredictions) {
   const std::vector<SimPair> pairs = makeSimulatedPairs(loopOptions(), pairOptions("surf"), ParamSet());
   ASSERT_EQ(pairs.size(), 19u);
   int visible = 0, inside = 0, total = 0;
-  double nees = 0.0;
+  double nees = 0.0, sigmaSum = 0.0;
   for (const SimPair& sp : pairs) {
+    for (const Eigen::Matrix2d& S : sp.input.innovation_cov_px2) sigmaSum += std::sqrt(S.trace() / 2);
     ASSERT_EQ(sp.true_px.size(), static_cast<std::size_t>(sp.input.landmark_desc.rows));
     for (std::size_t i = 0; i < sp.true_px.size(); ++i) {
       ++total;
@@ -128,8 +130,8 @@ TEST(MatchingSynthetic, PairsHaveTruthAndCalibratedPredictions) {
   // The stated covariance is honest: the true projections fall inside the 99 % gate about 99 %
   // of the time (pose errors are shared by every landmark of a pair, so this is loose).
   EXPECT_GT(static_cast<double>(inside) / visible, 0.95) << "NEES mean " << nees / visible;
-  std::printf("landmarks %d, visible in b %d, inside the gate %d, mean NEES %.3f\n", total, visible,
-              inside, nees / visible);
+  std::printf("landmarks %d, visible in b %d, inside the gate %d, mean NEES %.3f, mean innovation "
+              "sigma %.1f px\n", total, visible, inside, nees / visible, sigmaSum / total);
 }
 
 // What holds (docs/matching.md, "Synthetic sequences"): at matched recall the Hungarian matcher
