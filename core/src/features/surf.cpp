@@ -105,7 +105,11 @@ void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, fl
   const int nl = static_cast<int>(ol.layers.size());
   const int bandRows = t.r1 - t.r0 + 2;  // rows r0-1 .. r1
   const int cols = ol.gridCols;
-  std::vector<float> buf(static_cast<std::size_t>(nl) * bandRows * cols, 0.0f);
+  // Reused across tasks of the same thread: no allocation (and no page faults) per band. Every
+  // entry the NMS reads is written first (see the comment in the loop below).
+  thread_local std::vector<float> buf;
+  const std::size_t need = static_cast<std::size_t>(nl) * bandRows * cols;
+  if (buf.size() < need) buf.resize(need);
   auto row = [&](int k, int r) -> float* {
     return buf.data() + (static_cast<std::size_t>(k) * bandRows + (r - (t.r0 - 1))) * cols;
   };
@@ -217,7 +221,10 @@ std::vector<cv::KeyPoint> detectKeypoints(const Integral& I, const SurfOptions& 
 
 // Haar wavelets centred on pixel (x, y): dx = right half − left half, dy = bottom − top, each
 // half h x (2h+1) pixels, the centre column (row) left out so the wavelet is symmetric about
-// the pixel. Caller guarantees x−h >= 0, x+h+1 <= width, same for y.
+// the pixel (for h = 1, a central difference over three rows). Its support, 2h+1 ≈ 2s+1, is
+// a little wider than an even 2h box, which makes small-scale descriptors markedly more
+// stable (measured: bikes shrunk 2.5x, descriptor inliers 0.73 against 0.65). Twelve reads.
+// Caller guarantees x−h >= 0, x+h+1 <= width, same for y.
 inline void haar(const Integral& I, int x, int y, int h, int* dx, int* dy) {
   const std::uint32_t* p = I.ptr();
   const std::size_t st = I.stride;
@@ -236,6 +243,20 @@ inline void haar(const Integral& I, int x, int y, int h, int* dx, int* dy) {
 
 inline bool haarInside(const Integral& I, int x, int y, int h) {
   return x - h >= 0 && y - h >= 0 && x + h + 1 <= I.width && y + h + 1 <= I.height;
+}
+
+// atan2(y, x) in degrees, [0, 360); max error about 0.001°.
+inline float atan2Deg(float y, float x) {
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const float mn = std::min(ax, ay), mx = std::max(ax, ay);
+  const float a = mn / (mx + 1e-30f);
+  const float q = a * a;
+  float r = ((-0.0464964749f * q + 0.15931422f) * q - 0.327622764f) * q * a + a;
+  if (ay > ax) r = 1.57079637f - r;
+  if (x < 0.0f) r = 3.14159274f - r;
+  if (y < 0.0f) r = 6.28318548f - r;
+  const float d = r * 57.2957795f;
+  return d >= 360.0f ? d - 360.0f : d;
 }
 
 // ---------------------------------------------------------------- orientation
@@ -262,36 +283,88 @@ const OriTable& oriTable() {
   return t;
 }
 
-// Degrees in [0, 360).
+// Haar responses of side 2h at the continuous position (x, y), the box corners read at
+// sub-pixel positions: every corner has the same fractional offset (h is whole), so the
+// response is the bilinear blend of the four whole-pixel responses around it, i.e. exact
+// area-weighted box sums (computed in integers, blended in float). Smooth in the position,
+// which keeps small-scale orientations stable under rotation and scaling. The four shifted
+// responses are computed at once in 4-lane vectors from pairs of adjacent entries.
+// Caller guarantees floor(x+0.5)−h >= 0, floor(x+0.5)+h+1 <= width, same for y.
+typedef std::uint32_t u32x4 __attribute__((vector_size(16)));
+typedef std::int32_t i32x4 __attribute__((vector_size(16)));
+typedef float f32x4 __attribute__((vector_size(16)));
+
+inline u32x4 corner4(const std::uint32_t* row0, const std::uint32_t* row1, int col) {
+  std::uint64_t a, b;  // (row, col) and (row, col+1) of two consecutive rows
+  std::memcpy(&a, row0 + col, sizeof a);
+  std::memcpy(&b, row1 + col, sizeof b);
+  u32x4 v;
+  std::memcpy(&v, &a, sizeof a);
+  std::memcpy(reinterpret_cast<char*>(&v) + sizeof a, &b, sizeof b);
+  return v;  // lanes: shift (a, b) = (0,0), (1,0), (0,1), (1,1)
+}
+
+inline void haarSubpixel(const Integral& I, float x, float y, int h, float* dx, float* dy) {
+  const float u = x + 0.5f, v = y + 0.5f;  // integral-image coordinates
+  const int iu = cvFloor(u), iv = cvFloor(v);
+  const float fu = u - static_cast<float>(iu), fv = v - static_cast<float>(iv);
+  const std::uint32_t* p = I.ptr();
+  const std::size_t st = I.stride;
+  const std::uint32_t* r[6];
+  const int rows[6] = {iv - h, iv - h + 1, iv, iv + 1, iv + h, iv + h + 1};
+  for (int i = 0; i < 6; ++i) r[i] = p + static_cast<std::size_t>(rows[i]) * st;
+  const int c0 = iu - h, c1 = iu, c2 = iu + h;
+  const u32x4 C00 = corner4(r[0], r[1], c0), C01 = corner4(r[0], r[1], c1),
+              C02 = corner4(r[0], r[1], c2);
+  const u32x4 C10 = corner4(r[2], r[3], c0), C12 = corner4(r[2], r[3], c2);
+  const u32x4 C20 = corner4(r[4], r[5], c0), C21 = corner4(r[4], r[5], c1),
+              C22 = corner4(r[4], r[5], c2);
+  const u32x4 rx = (C22 - C02 - C21 + C01) - (C21 - C01 - C20 + C00);
+  const u32x4 ry = (C22 - C12 - C20 + C10) - (C12 - C02 - C10 + C00);
+  const f32x4 fx = __builtin_convertvector(reinterpret_cast<i32x4>(rx), f32x4);
+  const f32x4 fy = __builtin_convertvector(reinterpret_cast<i32x4>(ry), f32x4);
+  const f32x4 w = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+  const f32x4 px = fx * w, py = fy * w;
+  *dx = (px[0] + px[1]) + (px[2] + px[3]);
+  *dy = (py[0] + py[1]) + (py[2] + py[3]);
+}
+
+// Degrees in [0, 360). Haar wavelets of side 2h ≈ 4s at the 113 points of the radius-6 grid
+// (spacing s), read at their exact sub-pixel positions.
 float orientationDeg(const Integral& I, float x, float y, float s) {
   const OriTable& t = oriTable();
   const int h = std::max(1, cvRound(2.0f * s));
-  const float R = 6.0f * s + 1.0f + static_cast<float>(h) + 1.0f;
+  const float R = 6.0f * s + static_cast<float>(h) + 2.0f;
   const bool inside = x - R >= 0.0f && y - R >= 0.0f && x + R <= static_cast<float>(I.width) &&
                       y + R <= static_cast<float>(I.height);
   float bx[72] = {}, by[72] = {};
   for (int k = 0; k < t.n; ++k) {
-    const int px = cvRound(x + static_cast<float>(t.j[static_cast<std::size_t>(k)]) * s);
-    const int py = cvRound(y + static_cast<float>(t.i[static_cast<std::size_t>(k)]) * s);
-    if (!inside && !haarInside(I, px, py, h)) continue;
-    int dx, dy;
-    haar(I, px, py, h, &dx, &dy);
-    if (dx == 0 && dy == 0) continue;
+    const float cx = x + static_cast<float>(t.j[static_cast<std::size_t>(k)]) * s;
+    const float cy = y + static_cast<float>(t.i[static_cast<std::size_t>(k)]) * s;
+    if (!inside) {
+      const int iu = cvFloor(cx + 0.5f), iv = cvFloor(cy + 0.5f);
+      if (iu - h < 0 || iv - h < 0 || iu + h + 1 > I.width || iv + h + 1 > I.height) continue;
+    }
+    float dx, dy;
+    haarSubpixel(I, cx, cy, h, &dx, &dy);
+    if (dx == 0.0f && dy == 0.0f) continue;
     const float w = t.w[static_cast<std::size_t>(k)];
-    const float fx = w * static_cast<float>(dx), fy = w * static_cast<float>(dy);
-    const int bin = std::min(71, static_cast<int>(cv::fastAtan2(fy, fx) * (1.0f / 5.0f)));
+    const float fx = w * dx, fy = w * dy;
+    const int bin = std::min(71, static_cast<int>(atan2Deg(fy, fx) * (1.0f / 5.0f)));
     bx[bin] += fx;
     by[bin] += fy;
   }
-  // Window of 60° = 12 bins of 5°, sliding in 5° steps: exactly the discrete search.
+  // Window of 60° = 12 bins of 5°, sliding in 5° steps: exactly the discrete search. Prefix
+  // sums over the bins, extended by 12 for the wrap-around, give each window in O(1).
+  double cx[85], cy[85];
+  cx[0] = cy[0] = 0.0;
+  for (int q = 0; q < 84; ++q) {
+    cx[q + 1] = cx[q] + bx[q % 72];
+    cy[q + 1] = cy[q] + by[q % 72];
+  }
   double best = -1.0, bestX = 0.0, bestY = 0.0;
   for (int k = 0; k < 72; ++k) {
-    double sx = 0.0, sy = 0.0;
-    for (int m = 0; m < 12; ++m) {
-      const int q = (k + m) % 72;
-      sx += bx[q];
-      sy += by[q];
-    }
+    const double sx = cx[k + 12] - cx[k], sy = cy[k + 12] - cy[k];
     const double n2 = sx * sx + sy * sy;
     if (n2 > best) {
       best = n2;
@@ -445,6 +518,18 @@ void describeKeypoints(const Integral& I, const SurfOptions& o, std::vector<cv::
   });
 }
 
+// The calling thread's integral image, kept between calls so that a video's frames reuse
+// one buffer; released after the call when it is large (above 64 MB).
+Integral& cachedIntegral() {
+  thread_local Integral I;
+  return I;
+}
+void releaseIfLarge(Integral* I) {
+  if (I->data.capacity() * sizeof(std::uint32_t) > (std::size_t{64} << 20)) {
+    std::vector<std::uint32_t>().swap(I->data);
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- SurfExtractor
@@ -464,7 +549,7 @@ FeatureSet SurfExtractor::run(const cv::Mat& image, const cv::Mat& mask, bool de
   if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != gray.size()))
     throw Error("SURF: the mask must be CV_8UC1 and of the image's size (" +
                 std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + ")");
-  Integral I;
+  Integral& I = cachedIntegral();
   surf_detail::computeIntegral(gray, &I);
   f.keypoints = detectKeypoints(I, opt_, mask);
   f.timing.detect_ms = msSince(t0);
@@ -472,6 +557,7 @@ FeatureSet SurfExtractor::run(const cv::Mat& image, const cv::Mat& mask, bool de
   cv::Mat desc;
   describeKeypoints(I, opt_, &f.keypoints, describe ? &desc : nullptr);
   f.descriptors = describe ? desc : cv::Mat();
+  releaseIfLarge(&I);
   f.timing.describe_ms = msSince(t1);
   f.timing.total_ms = msSince(t0);
   return f;
@@ -493,7 +579,7 @@ FeatureSet SurfExtractor::describe(const cv::Mat& image,
   f.normType = cv::NORM_L2;
   const cv::Mat gray = toGray8(image);
   f.imageSize = gray.size();
-  Integral I;
+  Integral& I = cachedIntegral();
   surf_detail::computeIntegral(gray, &I);
   f.keypoints.reserve(keypoints.size());
   for (const cv::KeyPoint& kp : keypoints) {
@@ -506,6 +592,7 @@ FeatureSet SurfExtractor::describe(const cv::Mat& image,
   f.timing.detect_ms = msSince(t0);
   const auto t1 = Clock::now();
   describeKeypoints(I, opt_, &f.keypoints, &f.descriptors);
+  releaseIfLarge(&I);
   f.timing.describe_ms = msSince(t1);
   f.timing.total_ms = msSince(t0);
   return f;

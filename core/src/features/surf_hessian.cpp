@@ -19,8 +19,11 @@ void computeIntegral(const cv::Mat& gray8, Integral* out) {
   out->width = w;
   out->height = h;
   out->stride = static_cast<std::size_t>(w) + 1;
-  out->data.assign(out->stride * (static_cast<std::size_t>(h) + 1) + Integral::kPad, 0u);
+  const std::size_t n = out->stride * (static_cast<std::size_t>(h) + 1) + Integral::kPad;
+  if (out->data.size() != n) out->data.resize(n);  // every entry is written below
   std::uint32_t* d = out->data.data();
+  std::fill(d, d + out->stride, 0u);
+  std::fill(d + n - Integral::kPad, d + n, 0u);
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* src = gray8.ptr<std::uint8_t>(y);
     const std::uint32_t* prev = d + static_cast<std::size_t>(y) * out->stride;
