@@ -89,7 +89,7 @@
   CHOICE(features_detector, "surf", "surf|usurf|sift|orb|akaze",                               \
          "Feature extractor: surf and usurf (upright) are ours; sift, orb and akaze are "        \
          "OpenCV's, for comparison")                                                            \
-  INT(features_max_keypoints, 1000, 0, 10000000, "",                                            \
+  INT(features_max_keypoints, 0, 0, 10000000, "",                                            \
       "OpenCV SIFT, ORB and AKAZE: keep the N strongest keypoints (0 = all; ORB needs a cap "    \
       "and uses 1000 then). SURF has its own surf_max_keypoints")
 

@@ -77,8 +77,9 @@ class OpenCvExtractor final : public FeatureExtractor {
         kp.class_id = std::clamp(static_cast<int>(std::lround(std::isfinite(lv) ? lv : 0.0)), 0, 15);
       }
     }
+    if (std::min(gray.rows, gray.cols) < 4) f.keypoints.clear();
     try {
-      f_->compute(gray, f.keypoints, f.descriptors);
+      if (!f.keypoints.empty()) f_->compute(gray, f.keypoints, f.descriptors);
     } catch (const cv::Exception& e) {
       throw Error(name_ + ": OpenCV failed to describe the keypoints: " + e.what());
     }
@@ -101,6 +102,12 @@ class OpenCvExtractor final : public FeatureExtractor {
     const cv::Mat gray = toGray8(image);
     if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != gray.size()))
       throw Error(name_ + ": the mask must be CV_8UC1 and of the image's size");
+    // OpenCV's ORB and AKAZE assert on images one pixel high or wide; below 4 pixels none
+    // of them finds anything anyway.
+    if (std::min(gray.rows, gray.cols) < 4) {
+      finish(&f, true, t0);
+      return f;
+    }
     try {
       if (describe)
         f_->detectAndCompute(gray, mask, f.keypoints, f.descriptors);
