@@ -12,7 +12,8 @@ using monoscope::test::cliPath;
 using monoscope::test::runCommand;
 
 namespace {
-const std::string kGraf = "/usr/share/doc/opencv-doc/examples/data/graf1.png";
+// A 512x384 photograph: enough keypoints for every extractor, quick to process.
+const std::string kGraf = "/usr/share/doc/opencv-doc/examples/data/box_in_scene.png";
 
 TEST(CliFeatures, WritesKeypointsAndDescriptorsAndPrintsCountAndTime) {
   if (!std::ifstream(kGraf).good()) GTEST_SKIP() << kGraf << " not installed";

@@ -213,6 +213,7 @@ cv::Matx33d readHomography(const std::string& path) {
     return path.size() >= e.size() && path.compare(path.size() - e.size(), e.size(), e) == 0;
   };
   if (endsWith(".xml") || endsWith(".yml") || endsWith(".yaml") || endsWith(".json")) {
+    if (!std::ifstream(path)) throw Error(path + ": cannot open");
     try {
       cv::FileStorage fs(path, cv::FileStorage::READ);
       if (!fs.isOpened()) throw Error(path + ": cannot open");

@@ -1,5 +1,6 @@
 // Feature extractors: options, the factory, the grey conversion, FileStorage I/O.
 #include <algorithm>
+#include <fstream>
 #include <numeric>
 
 #include <opencv2/imgproc.hpp>
@@ -127,6 +128,8 @@ std::unique_ptr<FeatureExtractor> makeFeatureExtractor(const ParamSet& p) {
 // ---------------------------------------------------------------- I/O
 
 void writeFeatures(const std::string& path, const FeatureSet& f) {
+  // Checked here first: OpenCV would also log its own message to stderr, and core never prints.
+  if (!std::ofstream(path, std::ios::app)) throw Error(path + ": cannot open for writing");
   try {
     cv::FileStorage fs(path, cv::FileStorage::WRITE);
     if (!fs.isOpened()) throw Error(path + ": cannot open for writing");
@@ -145,6 +148,7 @@ void writeFeatures(const std::string& path, const FeatureSet& f) {
 
 FeatureSet readFeatures(const std::string& path) {
   FeatureSet f;
+  if (!std::ifstream(path)) throw Error(path + ": cannot open features file");
   try {
     cv::FileStorage fs(path, cv::FileStorage::READ);
     if (!fs.isOpened()) throw Error(path + ": cannot open features file");
