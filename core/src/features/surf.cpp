@@ -100,6 +100,19 @@ bool solve3(const double A[3][3], const double b[3], double x[3]) {
   return true;
 }
 
+typedef float f32x4v __attribute__((vector_size(16)));
+typedef std::int32_t i32x4v __attribute__((vector_size(16)));
+
+// True when one of p[0..7] exceeds t (a NaN never does).
+inline bool anyAbove8(const float* p, float t) {
+  f32x4v a, b;
+  std::memcpy(&a, p, sizeof a);
+  std::memcpy(&b, p + 4, sizeof b);
+  const f32x4v tv = {t, t, t, t};
+  const i32x4v m = (a > tv) | (b > tv);
+  return (m[0] | m[1] | m[2] | m[3]) != 0;
+}
+
 void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, float threshold,
                 const cv::Mat& mask, std::vector<cv::KeyPoint>* out) {
   const int nl = static_cast<int>(ol.layers.size());
@@ -132,6 +145,11 @@ void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, fl
     for (int r = ra; r <= rb; ++r) {
       const float* m0 = row(k, r);
       for (int c = cLo; c <= cHi; ++c) {
+        // Most responses are below the threshold: skip them eight at a time.
+        if (c + 8 <= cHi + 1 && !anyAbove8(m0 + c, thr)) {
+          c += 7;
+          continue;
+        }
         const float v = m0[c];
         if (!(v > thr)) continue;
         const float* a = row(k, r - 1);
@@ -502,11 +520,21 @@ void describeKeypoints(const Integral& I, const SurfOptions& o, std::vector<cv::
   const int n = static_cast<int>(kps->size());
   const int dim = o.surf_extended ? 128 : 64;
   if (desc) desc->create(n, dim, CV_32F);
+  // Visit the keypoints top to bottom (the output order is unchanged): neighbours share rows
+  // of the integral image, which then stay in cache.
+  std::vector<int> order(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const cv::Point2f& p = (*kps)[static_cast<std::size_t>(a)].pt;
+    const cv::Point2f& q = (*kps)[static_cast<std::size_t>(b)].pt;
+    return p.y != q.y ? p.y < q.y : (p.x != q.x ? p.x < q.x : a < b);
+  });
   constexpr int kChunk = 16;
   const int tasks = (n + kChunk - 1) / kChunk;
   cv::parallel_for_(cv::Range(0, tasks), [&](const cv::Range& rg) {
     for (int t = rg.start; t < rg.end; ++t) {
-      for (int i = t * kChunk; i < std::min(n, (t + 1) * kChunk); ++i) {
+      for (int j = t * kChunk; j < std::min(n, (t + 1) * kChunk); ++j) {
+        const int i = order[static_cast<std::size_t>(j)];
         cv::KeyPoint& kp = (*kps)[static_cast<std::size_t>(i)];
         const float s = 1.2f * kp.size / 9.0f;
         kp.angle = o.surf_upright ? 0.0f : orientationDeg(I, kp.pt.x, kp.pt.y, s);
