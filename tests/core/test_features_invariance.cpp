@@ -271,6 +271,12 @@ TEST_P(SurfRotation, MeetsOpenCvPassMarks) {
 // docs/features.md): the SURF orientation is ambiguous on fine repetitive texture.
 INSTANTIATE_TEST_SUITE_P(DocImages, SurfRotation,
                          ::testing::Values("rubberwhale1.png", "basketball1.png"));
+// Every textured photograph of opencv-doc, for docs/features.md (about 5 minutes; most miss
+// the descriptor mark): --gtest_also_run_disabled_tests --gtest_filter='DISABLED_All*'
+INSTANTIATE_TEST_SUITE_P(DISABLED_AllDocImages, SurfRotation,
+                         ::testing::Values("graf1.png", "aloeL.jpg", "rubberwhale1.png",
+                                           "basketball1.png", "box_in_scene.png", "building.jpg",
+                                           "baboon.jpg", "left01.jpg", "aero1.jpg"));
 
 TEST(SurfScale, BikesMeetsOpenCvPassMarks) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/bikes/img1.ppm");
