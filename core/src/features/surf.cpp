@@ -262,37 +262,39 @@ inline bool haarInside(const Integral& I, int x, int y, int h) {
   return x - h >= 0 && y - h >= 0 && x + h + 1 <= I.width && y + h + 1 <= I.height;
 }
 
-// atan2(y, x) in degrees, [0, 360); max error about 0.001°.
-inline float atan2Deg(float y, float x) {
+// floor(atan2(y, x) / 5°), the 5° bin in [0, 72) of the direction (x, y) in image
+// coordinates, without a division or an arctangent: within the octant the bin is the number of
+// tan(5°·k), k = 1..8, below min(|x|,|y|) / max(|x|,|y|), compared as products.
+inline int angleBin5(float y, float x) {
+  static constexpr float kTan[8] = {0.0874886635f, 0.176326981f, 0.267949192f, 0.363970234f,
+                                    0.466307658f, 0.577350269f, 0.700207538f, 0.839099631f};
   const float ax = std::fabs(x), ay = std::fabs(y);
   const float mn = std::min(ax, ay), mx = std::max(ax, ay);
-  const float a = mn / (mx + 1e-30f);
-  const float q = a * a;
-  float r = ((-0.0464964749f * q + 0.15931422f) * q - 0.327622764f) * q * a + a;
-  if (ay > ax) r = 1.57079637f - r;
-  if (x < 0.0f) r = 3.14159274f - r;
-  if (y < 0.0f) r = 6.28318548f - r;
-  const float d = r * 57.2957795f;
-  return d >= 360.0f ? d - 360.0f : d;
+  int k = 0;
+  for (int i = 0; i < 8; ++i) k += mn >= mx * kTan[i];
+  const int q = ay > ax ? 17 - k : k;  // floor(φ / 5°) of φ = atan2(|y|, |x|), 0..17
+  if (y >= 0.0f) return x >= 0.0f ? q : 35 - q;  // θ = φ, or 180° − φ
+  return x >= 0.0f ? 71 - q : 36 + q;            // θ = 360° − φ, or 180° + φ
 }
 
 // ---------------------------------------------------------------- orientation
 
+// The 113 points (a, b) of the integer grid with a² + b² <= 36, row by row (a = −6..6, b
+// from −halfWidth[a+6] to +halfWidth[a+6]), and their Gaussian weights.
 struct OriTable {
   int n = 0;
-  std::array<int, 113> i{}, j{};
+  std::array<int, 13> halfWidth{};
   std::array<float, 113> w{};
   OriTable() {
     const float sigma = 2.0f;  // in units of s (Bay et al. 2008: σ = 2s)
-    for (int a = -6; a <= 6; ++a)
-      for (int b = -6; b <= 6; ++b)
-        if (a * a + b * b <= 36) {
-          i[static_cast<std::size_t>(n)] = a;
-          j[static_cast<std::size_t>(n)] = b;
-          w[static_cast<std::size_t>(n)] =
-              std::exp(-static_cast<float>(a * a + b * b) / (2.0f * sigma * sigma));
-          ++n;
-        }
+    for (int a = -6; a <= 6; ++a) {
+      int hw = 0;
+      while ((hw + 1) * (hw + 1) + a * a <= 36) ++hw;
+      halfWidth[static_cast<std::size_t>(a + 6)] = hw;
+      for (int b = -hw; b <= hw; ++b)
+        w[static_cast<std::size_t>(n++)] =
+            std::exp(-static_cast<float>(a * a + b * b) / (2.0f * sigma * sigma));
+    }
   }
 };
 const OriTable& oriTable() {
@@ -306,7 +308,6 @@ const OriTable& oriTable() {
 // area-weighted box sums (computed in integers, blended in float). Smooth in the position,
 // which keeps small-scale orientations stable under rotation and scaling. The four shifted
 // responses are computed at once in 4-lane vectors from pairs of adjacent entries.
-// Caller guarantees floor(x+0.5)−h >= 0, floor(x+0.5)+h+1 <= width, same for y.
 typedef std::uint32_t u32x4 __attribute__((vector_size(16)));
 typedef std::int32_t i32x4 __attribute__((vector_size(16)));
 typedef float f32x4 __attribute__((vector_size(16)));
@@ -321,21 +322,33 @@ inline u32x4 corner4(const std::uint32_t* row0, const std::uint32_t* row1, int c
   return v;  // lanes: shift (a, b) = (0,0), (1,0), (0,1), (1,1)
 }
 
-inline void haarSubpixel(const Integral& I, float x, float y, int h, float* dx, float* dy) {
-  const float u = x + 0.5f, v = y + 0.5f;  // integral-image coordinates
-  const int iu = cvFloor(u), iv = cvFloor(v);
-  const float fu = u - static_cast<float>(iu), fv = v - static_cast<float>(iv);
-  const std::uint32_t* p = I.ptr();
-  const std::size_t st = I.stride;
+// The six integral rows and the vertical blend weight of one row of samples at height y.
+struct SubpixelRows {
   const std::uint32_t* r[6];
-  const int rows[6] = {iv - h, iv - h + 1, iv, iv + 1, iv + h, iv + h + 1};
-  for (int i = 0; i < 6; ++i) r[i] = p + static_cast<std::size_t>(rows[i]) * st;
+  float fv;
+  int iv;
+};
+inline SubpixelRows subpixelRows(const Integral& I, float y, int h) {
+  SubpixelRows R;
+  const float v = y + 0.5f;  // integral-image coordinate
+  R.iv = cvFloor(v);
+  R.fv = v - static_cast<float>(R.iv);
+  const int rows[6] = {R.iv - h, R.iv - h + 1, R.iv, R.iv + 1, R.iv + h, R.iv + h + 1};
+  for (int i = 0; i < 6; ++i) R.r[i] = I.ptr() + static_cast<std::size_t>(rows[i]) * I.stride;
+  return R;
+}
+// Caller guarantees iv−h >= 0, iv+h+1 <= height and floor(x+0.5)−h >= 0,
+// floor(x+0.5)+h+1 <= width.
+inline void haarSubpixel(const SubpixelRows& R, float x, int h, float* dx, float* dy) {
+  const float u = x + 0.5f;
+  const int iu = cvFloor(u);
+  const float fu = u - static_cast<float>(iu), fv = R.fv;
   const int c0 = iu - h, c1 = iu, c2 = iu + h;
-  const u32x4 C00 = corner4(r[0], r[1], c0), C01 = corner4(r[0], r[1], c1),
-              C02 = corner4(r[0], r[1], c2);
-  const u32x4 C10 = corner4(r[2], r[3], c0), C12 = corner4(r[2], r[3], c2);
-  const u32x4 C20 = corner4(r[4], r[5], c0), C21 = corner4(r[4], r[5], c1),
-              C22 = corner4(r[4], r[5], c2);
+  const u32x4 C00 = corner4(R.r[0], R.r[1], c0), C01 = corner4(R.r[0], R.r[1], c1),
+              C02 = corner4(R.r[0], R.r[1], c2);
+  const u32x4 C10 = corner4(R.r[2], R.r[3], c0), C12 = corner4(R.r[2], R.r[3], c2);
+  const u32x4 C20 = corner4(R.r[4], R.r[5], c0), C21 = corner4(R.r[4], R.r[5], c1),
+              C22 = corner4(R.r[4], R.r[5], c2);
   const u32x4 rx = (C22 - C02 - C21 + C01) - (C21 - C01 - C20 + C00);
   const u32x4 ry = (C22 - C12 - C20 + C10) - (C12 - C02 - C10 + C00);
   const f32x4 fx = __builtin_convertvector(reinterpret_cast<i32x4>(rx), f32x4);
@@ -347,7 +360,7 @@ inline void haarSubpixel(const Integral& I, float x, float y, int h, float* dx, 
 }
 
 // Degrees in [0, 360). Haar wavelets of side 2h ≈ 4s at the 113 points of the radius-6 grid
-// (spacing s), read at their exact sub-pixel positions.
+// (spacing s), read at their exact sub-pixel positions, one row of samples at a time.
 float orientationDeg(const Integral& I, float x, float y, float s) {
   const OriTable& t = oriTable();
   const int h = std::max(1, cvRound(2.0f * s));
@@ -355,21 +368,29 @@ float orientationDeg(const Integral& I, float x, float y, float s) {
   const bool inside = x - R >= 0.0f && y - R >= 0.0f && x + R <= static_cast<float>(I.width) &&
                       y + R <= static_cast<float>(I.height);
   float bx[72] = {}, by[72] = {};
-  for (int k = 0; k < t.n; ++k) {
-    const float cx = x + static_cast<float>(t.j[static_cast<std::size_t>(k)]) * s;
-    const float cy = y + static_cast<float>(t.i[static_cast<std::size_t>(k)]) * s;
-    if (!inside) {
-      const int iu = cvFloor(cx + 0.5f), iv = cvFloor(cy + 0.5f);
-      if (iu - h < 0 || iv - h < 0 || iu + h + 1 > I.width || iv + h + 1 > I.height) continue;
+  int k = 0;
+  for (int a = -6; a <= 6; ++a) {
+    const int jm = t.halfWidth[static_cast<std::size_t>(a + 6)];
+    const SubpixelRows rows = subpixelRows(I, y + static_cast<float>(a) * s, h);
+    if (!inside && (rows.iv - h < 0 || rows.iv + h + 1 > I.height)) {
+      k += 2 * jm + 1;
+      continue;
     }
-    float dx, dy;
-    haarSubpixel(I, cx, cy, h, &dx, &dy);
-    if (dx == 0.0f && dy == 0.0f) continue;
-    const float w = t.w[static_cast<std::size_t>(k)];
-    const float fx = w * dx, fy = w * dy;
-    const int bin = std::min(71, static_cast<int>(atan2Deg(fy, fx) * (1.0f / 5.0f)));
-    bx[bin] += fx;
-    by[bin] += fy;
+    for (int b = -jm; b <= jm; ++b, ++k) {
+      const float cx = x + static_cast<float>(b) * s;
+      if (!inside) {
+        const int iu = cvFloor(cx + 0.5f);
+        if (iu - h < 0 || iu + h + 1 > I.width) continue;
+      }
+      float dx, dy;
+      haarSubpixel(rows, cx, h, &dx, &dy);
+      if (dx == 0.0f && dy == 0.0f) continue;
+      const float w = t.w[static_cast<std::size_t>(k)];
+      const float fx = w * dx, fy = w * dy;
+      const int bin = angleBin5(fy, fx);
+      bx[bin] += fx;
+      by[bin] += fy;
+    }
   }
   // Window of 60° = 12 bins of 5°, sliding in 5° steps: exactly the discrete search. Prefix
   // sums over the bins, extended by 12 for the wrap-around, give each window in O(1).
@@ -380,8 +401,8 @@ float orientationDeg(const Integral& I, float x, float y, float s) {
     cy[q + 1] = cy[q] + by[q % 72];
   }
   double best = -1.0, bestX = 0.0, bestY = 0.0;
-  for (int k = 0; k < 72; ++k) {
-    const double sx = cx[k + 12] - cx[k], sy = cy[k + 12] - cy[k];
+  for (int w0 = 0; w0 < 72; ++w0) {
+    const double sx = cx[w0 + 12] - cx[w0], sy = cy[w0 + 12] - cy[w0];
     const double n2 = sx * sx + sy * sy;
     if (n2 > best) {
       best = n2;
@@ -476,31 +497,37 @@ void computeDescriptor(const Integral& I, float x, float y, float s, float angDe
   float du[400], dv[400];
   sampleResponses(I, x, y, s, angDeg, upright, du, dv);
   const int per = extended ? 8 : 4;
-  std::fill(out, out + 16 * per, 0.0f);
-  for (int k = 0; k < 20; ++k)
-    for (int l = 0; l < 20; ++l) {
-      const float a = du[k * 20 + l], b = dv[k * 20 + l];
-      float* o = out + ((k / 5) * 4 + l / 5) * per;
+  // One subregion (5x5 samples) at a time, summed in registers.
+  for (int sr = 0; sr < 4; ++sr)
+    for (int sc = 0; sc < 4; ++sc) {
+      float* o = out + (sr * 4 + sc) * per;
       if (!extended) {
-        o[0] += a;
-        o[1] += b;
-        o[2] += std::fabs(a);
-        o[3] += std::fabs(b);
+        float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+        for (int k = 5 * sr; k < 5 * sr + 5; ++k)
+          for (int l = 5 * sc; l < 5 * sc + 5; ++l) {
+            const float a = du[k * 20 + l], b = dv[k * 20 + l];
+            s0 += a;
+            s1 += b;
+            s2 += std::fabs(a);
+            s3 += std::fabs(b);
+          }
+        o[0] = s0;
+        o[1] = s1;
+        o[2] = s2;
+        o[3] = s3;
       } else {
-        if (b >= 0.0f) {
-          o[0] += a;
-          o[1] += std::fabs(a);
-        } else {
-          o[2] += a;
-          o[3] += std::fabs(a);
-        }
-        if (a >= 0.0f) {
-          o[4] += b;
-          o[5] += std::fabs(b);
-        } else {
-          o[6] += b;
-          o[7] += std::fabs(b);
-        }
+        float e[8] = {};
+        for (int k = 5 * sr; k < 5 * sr + 5; ++k)
+          for (int l = 5 * sc; l < 5 * sc + 5; ++l) {
+            const float a = du[k * 20 + l], b = dv[k * 20 + l];
+            const int i = b >= 0.0f ? 0 : 2;  // dx sums split by the sign of dy
+            e[i] += a;
+            e[i + 1] += std::fabs(a);
+            const int j = a >= 0.0f ? 4 : 6;  // dy sums split by the sign of dx
+            e[j] += b;
+            e[j + 1] += std::fabs(b);
+          }
+        std::copy(e, e + 8, o);
       }
     }
   double n2 = 0.0;
