@@ -244,6 +244,26 @@ TEST(SurfDetector, ResultsDoNotDependOnTheThreadCount) {
   expectSameFeatures(one, SurfExtractor(o).extract(img));
 }
 
+TEST(SurfDetector, ConcurrentAndNestedCallsGiveTheSameResults) {
+  // One const extractor used from the tasks of an outer parallel_for_ (each call runs its
+  // own parallel_for_ inside, so TBB may start another outer task on a waiting thread).
+  std::vector<cv::Mat> imgs;
+  for (int i = 0; i < 6; ++i) imgs.push_back(noiseImage({260 + 20 * i, 200}, 100 + static_cast<std::uint64_t>(i)));
+  SurfOptions o;
+  o.surf_hessian_threshold = 150;
+  const SurfExtractor surf(o);
+  std::vector<FeatureSet> seq, par(imgs.size());
+  for (const cv::Mat& m : imgs) seq.push_back(surf.extract(m));
+  cv::parallel_for_(cv::Range(0, static_cast<int>(imgs.size())), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i)
+      par[static_cast<std::size_t>(i)] = surf.extract(imgs[static_cast<std::size_t>(i)]);
+  });
+  for (std::size_t i = 0; i < imgs.size(); ++i) {
+    SCOPED_TRACE(i);
+    expectSameFeatures(seq[i], par[i]);
+  }
+}
+
 TEST(SurfDetector, InitialStepAndOctavesChangeTheLayout) {
   const cv::Mat img = noiseImage({320, 240}, 5);
   SurfOptions o;

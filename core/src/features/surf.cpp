@@ -572,17 +572,45 @@ void describeKeypoints(const Integral& I, const SurfOptions& o, std::vector<cv::
   });
 }
 
-// The calling thread's integral image, kept between calls so that a video's frames reuse
-// one buffer; released after the call when it is large (above 64 MB).
-Integral& cachedIntegral() {
-  thread_local Integral I;
-  return I;
-}
-void releaseIfLarge(Integral* I) {
-  if (I->data.capacity() * sizeof(std::uint32_t) > (std::size_t{64} << 20)) {
-    std::vector<std::uint32_t>().swap(I->data);
+// The calling thread's integral image, kept between calls so that a video's frames reuse one
+// buffer; released after the call when it is large (above 64 MB). While a call holds it, a
+// nested call on the same thread (TBB may run another task on a thread that waits inside
+// parallel_for_) gets a buffer of its own.
+class ScopedIntegral {
+ public:
+  ScopedIntegral() {
+    Cache& c = cache();
+    if (!c.busy) {
+      c.busy = true;
+      p_ = &c.integral;
+      cached_ = true;
+    } else {
+      p_ = &own_;
+    }
   }
-}
+  ~ScopedIntegral() {
+    if (!cached_) return;
+    if (p_->data.capacity() * sizeof(std::uint32_t) > (std::size_t{64} << 20))
+      std::vector<std::uint32_t>().swap(p_->data);
+    cache().busy = false;
+  }
+  ScopedIntegral(const ScopedIntegral&) = delete;
+  ScopedIntegral& operator=(const ScopedIntegral&) = delete;
+  Integral& get() { return *p_; }
+
+ private:
+  struct Cache {
+    Integral integral;
+    bool busy = false;
+  };
+  static Cache& cache() {
+    thread_local Cache c;
+    return c;
+  }
+  Integral own_;
+  Integral* p_ = nullptr;
+  bool cached_ = false;
+};
 
 }  // namespace
 
@@ -603,7 +631,8 @@ FeatureSet SurfExtractor::run(const cv::Mat& image, const cv::Mat& mask, bool de
   if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != gray.size()))
     throw Error("SURF: the mask must be CV_8UC1 and of the image's size (" +
                 std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + ")");
-  Integral& I = cachedIntegral();
+  ScopedIntegral integral;
+  Integral& I = integral.get();
   surf_detail::computeIntegral(gray, &I);
   f.keypoints = detectKeypoints(I, opt_, mask);
   f.timing.detect_ms = msSince(t0);
@@ -611,7 +640,6 @@ FeatureSet SurfExtractor::run(const cv::Mat& image, const cv::Mat& mask, bool de
   cv::Mat desc;
   describeKeypoints(I, opt_, &f.keypoints, describe ? &desc : nullptr);
   f.descriptors = describe ? desc : cv::Mat();
-  releaseIfLarge(&I);
   f.timing.describe_ms = msSince(t1);
   f.timing.total_ms = msSince(t0);
   return f;
@@ -633,7 +661,8 @@ FeatureSet SurfExtractor::describe(const cv::Mat& image,
   f.normType = cv::NORM_L2;
   const cv::Mat gray = toGray8(image);
   f.imageSize = gray.size();
-  Integral& I = cachedIntegral();
+  ScopedIntegral integral;
+  Integral& I = integral.get();
   surf_detail::computeIntegral(gray, &I);
   f.keypoints.reserve(keypoints.size());
   for (const cv::KeyPoint& kp : keypoints) {
@@ -646,7 +675,6 @@ FeatureSet SurfExtractor::describe(const cv::Mat& image,
   f.timing.detect_ms = msSince(t0);
   const auto t1 = Clock::now();
   describeKeypoints(I, opt_, &f.keypoints, &f.descriptors);
-  releaseIfLarge(&I);
   f.timing.describe_ms = msSince(t1);
   f.timing.total_ms = msSince(t0);
   return f;
