@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <mutex>
 
 #include <opencv2/core.hpp>
 
@@ -100,12 +99,29 @@ bool solve3(const double A[3][3], const double b[3], double x[3]) {
   return true;
 }
 
+typedef float f32x4v __attribute__((vector_size(16)));
+typedef std::int32_t i32x4v __attribute__((vector_size(16)));
+
+// True when one of p[0..7] exceeds t (a NaN never does).
+inline bool anyAbove8(const float* p, float t) {
+  f32x4v a, b;
+  std::memcpy(&a, p, sizeof a);
+  std::memcpy(&b, p + 4, sizeof b);
+  const f32x4v tv = {t, t, t, t};
+  const i32x4v m = (a > tv) | (b > tv);
+  return (m[0] | m[1] | m[2] | m[3]) != 0;
+}
+
 void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, float threshold,
                 const cv::Mat& mask, std::vector<cv::KeyPoint>* out) {
   const int nl = static_cast<int>(ol.layers.size());
   const int bandRows = t.r1 - t.r0 + 2;  // rows r0-1 .. r1
   const int cols = ol.gridCols;
-  std::vector<float> buf(static_cast<std::size_t>(nl) * bandRows * cols, 0.0f);
+  // Reused across tasks of the same thread: no allocation (and no page faults) per band. Every
+  // entry the NMS reads is written first (see the comment in the loop below).
+  thread_local std::vector<float> buf;
+  const std::size_t need = static_cast<std::size_t>(nl) * bandRows * cols;
+  if (buf.size() < need) buf.resize(need);
   auto row = [&](int k, int r) -> float* {
     return buf.data() + (static_cast<std::size_t>(k) * bandRows + (r - (t.r0 - 1))) * cols;
   };
@@ -128,6 +144,11 @@ void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, fl
     for (int r = ra; r <= rb; ++r) {
       const float* m0 = row(k, r);
       for (int c = cLo; c <= cHi; ++c) {
+        // Most responses are below the threshold: skip them eight at a time.
+        if (c + 8 <= cHi + 1 && !anyAbove8(m0 + c, thr)) {
+          c += 7;
+          continue;
+        }
         const float v = m0[c];
         if (!(v > thr)) continue;
         const float* a = row(k, r - 1);
@@ -217,7 +238,10 @@ std::vector<cv::KeyPoint> detectKeypoints(const Integral& I, const SurfOptions& 
 
 // Haar wavelets centred on pixel (x, y): dx = right half − left half, dy = bottom − top, each
 // half h x (2h+1) pixels, the centre column (row) left out so the wavelet is symmetric about
-// the pixel. Caller guarantees x−h >= 0, x+h+1 <= width, same for y.
+// the pixel (for h = 1, a central difference over three rows). Its support, 2h+1 ≈ 2s+1, is
+// a little wider than an even 2h box, which makes small-scale descriptors markedly more
+// stable (measured: bikes shrunk 2.5x, descriptor inliers 0.73 against 0.65). Twelve reads.
+// Caller guarantees x−h >= 0, x+h+1 <= width, same for y.
 inline void haar(const Integral& I, int x, int y, int h, int* dx, int* dy) {
   const std::uint32_t* p = I.ptr();
   const std::size_t st = I.stride;
@@ -238,23 +262,39 @@ inline bool haarInside(const Integral& I, int x, int y, int h) {
   return x - h >= 0 && y - h >= 0 && x + h + 1 <= I.width && y + h + 1 <= I.height;
 }
 
+// floor(atan2(y, x) / 5°), the 5° bin in [0, 72) of the direction (x, y) in image
+// coordinates, without a division or an arctangent: within the octant the bin is the number of
+// tan(5°·k), k = 1..8, below min(|x|,|y|) / max(|x|,|y|), compared as products.
+inline int angleBin5(float y, float x) {
+  static constexpr float kTan[8] = {0.0874886635f, 0.176326981f, 0.267949192f, 0.363970234f,
+                                    0.466307658f, 0.577350269f, 0.700207538f, 0.839099631f};
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const float mn = std::min(ax, ay), mx = std::max(ax, ay);
+  int k = 0;
+  for (int i = 0; i < 8; ++i) k += mn >= mx * kTan[i];
+  const int q = ay > ax ? 17 - k : k;  // floor(φ / 5°) of φ = atan2(|y|, |x|), 0..17
+  if (y >= 0.0f) return x >= 0.0f ? q : 35 - q;  // θ = φ, or 180° − φ
+  return x >= 0.0f ? 71 - q : 36 + q;            // θ = 360° − φ, or 180° + φ
+}
+
 // ---------------------------------------------------------------- orientation
 
+// The 113 points (a, b) of the integer grid with a² + b² <= 36, row by row (a = −6..6, b
+// from −halfWidth[a+6] to +halfWidth[a+6]), and their Gaussian weights.
 struct OriTable {
   int n = 0;
-  std::array<int, 113> i{}, j{};
+  std::array<int, 13> halfWidth{};
   std::array<float, 113> w{};
   OriTable() {
     const float sigma = 2.0f;  // in units of s (Bay et al. 2008: σ = 2s)
-    for (int a = -6; a <= 6; ++a)
-      for (int b = -6; b <= 6; ++b)
-        if (a * a + b * b <= 36) {
-          i[static_cast<std::size_t>(n)] = a;
-          j[static_cast<std::size_t>(n)] = b;
-          w[static_cast<std::size_t>(n)] =
-              std::exp(-static_cast<float>(a * a + b * b) / (2.0f * sigma * sigma));
-          ++n;
-        }
+    for (int a = -6; a <= 6; ++a) {
+      int hw = 0;
+      while ((hw + 1) * (hw + 1) + a * a <= 36) ++hw;
+      halfWidth[static_cast<std::size_t>(a + 6)] = hw;
+      for (int b = -hw; b <= hw; ++b)
+        w[static_cast<std::size_t>(n++)] =
+            std::exp(-static_cast<float>(a * a + b * b) / (2.0f * sigma * sigma));
+    }
   }
 };
 const OriTable& oriTable() {
@@ -262,36 +302,107 @@ const OriTable& oriTable() {
   return t;
 }
 
-// Degrees in [0, 360).
+// Haar responses of side 2h at the continuous position (x, y), the box corners read at
+// sub-pixel positions: every corner has the same fractional offset (h is whole), so the
+// response is the bilinear blend of the four whole-pixel responses around it, i.e. exact
+// area-weighted box sums (computed in integers, blended in float). Smooth in the position,
+// which keeps small-scale orientations stable under rotation and scaling. The four shifted
+// responses are computed at once in 4-lane vectors from pairs of adjacent entries.
+typedef std::uint32_t u32x4 __attribute__((vector_size(16)));
+typedef std::int32_t i32x4 __attribute__((vector_size(16)));
+typedef float f32x4 __attribute__((vector_size(16)));
+
+inline u32x4 corner4(const std::uint32_t* row0, const std::uint32_t* row1, int col) {
+  std::uint64_t a, b;  // (row, col) and (row, col+1) of two consecutive rows
+  std::memcpy(&a, row0 + col, sizeof a);
+  std::memcpy(&b, row1 + col, sizeof b);
+  u32x4 v;
+  std::memcpy(&v, &a, sizeof a);
+  std::memcpy(reinterpret_cast<char*>(&v) + sizeof a, &b, sizeof b);
+  return v;  // lanes: shift (a, b) = (0,0), (1,0), (0,1), (1,1)
+}
+
+// The six integral rows and the vertical blend weight of one row of samples at height y.
+struct SubpixelRows {
+  const std::uint32_t* r[6];
+  float fv;
+  int iv;
+};
+inline SubpixelRows subpixelRows(const Integral& I, float y, int h) {
+  SubpixelRows R;
+  const float v = y + 0.5f;  // integral-image coordinate
+  R.iv = cvFloor(v);
+  R.fv = v - static_cast<float>(R.iv);
+  const int rows[6] = {R.iv - h, R.iv - h + 1, R.iv, R.iv + 1, R.iv + h, R.iv + h + 1};
+  for (int i = 0; i < 6; ++i) R.r[i] = I.ptr() + static_cast<std::size_t>(rows[i]) * I.stride;
+  return R;
+}
+// Caller guarantees iv−h >= 0, iv+h+1 <= height and floor(x+0.5)−h >= 0,
+// floor(x+0.5)+h+1 <= width.
+inline void haarSubpixel(const SubpixelRows& R, float x, int h, float* dx, float* dy) {
+  const float u = x + 0.5f;
+  const int iu = cvFloor(u);
+  const float fu = u - static_cast<float>(iu), fv = R.fv;
+  const int c0 = iu - h, c1 = iu, c2 = iu + h;
+  const u32x4 C00 = corner4(R.r[0], R.r[1], c0), C01 = corner4(R.r[0], R.r[1], c1),
+              C02 = corner4(R.r[0], R.r[1], c2);
+  const u32x4 C10 = corner4(R.r[2], R.r[3], c0), C12 = corner4(R.r[2], R.r[3], c2);
+  const u32x4 C20 = corner4(R.r[4], R.r[5], c0), C21 = corner4(R.r[4], R.r[5], c1),
+              C22 = corner4(R.r[4], R.r[5], c2);
+  const u32x4 rx = (C22 - C02 - C21 + C01) - (C21 - C01 - C20 + C00);
+  const u32x4 ry = (C22 - C12 - C20 + C10) - (C12 - C02 - C10 + C00);
+  const f32x4 fx = __builtin_convertvector(reinterpret_cast<i32x4>(rx), f32x4);
+  const f32x4 fy = __builtin_convertvector(reinterpret_cast<i32x4>(ry), f32x4);
+  const f32x4 w = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+  const f32x4 px = fx * w, py = fy * w;
+  *dx = (px[0] + px[1]) + (px[2] + px[3]);
+  *dy = (py[0] + py[1]) + (py[2] + py[3]);
+}
+
+// Degrees in [0, 360). Haar wavelets of side 2h ≈ 4s at the 113 points of the radius-6 grid
+// (spacing s), read at their exact sub-pixel positions, one row of samples at a time.
 float orientationDeg(const Integral& I, float x, float y, float s) {
   const OriTable& t = oriTable();
   const int h = std::max(1, cvRound(2.0f * s));
-  const float R = 6.0f * s + 1.0f + static_cast<float>(h) + 1.0f;
+  const float R = 6.0f * s + static_cast<float>(h) + 2.0f;
   const bool inside = x - R >= 0.0f && y - R >= 0.0f && x + R <= static_cast<float>(I.width) &&
                       y + R <= static_cast<float>(I.height);
   float bx[72] = {}, by[72] = {};
-  for (int k = 0; k < t.n; ++k) {
-    const int px = cvRound(x + static_cast<float>(t.j[static_cast<std::size_t>(k)]) * s);
-    const int py = cvRound(y + static_cast<float>(t.i[static_cast<std::size_t>(k)]) * s);
-    if (!inside && !haarInside(I, px, py, h)) continue;
-    int dx, dy;
-    haar(I, px, py, h, &dx, &dy);
-    if (dx == 0 && dy == 0) continue;
-    const float w = t.w[static_cast<std::size_t>(k)];
-    const float fx = w * static_cast<float>(dx), fy = w * static_cast<float>(dy);
-    const int bin = std::min(71, static_cast<int>(cv::fastAtan2(fy, fx) * (1.0f / 5.0f)));
-    bx[bin] += fx;
-    by[bin] += fy;
-  }
-  // Window of 60° = 12 bins of 5°, sliding in 5° steps: exactly the discrete search.
-  double best = -1.0, bestX = 0.0, bestY = 0.0;
-  for (int k = 0; k < 72; ++k) {
-    double sx = 0.0, sy = 0.0;
-    for (int m = 0; m < 12; ++m) {
-      const int q = (k + m) % 72;
-      sx += bx[q];
-      sy += by[q];
+  int k = 0;
+  for (int a = -6; a <= 6; ++a) {
+    const int jm = t.halfWidth[static_cast<std::size_t>(a + 6)];
+    const SubpixelRows rows = subpixelRows(I, y + static_cast<float>(a) * s, h);
+    if (!inside && (rows.iv - h < 0 || rows.iv + h + 1 > I.height)) {
+      k += 2 * jm + 1;
+      continue;
     }
+    for (int b = -jm; b <= jm; ++b, ++k) {
+      const float cx = x + static_cast<float>(b) * s;
+      if (!inside) {
+        const int iu = cvFloor(cx + 0.5f);
+        if (iu - h < 0 || iu + h + 1 > I.width) continue;
+      }
+      float dx, dy;
+      haarSubpixel(rows, cx, h, &dx, &dy);
+      if (dx == 0.0f && dy == 0.0f) continue;
+      const float w = t.w[static_cast<std::size_t>(k)];
+      const float fx = w * dx, fy = w * dy;
+      const int bin = angleBin5(fy, fx);
+      bx[bin] += fx;
+      by[bin] += fy;
+    }
+  }
+  // Window of 60° = 12 bins of 5°, sliding in 5° steps: exactly the discrete search. Prefix
+  // sums over the bins, extended by 12 for the wrap-around, give each window in O(1).
+  double cx[85], cy[85];
+  cx[0] = cy[0] = 0.0;
+  for (int q = 0; q < 84; ++q) {
+    cx[q + 1] = cx[q] + bx[q % 72];
+    cy[q + 1] = cy[q] + by[q % 72];
+  }
+  double best = -1.0, bestX = 0.0, bestY = 0.0;
+  for (int w0 = 0; w0 < 72; ++w0) {
+    const double sx = cx[w0 + 12] - cx[w0], sy = cy[w0 + 12] - cy[w0];
     const double n2 = sx * sx + sy * sy;
     if (n2 > best) {
       best = n2;
@@ -386,31 +497,37 @@ void computeDescriptor(const Integral& I, float x, float y, float s, float angDe
   float du[400], dv[400];
   sampleResponses(I, x, y, s, angDeg, upright, du, dv);
   const int per = extended ? 8 : 4;
-  std::fill(out, out + 16 * per, 0.0f);
-  for (int k = 0; k < 20; ++k)
-    for (int l = 0; l < 20; ++l) {
-      const float a = du[k * 20 + l], b = dv[k * 20 + l];
-      float* o = out + ((k / 5) * 4 + l / 5) * per;
+  // One subregion (5x5 samples) at a time, summed in registers.
+  for (int sr = 0; sr < 4; ++sr)
+    for (int sc = 0; sc < 4; ++sc) {
+      float* o = out + (sr * 4 + sc) * per;
       if (!extended) {
-        o[0] += a;
-        o[1] += b;
-        o[2] += std::fabs(a);
-        o[3] += std::fabs(b);
+        float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+        for (int k = 5 * sr; k < 5 * sr + 5; ++k)
+          for (int l = 5 * sc; l < 5 * sc + 5; ++l) {
+            const float a = du[k * 20 + l], b = dv[k * 20 + l];
+            s0 += a;
+            s1 += b;
+            s2 += std::fabs(a);
+            s3 += std::fabs(b);
+          }
+        o[0] = s0;
+        o[1] = s1;
+        o[2] = s2;
+        o[3] = s3;
       } else {
-        if (b >= 0.0f) {
-          o[0] += a;
-          o[1] += std::fabs(a);
-        } else {
-          o[2] += a;
-          o[3] += std::fabs(a);
-        }
-        if (a >= 0.0f) {
-          o[4] += b;
-          o[5] += std::fabs(b);
-        } else {
-          o[6] += b;
-          o[7] += std::fabs(b);
-        }
+        float e[8] = {};
+        for (int k = 5 * sr; k < 5 * sr + 5; ++k)
+          for (int l = 5 * sc; l < 5 * sc + 5; ++l) {
+            const float a = du[k * 20 + l], b = dv[k * 20 + l];
+            const int i = b >= 0.0f ? 0 : 2;  // dx sums split by the sign of dy
+            e[i] += a;
+            e[i + 1] += std::fabs(a);
+            const int j = a >= 0.0f ? 4 : 6;  // dy sums split by the sign of dx
+            e[j] += b;
+            e[j + 1] += std::fabs(b);
+          }
+        std::copy(e, e + 8, o);
       }
     }
   double n2 = 0.0;
@@ -429,11 +546,21 @@ void describeKeypoints(const Integral& I, const SurfOptions& o, std::vector<cv::
   const int n = static_cast<int>(kps->size());
   const int dim = o.surf_extended ? 128 : 64;
   if (desc) desc->create(n, dim, CV_32F);
+  // Visit the keypoints top to bottom (the output order is unchanged): neighbours share rows
+  // of the integral image, which then stay in cache.
+  std::vector<int> order(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const cv::Point2f& p = (*kps)[static_cast<std::size_t>(a)].pt;
+    const cv::Point2f& q = (*kps)[static_cast<std::size_t>(b)].pt;
+    return p.y != q.y ? p.y < q.y : (p.x != q.x ? p.x < q.x : a < b);
+  });
   constexpr int kChunk = 16;
   const int tasks = (n + kChunk - 1) / kChunk;
   cv::parallel_for_(cv::Range(0, tasks), [&](const cv::Range& rg) {
     for (int t = rg.start; t < rg.end; ++t) {
-      for (int i = t * kChunk; i < std::min(n, (t + 1) * kChunk); ++i) {
+      for (int j = t * kChunk; j < std::min(n, (t + 1) * kChunk); ++j) {
+        const int i = order[static_cast<std::size_t>(j)];
         cv::KeyPoint& kp = (*kps)[static_cast<std::size_t>(i)];
         const float s = 1.2f * kp.size / 9.0f;
         kp.angle = o.surf_upright ? 0.0f : orientationDeg(I, kp.pt.x, kp.pt.y, s);
@@ -444,6 +571,46 @@ void describeKeypoints(const Integral& I, const SurfOptions& o, std::vector<cv::
     }
   });
 }
+
+// The calling thread's integral image, kept between calls so that a video's frames reuse one
+// buffer; released after the call when it is large (above 64 MB). While a call holds it, a
+// nested call on the same thread (TBB may run another task on a thread that waits inside
+// parallel_for_) gets a buffer of its own.
+class ScopedIntegral {
+ public:
+  ScopedIntegral() {
+    Cache& c = cache();
+    if (!c.busy) {
+      c.busy = true;
+      p_ = &c.integral;
+      cached_ = true;
+    } else {
+      p_ = &own_;
+    }
+  }
+  ~ScopedIntegral() {
+    if (!cached_) return;
+    if (p_->data.capacity() * sizeof(std::uint32_t) > (std::size_t{64} << 20))
+      std::vector<std::uint32_t>().swap(p_->data);
+    cache().busy = false;
+  }
+  ScopedIntegral(const ScopedIntegral&) = delete;
+  ScopedIntegral& operator=(const ScopedIntegral&) = delete;
+  Integral& get() { return *p_; }
+
+ private:
+  struct Cache {
+    Integral integral;
+    bool busy = false;
+  };
+  static Cache& cache() {
+    thread_local Cache c;
+    return c;
+  }
+  Integral own_;
+  Integral* p_ = nullptr;
+  bool cached_ = false;
+};
 
 }  // namespace
 
@@ -464,7 +631,8 @@ FeatureSet SurfExtractor::run(const cv::Mat& image, const cv::Mat& mask, bool de
   if (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != gray.size()))
     throw Error("SURF: the mask must be CV_8UC1 and of the image's size (" +
                 std::to_string(gray.cols) + "x" + std::to_string(gray.rows) + ")");
-  Integral I;
+  ScopedIntegral integral;
+  Integral& I = integral.get();
   surf_detail::computeIntegral(gray, &I);
   f.keypoints = detectKeypoints(I, opt_, mask);
   f.timing.detect_ms = msSince(t0);
@@ -493,7 +661,8 @@ FeatureSet SurfExtractor::describe(const cv::Mat& image,
   f.normType = cv::NORM_L2;
   const cv::Mat gray = toGray8(image);
   f.imageSize = gray.size();
-  Integral I;
+  ScopedIntegral integral;
+  Integral& I = integral.get();
   surf_detail::computeIntegral(gray, &I);
   f.keypoints.reserve(keypoints.size());
   for (const cv::KeyPoint& kp : keypoints) {
