@@ -30,7 +30,7 @@ int runMatch(const Args& a) {
   const long long maxFeatures = a.has("features") ? a.integer("features") : 1000;
   if (maxFeatures < 1 || maxFeatures > 100000) throw UsageError("--features must be in [1, 100000]");
   const bool haveH = a.has("homography");
-  const Eigen::Matrix3d H = haveH ? readHomography(a.value("homography")) : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d H = haveH ? readHomographyMatrix(a.value("homography")) : Eigen::Matrix3d::Identity();
 
   const std::string imgA = a.positionals().at(0), imgB = a.positionals().at(1);
   const std::string extractor = a.valueOr("extractor", "sift");

@@ -187,7 +187,7 @@ PairData loadPair(const std::string& seq, const std::string& ext,
   const ImageFeatures a = extractImageFeatures(dir + "/img1." + ext, extractor, 1000, ParamSet());
   const ImageFeatures b = extractImageFeatures(dir + "/img2." + ext, extractor, 1000, ParamSet());
   PairData p;
-  p.H = readHomography(dir + "/H1to2p");
+  p.H = readHomographyMatrix(dir + "/H1to2p");
   p.in = makePairInput(a, b, p.H, PairEvalOptions{});  // sigma 5 px, seed 42
   return p;
 }
@@ -339,7 +339,7 @@ TEST(Matching, HomographyFileErrorsNameFileAndLine) {
     f << "1 0 0\n0 1 0\n0 0 x\n";
   }
   try {
-    readHomography(dir + "/h.txt");
+    readHomographyMatrix(dir + "/h.txt");
     FAIL() << "accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(dir + "/h.txt:3: 'x' is not a finite number"), std::string::npos) << e.what();
@@ -348,12 +348,12 @@ TEST(Matching, HomographyFileErrorsNameFileAndLine) {
     std::ofstream f(dir + "/short.txt");
     f << "1 0 0\n0 1 0\n";
   }
-  EXPECT_THROW(readHomography(dir + "/short.txt"), Error);
-  EXPECT_THROW(readHomography(dir + "/missing.txt"), Error);
+  EXPECT_THROW(readHomographyMatrix(dir + "/short.txt"), Error);
+  EXPECT_THROW(readHomographyMatrix(dir + "/missing.txt"), Error);
   {
     std::ofstream f(dir + "/ok.txt");
     f << "2 0 10\n0 2 -5\n0 0 1\n";
   }
-  const Eigen::Matrix3d H = readHomography(dir + "/ok.txt");
+  const Eigen::Matrix3d H = readHomographyMatrix(dir + "/ok.txt");
   EXPECT_TRUE(applyHomography(H, {1.0, 2.0}).isApprox(Eigen::Vector2d(12.0, -1.0)));
 }

@@ -29,7 +29,7 @@ namespace monoscope {
 
 // Reads a 3x3 homography: nine numbers, whitespace separated (Oxford's H1to2p format).
 // Throws Error naming the file (and line) when it is missing or malformed.
-Eigen::Matrix3d readHomography(const std::string& path);
+Eigen::Matrix3d readHomographyMatrix(const std::string& path);
 
 // Maps an image point through H (homogeneous division). NaN when it maps to infinity.
 Eigen::Vector2d applyHomography(const Eigen::Matrix3d& H, const Eigen::Vector2d& x);

@@ -17,7 +17,7 @@
 
 namespace monoscope {
 
-Eigen::Matrix3d readHomography(const std::string& path) {
+Eigen::Matrix3d readHomographyMatrix(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw Error(path + ": cannot open homography file");
   Eigen::Matrix3d H;
