@@ -227,6 +227,14 @@ struct MclFrameResult {
   MclEstimate estimate;
   std::optional<Pose2> ground_truth;
   MclTiming timing;
+  // Camera logs only (all empty for bearing-only logs): the frame's features and the matcher's
+  // full result, for the image and assignment views. match.cost is rows = candidate landmarks
+  // x columns = keypoints; match_input keeps the predictions (predicted_px, innovation_cov_px2)
+  // and the feature positions the matcher saw.
+  std::vector<cv::KeyPoint> keypoints;  // the frame's features (SURF), image px
+  MatchInput match_input;               // without the descriptors (empty Mats), to stay small
+  MatchResult match;
+  std::vector<int> match_landmark_ids;  // row -> map landmark id
 };
 
 // The particle filter proper, independent of any log.
