@@ -73,13 +73,18 @@ void printScore(const std::string& what, const MatchScore& s) {
 // non-match cost of the Hungarian matcher (0.3 .. 1.6, defaults otherwise) gives equal or
 // better recall and strictly higher precision. Returns, per baseline, the best Hungarian
 // precision at equal or better recall minus the baseline's precision (> 0: the claim holds).
-std::vector<std::pair<std::string, double>> claimMargins(const std::vector<SimPair>& pairs, const std::string& tag) {
+std::vector<std::pair<std::string, double>> claimMargins(const std::vector<SimPair>& pairs, const std::string& tag,
+                                                         double w_space, MatchScore* top) {
   std::vector<std::pair<double, MatchScore>> curve;
   for (double nm = 0.1; nm <= 1.6 + 1e-9; nm += 0.05) {
     MatchOptions o = withMatcher("hungarian");
     o.match_nonmatch_cost = nm;
+    o.match_w_space = w_space;
     curve.emplace_back(nm, scoreSimulatedPairs(pairs, o, 3.0));
   }
+  *top = curve.front().second;
+  for (const auto& c : curve)
+    if (c.second.recall > top->recall) *top = c.second;
   printScore(tag + " hungarian (default)", scoreSimulatedPairs(pairs, withMatcher("hungarian"), 3.0));
   std::vector<std::pair<std::string, double>> margins;
   for (const Point& b : baselines()) {
@@ -135,15 +140,27 @@ TEST(MatchingSynthetic, PairsHaveTruthAndCalibratedPredictions) {
 }
 
 // What holds (docs/matching.md, "Synthetic sequences"): at matched recall the Hungarian matcher
-// with the spatial term has strictly higher precision than nn, mutual, ratio 0.8 and 0.9 and
-// hungarian-desc at every non-match cost. The claim does NOT hold against the strict ratio
-// tests (0.6, 0.7): there the Hungarian stays below them, by less than one point of precision.
+// with the spatial term has strictly higher precision than mutual, ratio 0.8 and 0.9 and
+// hungarian-desc at every non-match cost, and than nn with SIFT. With SIFT the claim does NOT hold
+// against the strict ratio tests (0.6, 0.7): there the Hungarian stays below them, by less than
+// one point of precision. With SURF (w_space 0.01, as on the Oxford pairs) it holds against them
+// too (0.981 / 0.800 against ratio 0.6's 0.978 / 0.742), but nn's recall is above the
+// Hungarian's ceiling (near-duplicate detections: nn credits two landmarks for one feature); there
+// the Hungarian's highest-recall point must be far more precise than nn and within 0.03 of its
+// recall.
 void checkSynthetic(const std::string& extractor) {
+  const bool surf = extractor == "surf";
   const std::vector<SimPair> pairs =
       makeSimulatedPairs(loopOptions(), pairOptions(extractor), ParamSet());
-  for (const auto& [name, margin] : claimMargins(pairs, extractor)) {
-    if (name == "ratio 0.6" || name == "ratio 0.7") {
+  MatchScore top{};
+  const double w_space = surf ? 0.01 : MatchOptions{}.match_w_space;
+  for (const auto& [name, margin] : claimMargins(pairs, extractor, w_space, &top)) {
+    if (!surf && (name == "ratio 0.6" || name == "ratio 0.7")) {
       EXPECT_GT(margin, -0.01) << extractor << ": " << name;
+    } else if (surf && name == "nn") {
+      const MatchScore nn = scoreSimulatedPairs(pairs, withMatcher("nn"), 3.0);
+      EXPECT_GT(top.precision, nn.precision + 0.1) << extractor;
+      EXPECT_GT(top.recall, nn.recall - 0.03) << extractor;
     } else {
       EXPECT_GT(margin, 0.0) << extractor << ": " << name;
     }
@@ -153,9 +170,7 @@ void checkSynthetic(const std::string& extractor) {
   EXPECT_GT(def.precision, 0.85) << extractor;
 }
 
-// DISABLED: these SURF claims were measured with SURF before its orientation rewrite (surf
-// commit 91725fd); with the current SURF graf and bikes 1->2 fail. To be re-tuned (issue 4).
-TEST(MatchingSynthetic, DISABLED_HungarianBeatsAllButStrictRatioTestsSurf) { checkSynthetic("surf"); }
+TEST(MatchingSynthetic, HungarianBeatsAllButStrictRatioTestsSurf) { checkSynthetic("surf"); }
 
 TEST(MatchingSynthetic, HungarianBeatsAllButStrictRatioTestsSift) { checkSynthetic("sift"); }
 
