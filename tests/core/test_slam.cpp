@@ -253,6 +253,35 @@ TEST(SlamRunner, DemoLogMapsAndBeatsDeadReckoning) {
   EXPECT_LT(e[e.size() / 2], 1.0);
 }
 
+// FastSLAM 2.0's measurement-informed proposal needs far fewer particles than 1.0's motion
+// proposal: with 3 particles over 5 seeds its mean ATE is at most 0.8 of 1.0's (measured: 0.155
+// against 0.319 m), and it is deterministic. (With 10 particles and these alphas the two are
+// alike, 0.126 against 0.119 m: the proposal pays when particles are scarce.)
+TEST(SlamRunner, FastSlam2BeatsFastSlam1WithFewParticles) {
+  SyntheticLogOptions so;
+  auto d = makeSyntheticBearingLog(so);
+  double sum1 = 0.0, sum2 = 0.0;
+  for (int seed = 42; seed < 47; ++seed) {
+    ParamSet p = demoParams(3);
+    p.setOrThrow("seed", static_cast<double>(seed));
+    SlamRunner r1(*d, p);
+    const double a1 = evaluateTrajectory(d->groundTruthTrack(), runSlam(r1).best_path).ate_aligned_m.rmse;
+    p.setOrThrow("slam_proposal", std::string("fastslam2"));
+    SlamRunner r2(*d, p);
+    const double a2 = evaluateTrajectory(d->groundTruthTrack(), runSlam(r2).best_path).ate_aligned_m.rmse;
+    std::printf("seed %d, 3 particles: ATE fastslam1 %.3f m, fastslam2 %.3f m\n", seed, a1, a2);
+    sum1 += a1;
+    sum2 += a2;
+  }
+  EXPECT_LT(sum2, 0.8 * sum1);
+  ParamSet p = demoParams(3);
+  p.setOrThrow("slam_proposal", std::string("fastslam2"));
+  SlamRunner a(*d, p), b(*d, p);
+  const auto sa = runSlam(a), sb = runSlam(b);
+  ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
+  for (std::size_t k = 0; k < sa.best_path.size(); ++k) EXPECT_EQ(sa.best_path[k].pose, sb.best_path[k].pose);
+}
+
 TEST(SlamRunner, SameSeedSameBitsOtherSeedDiffers) {
   SyntheticLogOptions so;
   auto d = makeSyntheticBearingLog(so);

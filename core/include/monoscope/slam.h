@@ -19,7 +19,19 @@
 // with the odometry read at t - slam_odom_delay_s and its FSR components scaled by
 // slam_odom_scale_for / slam_odom_scale_rot (MRCLAM's odometry is the commanded velocity), plus
 // a random walk slam_time_sigma_xy / slam_time_sigma_beta per square root of a second.
-// FastSLAM 2.0 is not implemented.
+// FastSLAM 2.0 (slam_proposal = fastslam2; Montemerlo et al., IJCAI 2003): at an instant with
+// observations of mapped landmarks, each particle's pose is drawn again from the
+// measurement-informed proposal instead of keeping its motion-model sample. The prior is Gaussian:
+// mean = the particle's pose at its last observation update (its "anchor") composed with the MEAN
+// increment of all particles since their anchors, covariance = the covariance of those increments
+// (every particle saw the same odometry, so their spread is exactly the motion noise accumulated
+// since the last update, across landmark-free gaps too), rotated into each anchor's frame. The
+// observations are folded in one at a time by an EKF on the pose (bearing Jacobian J_pose,
+// innovation variance J_pose Sigma J_pose^T + J_point P J_point^T + sigma^2; innovations beyond
+// slam_gate_chi2 do not move it), the pose is sampled from the result, and the weight is the
+// product of the robust likelihoods of each innovation under that marginal variance (the
+// particle's pose uncertainty integrated out). Then the landmark EKFs update from the sampled
+// pose as in 1.0. Candidates and first sightings are unchanged.
 //
 // WEIGHTS. Each observation of a mapped landmark updates that particle's landmark EKF and adds
 // to its log-weight the log of the robust likelihood
@@ -120,7 +132,10 @@
   REAL(slam_time_sigma_xy, 0.0, 0.0, 10.0, "m/sqrt(s)",                                        \
        "SLAM: random-walk position noise per square root of a second")                         \
   REAL(slam_time_sigma_beta, 0.0, 0.0, 10.0, "rad/sqrt(s)",                                    \
-       "SLAM: random-walk heading noise per square root of a second")
+       "SLAM: random-walk heading noise per square root of a second")                           \
+  CHOICE(slam_proposal, "fastslam1", "fastslam1|fastslam2",                                      \
+         "SLAM: the pose proposal: fastslam1 = the motion model, fastslam2 = measurement-informed " \
+         "(each particle's pose re-drawn given the instant's observations of mapped landmarks)")
 
 namespace monoscope {
 
@@ -204,6 +219,8 @@ struct SlamState {
   std::vector<SlamMap> maps;
   std::vector<SlamPath> paths;
   std::vector<SlamCandidate> candidates;
+  // FastSLAM 2.0: each particle's pose at its last observation update (same order as poses).
+  std::vector<Pose2> anchor;
   Rng rng{42};
   std::uint64_t steps = 0;
   // Runner bookkeeping.
@@ -283,6 +300,10 @@ class SlamFilter {
 
  private:
   void normalize();
+  // FastSLAM 2.0: re-draws every pose given the observations z[j] (j in known) of mapped
+  // landmarks and adds their log-likelihoods to the weights.
+  void proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
+                        const std::vector<std::size_t>& known, const BearingSensor& s);
   void updateCandidate(SlamCandidate& c, double z, const BearingSensor& s, const SlamEstimate& e,
                        std::vector<int>* converged);
   void convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e);

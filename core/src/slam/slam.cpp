@@ -1,6 +1,8 @@
 // FastSLAM with Davison's histogram landmark initialization (slam.h).
 #include "monoscope/slam.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -196,6 +198,7 @@ void SlamFilter::init(const Pose2& start, double t) {
     p.y += s_.rng.gaussian(o_.slam_init_sigma_xy);
     p.beta = wrapTwoPi(p.beta + s_.rng.gaussian(o_.slam_init_sigma_beta));
   }
+  s_.anchor = s_.poses;
   (void)t;
 }
 
@@ -280,6 +283,13 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
   const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
   const double wOut = o_.slam_outlier_weight;
   const double uniform = wOut / (2.0 * s.fov_half_rad);
+  const bool fs2 = o_.slam_proposal == "fastslam2";
+  if (fs2) {
+    std::vector<std::size_t> known;
+    for (std::size_t j = 0; j < z.size(); ++j)
+      if (z[j].second >= 0 && s_.maps[0].find(z[j].second)) known.push_back(j);
+    if (!known.empty()) proposeFastSlam2(z, known, s);
+  }
   bool haveEst = false;
   SlamEstimate est;
   for (std::size_t j = 0; j < z.size(); ++j) {
@@ -303,8 +313,10 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
         const Eigen::Matrix2d P = L->cov.topLeftCorner<2, 2>();
         const double S = (J * P * J.transpose())(0, 0) + sig2;
         const double chi = e * e / S;
-        const double g = (1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(S)));
-        s_.logw[i] += std::log(g + uniform);
+        if (!fs2) {  // FastSLAM 2.0 weighted this observation in proposeFastSlam2
+          const double g = (1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(S)));
+          s_.logw[i] += std::log(g + uniform);
+        }
         if (chi <= o_.slam_gate_chi2) {
           SlamLandmark u = *L;
           const Eigen::Vector2d K = P * J.transpose() / S;
@@ -363,7 +375,69 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
     pairs.push_back(pr);
   }
   normalize();
+  if (fs2) s_.anchor = s_.poses;
   return pairs;
+}
+
+void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
+                                  const std::vector<std::size_t>& known, const BearingSensor& s) {
+  const std::size_t n = s_.poses.size();
+  if (s_.anchor.size() != n) s_.anchor = s_.poses;  // e.g. a state from before the option
+  // The increments since the anchors, in each anchor's frame: same odometry for every particle,
+  // so their mean is the prediction and their covariance the accumulated motion noise.
+  std::vector<Eigen::Vector3d> d(n);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pose2& a = s_.anchor[i];
+    const Pose2& p = s_.poses[i];
+    const Eigen::Vector2d dl = rot2(-a.beta) * Eigen::Vector2d(p.x - a.x, p.y - a.y);
+    d[i] = Eigen::Vector3d(dl.x(), dl.y(), wrapPi(p.beta - a.beta));
+    mean += d[i] / static_cast<double>(n);
+  }
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) C += (d[i] - mean) * (d[i] - mean).transpose();
+  C /= static_cast<double>(std::max<std::size_t>(1, n - 1));
+  C.diagonal() += Eigen::Vector3d(1e-10, 1e-10, 1e-12);  // keeps it positive definite
+  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
+  const double wOut = o_.slam_outlier_weight;
+  const double uniform = wOut / (2.0 * s.fov_half_rad);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pose2& a = s_.anchor[i];
+    Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
+    T.topLeftCorner<2, 2>() = rot2(a.beta);
+    const Eigen::Vector2d xy = Eigen::Vector2d(a.x, a.y) + T.topLeftCorner<2, 2>() * mean.head<2>();
+    Pose2 mu{xy.x(), xy.y(), wrapTwoPi(a.beta + mean.z())};
+    Eigen::Matrix3d Sigma = T * C * T.transpose();
+    double logw = 0.0;
+    for (std::size_t j : known) {
+      const SlamLandmark* L = s_.maps[i].find(z[j].second);
+      Eigen::RowVector3d Hx;
+      Eigen::RowVector2d Hm;
+      const double pred = s.bearing(mu, L->mean.head<2>(), &Hx, &Hm);
+      const double e = wrapPi(z[j].first - pred);
+      const Eigen::Matrix2d P = L->cov.topLeftCorner<2, 2>();
+      const double Sz = (Hx * Sigma * Hx.transpose())(0, 0) + (Hm * P * Hm.transpose())(0, 0) + sig2;
+      const double chi = e * e / Sz;
+      logw += std::log((1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(Sz))) + uniform);
+      if (chi > o_.slam_gate_chi2) continue;
+      const Eigen::Vector3d K = Sigma * Hx.transpose() / Sz;
+      mu.x += K.x() * e;
+      mu.y += K.y() * e;
+      mu.beta = wrapTwoPi(mu.beta + K.z() * e);
+      Sigma = (Eigen::Matrix3d::Identity() - K * Hx) * Sigma;
+      Sigma = 0.5 * (Sigma + Sigma.transpose());
+    }
+    const Eigen::LLT<Eigen::Matrix3d> llt(Sigma);
+    const double g0 = s_.rng.gaussian(1.0), g1 = s_.rng.gaussian(1.0), g2 = s_.rng.gaussian(1.0);
+    if (llt.info() == Eigen::Success) {
+      const Eigen::Vector3d dv = llt.matrixL() * Eigen::Vector3d(g0, g1, g2);
+      mu.x += dv.x();
+      mu.y += dv.y();
+      mu.beta = wrapTwoPi(mu.beta + dv.z());
+    }
+    s_.poses[i] = mu;
+    s_.logw[i] += logw;
+  }
 }
 
 void SlamFilter::updateCandidate(SlamCandidate& c, double z, const BearingSensor& s,
@@ -451,6 +525,8 @@ bool SlamFilter::maybeResample() {
   std::vector<Pose2> poses(n);
   std::vector<SlamMap> maps(n);
   std::vector<SlamPath> paths(n);
+  const bool anchors = s_.anchor.size() == n;
+  std::vector<Pose2> anchor(anchors ? n : 0);
   const double step = 1.0 / static_cast<double>(n);
   double u = s_.rng.uniform() * step, c = w[0];
   std::size_t i = 0;
@@ -459,8 +535,10 @@ bool SlamFilter::maybeResample() {
     poses[m] = s_.poses[i];
     maps[m] = deepCopy_ ? s_.maps[i].deepCopy() : s_.maps[i];
     paths[m] = s_.paths[i];
+    if (anchors) anchor[m] = s_.anchor[i];
     u += step;
   }
+  if (anchors) s_.anchor = std::move(anchor);
   s_.poses = std::move(poses);
   s_.maps = std::move(maps);
   s_.paths = std::move(paths);
