@@ -97,9 +97,13 @@ int runSlamCommand(const Args& a) {
     std::fprintf(stdout, "  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
                  em.ate_aligned_m.rmse);
     if (d.landmarks()) {
-      const auto e = landmarkErrors(sum.map, *d.landmarks(), eb.align_rotation_rad,
-                                    eb.align_translation_m);
-      std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks)", median(e), e.size());
+      const bool noIds = p.choice("slam_association") == "hungarian";
+      const auto e = noIds ? landmarkErrorsNearest(sum.map, *d.landmarks(), eb.align_rotation_rad,
+                                                   eb.align_translation_m)
+                           : landmarkErrors(sum.map, *d.landmarks(), eb.align_rotation_rad,
+                                            eb.align_translation_m);
+      std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks%s)", median(e), e.size(),
+                   noIds ? ", each to the nearest true one" : "");
     }
   }
   std::fprintf(stdout, "\n");

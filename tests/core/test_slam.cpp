@@ -282,6 +282,50 @@ TEST(SlamRunner, FastSlam2BeatsFastSlam1WithFewParticles) {
   for (std::size_t k = 0; k < sa.best_path.size(); ++k) EXPECT_EQ(sa.best_path[k].pose, sb.best_path[k].pose);
 }
 
+// Ids dropped: each particle associates the bearings by the Hungarian method, clutter included.
+TEST(SlamRunner, IdsDroppedHungarianMapsTheDemoLogWithClutter) {
+  SyntheticLogOptions so;
+  so.clutter = 1;  // one spurious bearing per frame
+  auto d = makeSyntheticBearingLog(so);
+  ParamSet p = demoParams();
+  p.setOrThrow("slam_association", std::string("hungarian"));
+  SlamRunner r(*d, p);
+  const SlamRunSummary s = runSlam(r);
+  const auto eb = evaluateTrajectory(d->groundTruthTrack(), s.best_path);
+  const auto eo = evaluateTrajectory(d->groundTruthTrack(), d->odometryTrack());
+  auto e = landmarkErrorsNearest(s.map, *d->landmarks(), eb.align_rotation_rad, eb.align_translation_m);
+  std::sort(e.begin(), e.end());
+  std::vector<double> tr;  // each true landmark: its nearest mapped one
+  for (const Landmark& t : d->landmarks()->landmarks) {
+    double b = 1e9;
+    for (const SlamLandmark& l : s.map) {
+      const Pose2 a = applySe2(Pose2(l.mean.x(), l.mean.y(), 0.0), eb.align_rotation_rad, eb.align_translation_m);
+      b = std::min(b, std::hypot(a.x - t.position.x(), a.y - t.position.y()));
+    }
+    tr.push_back(b);
+  }
+  std::sort(tr.begin(), tr.end());
+  std::printf("ids dropped, 1 clutter bearing per frame: best ATE %.3f m (dead reckoning %.3f m), "
+              "%zu landmarks mapped (%zu true); median error to the nearest true one %.3f m; each "
+              "true one to its nearest mapped one: median %.3f m, max %.3f m\n",
+              eb.ate_aligned_m.rmse, eo.ate_aligned_m.rmse, s.map.size(), d->landmarks()->size(),
+              e.empty() ? -1.0 : e[e.size() / 2], tr[tr.size() / 2], tr.back());
+  // What holds (measured 0.047 against 0.504 m; 45 landmarks for 12 true: clutter converts into
+  // spurious landmarks, docs/slam.md): the path beats dead reckoning and every true landmark
+  // has a mapped one within 1.5 m, half of them within 0.3 m.
+  EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse);
+  EXPECT_LT(tr[tr.size() / 2], 0.3);
+  EXPECT_LT(tr.back(), 1.5);
+  // fastslam2 needs ids: refused with the rule named.
+  p.setOrThrow("slam_proposal", std::string("fastslam2"));
+  try {
+    SlamRunner bad(*d, p);
+    ADD_FAILURE() << "accepted fastslam2 with ids dropped";
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("slam_proposal"), std::string::npos) << err.what();
+  }
+}
+
 TEST(SlamRunner, SameSeedSameBitsOtherSeedDiffers) {
   SyntheticLogOptions so;
   auto d = makeSyntheticBearingLog(so);

@@ -41,6 +41,18 @@
 // Resampling: low-variance (systematic) when N_eff / N < slam_resample_threshold.
 //
 // LANDMARK INITIALIZATION (Davison, ICCV 2003). The first sighting of an id creates a
+// IDS DROPPED (slam_association = hungarian; the log's ids are kept only for evaluation, in
+// SlamPair::true_landmark_id). Per instant, each particle assigns the bearings to the landmarks of
+// its own map that it sees (|predicted bearing| within the field of view) by solveAssignment on
+// c = e^2 / S (e, S as above), pairs with c > slam_assoc_gate_chi2 forbidden, a bearing left
+// unmatched costing slam_assoc_gate_chi2, a landmark left unmatched costing nothing. A matched
+// bearing weighs and updates as with ids; an unmatched one adds log(slam_outlier_weight /
+// (2 fov_half)) (clutter). The bearings the BEST particle leaves unmatched go to the shared
+// candidates: each is given to the alive candidate with the smallest chi-square over its
+// hypotheses' predicted bearings (from the weighted-mean pose) within the gate, one bearing per
+// candidate, or else starts a new candidate with a fresh id (SlamState::next_id). Needs
+// slam_proposal = fastslam1.
+//
 // CANDIDATE: slam_hyp_count depth hypotheses along the ray from the sensor at the weighted-mean
 // pose, in [slam_hyp_min_depth, slam_hyp_max_depth], uniform in depth or (slam_hyp_spacing =
 // inverse) uniform in inverse depth, with equal weights. Each later observation of the id
@@ -133,6 +145,13 @@
        "SLAM: random-walk position noise per square root of a second")                         \
   REAL(slam_time_sigma_beta, 0.0, 0.0, 10.0, "rad/sqrt(s)",                                    \
        "SLAM: random-walk heading noise per square root of a second")                           \
+  CHOICE(slam_association, "ids", "ids|hungarian",                                              \
+         "SLAM: data association: ids = the log's landmark ids, hungarian = ids dropped, "         \
+         "each particle assigns the instant's bearings to its mapped landmarks by the Hungarian "  \
+         "method on the bearing chi-square")                                                       \
+  REAL(slam_assoc_gate_chi2, 9.0, 0.01, 1e6, "chi2 (1 dof)",                                     \
+       "SLAM, ids dropped: gate of a bearing-landmark pair, and the cost of leaving a bearing "   \
+       "unmatched (clutter or a new landmark)")                                                   \
   CHOICE(slam_proposal, "fastslam1", "fastslam1|fastslam2",                                      \
          "SLAM: the pose proposal: fastslam1 = the motion model, fastslam2 = measurement-informed " \
          "(each particle's pose re-drawn given the instant's observations of mapped landmarks)")
@@ -221,6 +240,7 @@ struct SlamState {
   std::vector<SlamCandidate> candidates;
   // FastSLAM 2.0: each particle's pose at its last observation update (same order as poses).
   std::vector<Pose2> anchor;
+  int next_id = 0;  // ids dropped: the next id given to a new candidate
   Rng rng{42};
   std::uint64_t steps = 0;
   // Runner bookkeeping.
@@ -239,6 +259,7 @@ struct SlamEstimate {
 struct SlamPair {
   int observation = -1;    // index in the frame's bearing list
   int landmark_id = -1;
+  int true_landmark_id = -1;  // the log's id (ids dropped: for evaluation only)
   double measured = 0.0;   // rad
   double predicted = 0.0;  // rad, from the best particle (landmarks) or the mean (candidates)
   enum Kind { Landmark, Candidate, NewCandidate } kind = Landmark;
@@ -302,6 +323,11 @@ class SlamFilter {
   void normalize();
   // FastSLAM 2.0: re-draws every pose given the observations z[j] (j in known) of mapped
   // landmarks and adds their log-likelihoods to the weights.
+  // Ids dropped (slam_association = hungarian): see the top of this file.
+  std::vector<SlamPair> observeUnknown(const std::vector<std::pair<double, int>>& z,
+                                       const BearingSensor& s, std::vector<int>* converged);
+  SlamCandidate makeCandidate(int id, double bearing, const BearingSensor& s,
+                              const SlamEstimate& est) const;
   void proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
                         const std::vector<std::size_t>& known, const BearingSensor& s);
   void updateCandidate(SlamCandidate& c, double z, const BearingSensor& s, const SlamEstimate& e,
@@ -359,5 +385,9 @@ SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameRe
 // (rotation, translation) est -> truth; ids matched. Returns per-landmark errors (m).
 std::vector<double> landmarkErrors(const std::vector<SlamLandmark>& est, const LandmarkMap& truth,
                                    double rotation_rad, const Eigen::Vector2d& translation_m);
+// The same without ids (ids dropped): each estimated landmark's distance to the nearest true one.
+std::vector<double> landmarkErrorsNearest(const std::vector<SlamLandmark>& est,
+                                          const LandmarkMap& truth, double rotation_rad,
+                                          const Eigen::Vector2d& translation_m);
 
 }  // namespace monoscope

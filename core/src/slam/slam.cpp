@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "monoscope/assignment.h"
 #include "monoscope/error.h"
 #include "monoscope/evaluation.h"
 
@@ -63,6 +64,10 @@ bool SlamOptions::IsValid(std::string* why_) const {
   MONOSCOPE_VALIDATE_FIELDS(MONOSCOPE_SLAM_PARAMS)
   if (slam_hyp_min_depth >= slam_hyp_max_depth) {
     if (why_) *why_ = "parameter 'slam_hyp_min_depth' must be below slam_hyp_max_depth";
+    return false;
+  }
+  if (slam_association == "hungarian" && slam_proposal == "fastslam2") {
+    if (why_) *why_ = "parameter 'slam_proposal' = fastslam2 needs slam_association = ids";
     return false;
   }
   if (slam_init_min_hyps > slam_hyp_count) {
@@ -278,6 +283,7 @@ void SlamFilter::recordPaths(double t) {
 
 std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, int>>& z,
                                           const BearingSensor& s, std::vector<int>* converged) {
+  if (o_.slam_association == "hungarian") return observeUnknown(z, s, converged);
   std::vector<SlamPair> pairs;
   if (s_.poses.empty()) return pairs;
   const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
@@ -299,6 +305,7 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
     SlamPair pr;
     pr.observation = static_cast<int>(j);
     pr.landmark_id = id;
+    pr.true_landmark_id = id;
     pr.measured = b;
     // Known ids: every particle's map holds the same ids (candidates convert into all maps).
     if (s_.maps[0].find(id)) {
@@ -346,36 +353,165 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
       continue;
     }
     // A first sighting: a new candidate along the ray from the mean pose.
-    SlamCandidate c;
-    c.id = id;
-    c.origin = s.position(est.mean);
-    c.direction_rad = wrapPi(est.mean.beta + s.yaw_rad + b + 0.5 * kPi);
-    const int H = o_.slam_hyp_count;
-    c.depth_m.resize(static_cast<std::size_t>(H));
-    const double lo = o_.slam_hyp_min_depth, hi = o_.slam_hyp_max_depth;
-    for (int k = 0; k < H; ++k) {
-      const double u = static_cast<double>(k) / static_cast<double>(H - 1);
-      c.depth_m[static_cast<std::size_t>(k)] =
-          o_.slam_hyp_spacing == "inverse" ? 1.0 / (1.0 / lo + u * (1.0 / hi - 1.0 / lo))
-                                           : lo + u * (hi - lo);
-    }
-    c.weight.assign(static_cast<std::size_t>(H), 1.0 / H);
-    c.pruned.assign(static_cast<std::size_t>(H), 0);
-    c.alive = H;
-    double m = 0, m2 = 0;
-    for (double d : c.depth_m) {
-      m += d / H;
-      m2 += d * d / H;
-    }
-    c.mean_depth_m = m;
-    c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+    s_.candidates.push_back(makeCandidate(id, b, s, est));
     pr.kind = SlamPair::NewCandidate;
     pr.predicted = b;
-    s_.candidates.push_back(std::move(c));
     pairs.push_back(pr);
   }
   normalize();
   if (fs2) s_.anchor = s_.poses;
+  return pairs;
+}
+
+SlamCandidate SlamFilter::makeCandidate(int id, double b, const BearingSensor& s,
+                                        const SlamEstimate& est) const {
+  SlamCandidate c;
+  c.id = id;
+  c.origin = s.position(est.mean);
+  c.direction_rad = wrapPi(est.mean.beta + s.yaw_rad + b + 0.5 * kPi);
+  const int H = o_.slam_hyp_count;
+  c.depth_m.resize(static_cast<std::size_t>(H));
+  const double lo = o_.slam_hyp_min_depth, hi = o_.slam_hyp_max_depth;
+  for (int k = 0; k < H; ++k) {
+    const double u = static_cast<double>(k) / static_cast<double>(H - 1);
+    c.depth_m[static_cast<std::size_t>(k)] =
+        o_.slam_hyp_spacing == "inverse" ? 1.0 / (1.0 / lo + u * (1.0 / hi - 1.0 / lo))
+                                         : lo + u * (hi - lo);
+  }
+  c.weight.assign(static_cast<std::size_t>(H), 1.0 / H);
+  c.pruned.assign(static_cast<std::size_t>(H), 0);
+  c.alive = H;
+  double m = 0, m2 = 0;
+  for (double d : c.depth_m) {
+    m += d / H;
+    m2 += d * d / H;
+  }
+  c.mean_depth_m = m;
+  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+  return c;
+}
+
+std::vector<SlamPair> SlamFilter::observeUnknown(const std::vector<std::pair<double, int>>& z,
+                                                 const BearingSensor& s,
+                                                 std::vector<int>* converged) {
+  std::vector<SlamPair> pairs;
+  const std::size_t n = s_.poses.size();
+  if (n == 0 || z.empty()) return pairs;
+  const int m = static_cast<int>(z.size());
+  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
+  const double wOut = o_.slam_outlier_weight;
+  const double uniform = wOut / (2.0 * s.fov_half_rad);
+  const double logClutter = std::log(std::max(uniform, 1e-300));
+  const double gate = o_.slam_assoc_gate_chi2;
+  const std::size_t best = bestParticle();
+  std::vector<int> bestAssoc(static_cast<std::size_t>(m), -1);
+  std::vector<double> bestPred(static_cast<std::size_t>(m), 0.0);
+  AssignmentOptions ao;
+  ao.row_unmatched_cost = 0.0;   // a landmark may go unseen
+  ao.col_unmatched_cost = gate;  // a bearing may be clutter or new
+  struct Seen {
+    const SlamLandmark* l;
+    double pred, S;
+    Eigen::RowVector2d J;
+  };
+  std::vector<Seen> seen;
+  for (std::size_t i = 0; i < n; ++i) {
+    seen.clear();
+    s_.maps[i].forEach([&](const SlamLandmark& l) {
+      Eigen::RowVector2d J;
+      const double pred = s.bearing(s_.poses[i], l.mean.head<2>(), nullptr, &J);
+      if (std::fabs(pred) > s.fov_half_rad + 3.0 * o_.slam_bearing_sigma) return;
+      const Eigen::Matrix2d P = l.cov.topLeftCorner<2, 2>();
+      seen.push_back({&l, pred, (J * P * J.transpose())(0, 0) + sig2, J});
+    });
+    std::vector<int> colToRow(static_cast<std::size_t>(m), -1);
+    if (!seen.empty()) {
+      const int rows = static_cast<int>(seen.size());
+      std::vector<double> c(static_cast<std::size_t>(rows) * static_cast<std::size_t>(m));
+      for (int r = 0; r < rows; ++r)
+        for (int j = 0; j < m; ++j) {
+          const Seen& q = seen[static_cast<std::size_t>(r)];
+          const double e = wrapPi(z[static_cast<std::size_t>(j)].first - q.pred);
+          const double chi = e * e / q.S;
+          c[static_cast<std::size_t>(r) * static_cast<std::size_t>(m) + static_cast<std::size_t>(j)] =
+              chi <= gate ? chi : kForbiddenCost;
+        }
+      colToRow = solveAssignment(c.data(), rows, m, ao).col_to_row;
+    }
+    for (int j = 0; j < m; ++j) {
+      const int r = colToRow[static_cast<std::size_t>(j)];
+      if (r < 0) {
+        s_.logw[i] += logClutter;
+        continue;
+      }
+      const Seen& q = seen[static_cast<std::size_t>(r)];
+      const double e = wrapPi(z[static_cast<std::size_t>(j)].first - q.pred);
+      const double chi = e * e / q.S;
+      const double g = (1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(q.S)));
+      s_.logw[i] += std::log(g + uniform);
+      if (i == best) {
+        bestAssoc[static_cast<std::size_t>(j)] = q.l->id;
+        bestPred[static_cast<std::size_t>(j)] = q.pred;
+      }
+      SlamLandmark u = *q.l;
+      const Eigen::Matrix2d P = u.cov.topLeftCorner<2, 2>();
+      const Eigen::Vector2d K = P * q.J.transpose() / q.S;
+      u.mean.head<2>() += K * e;
+      Eigen::Matrix2d Pn = (Eigen::Matrix2d::Identity() - K * q.J) * P;
+      u.cov.topLeftCorner<2, 2>() = 0.5 * (Pn + Pn.transpose());
+      ++u.observations;
+      s_.maps[i].set(u);  // q.l is not used after this: seen is rebuilt per particle
+    }
+  }
+  // The bearings the best particle left unmatched feed the shared candidates.
+  const SlamEstimate est = estimate();
+  std::vector<int> usedCandidates;
+  for (int j = 0; j < m; ++j) {
+    SlamPair pr;
+    pr.observation = j;
+    pr.measured = z[static_cast<std::size_t>(j)].first;
+    pr.true_landmark_id = z[static_cast<std::size_t>(j)].second;
+    if (bestAssoc[static_cast<std::size_t>(j)] >= 0) {
+      pr.kind = SlamPair::Landmark;
+      pr.landmark_id = bestAssoc[static_cast<std::size_t>(j)];
+      pr.predicted = bestPred[static_cast<std::size_t>(j)];
+      pairs.push_back(pr);
+      continue;
+    }
+    int bestId = -1;
+    double bestChi = gate, bestPr = 0.0;
+    for (const SlamCandidate& c : s_.candidates) {
+      if (std::find(usedCandidates.begin(), usedCandidates.end(), c.id) != usedCandidates.end())
+        continue;
+      const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
+      for (std::size_t k = 0; k < c.depth_m.size(); ++k) {
+        if (c.pruned[k]) continue;
+        const double pred = s.bearing(est.mean, c.origin + c.depth_m[k] * u);
+        const double e = wrapPi(pr.measured - pred);
+        if (e * e / sig2 < bestChi) {
+          bestChi = e * e / sig2;
+          bestId = c.id;
+          bestPr = pred;
+        }
+      }
+    }
+    if (bestId >= 0) {
+      usedCandidates.push_back(bestId);
+      pr.kind = SlamPair::Candidate;
+      pr.landmark_id = bestId;
+      pr.predicted = bestPr;
+      auto it = std::find_if(s_.candidates.begin(), s_.candidates.end(),
+                             [bestId](const SlamCandidate& c) { return c.id == bestId; });
+      updateCandidate(*it, pr.measured, s, est, converged);
+    } else {
+      pr.kind = SlamPair::NewCandidate;
+      pr.landmark_id = s_.next_id++;
+      pr.predicted = pr.measured;
+      s_.candidates.push_back(makeCandidate(pr.landmark_id, pr.measured, s, est));
+    }
+    pairs.push_back(pr);
+  }
+  normalize();
   return pairs;
 }
 
@@ -723,6 +859,20 @@ std::vector<double> landmarkErrors(const std::vector<SlamLandmark>& est, const L
     if (!t) continue;
     const Pose2 a = applySe2(Pose2(l.mean.x(), l.mean.y(), 0.0), rotation_rad, translation_m);
     e.push_back(std::hypot(a.x - t->position.x(), a.y - t->position.y()));
+  }
+  return e;
+}
+
+std::vector<double> landmarkErrorsNearest(const std::vector<SlamLandmark>& est,
+                                          const LandmarkMap& truth, double rotation_rad,
+                                          const Eigen::Vector2d& translation_m) {
+  std::vector<double> e;
+  for (const auto& l : est) {
+    const Pose2 a = applySe2(Pose2(l.mean.x(), l.mean.y(), 0.0), rotation_rad, translation_m);
+    double best = std::numeric_limits<double>::infinity();
+    for (const Landmark& t : truth.landmarks)
+      best = std::min(best, std::hypot(a.x - t.position.x(), a.y - t.position.y()));
+    if (std::isfinite(best)) e.push_back(best);
   }
   return e;
 }
