@@ -23,7 +23,8 @@ namespace {
 const char* kUsage =
     "usage: monoscope [--dataset PATH | --demo] [--params FILE] [--set NAME=VALUE ...]\n"
     "       monoscope --offscreen --screenshot OUT.png [--dataset PATH | --demo] [--frame N]\n"
-    "                 [--view window|image|assignment|particles|landmark-histogram|map|preview]\n"
+    "                 [--view window|image|assignment|particles|landmark-histogram|map|\n"
+    "                         correction|preview]\n"
     "                 [--size WxH] [--params FILE] [--set NAME=VALUE ...]\n"
     "\n"
     "options:\n"

@@ -73,7 +73,8 @@ MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, bool keepR
 MainWindow::~MainWindow() = default;
 
 QStringList MainWindow::viewNames() {
-  return {"window", "image", "assignment", "particles", "landmark-histogram", "map", "preview"};
+  return {"window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
+          "preview"};
 }
 
 const ParamSet& MainWindow::params() const { return panel_->params(); }
@@ -101,6 +102,8 @@ void MainWindow::buildUi() {
   depthView_ = new widgets::DepthHistogramView(views_);
   assignmentView_ = new widgets::AssignmentView(views_);
   correctionView_ = new widgets::SeriesView(views_);
+  correctionView_->setObjectName("correctionView");
+  correctionView_->setModel(correctionModel({}, -1));
   preview_ = new widgets::MotionPreviewView(views_);
   preview_->setObjectName("motionPreview");
   views_->addTab(preview_, "Motion preview");
@@ -114,8 +117,14 @@ void MainWindow::buildUi() {
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
   setCentralWidget(split);
+  // The assignment's rows are the image view's predictions, its columns the features.
   connect(assignmentView_, &widgets::AssignmentView::cellClicked, this,
           [this](int row, int col) { imageView_->selectPair(row, col); });
+  connect(imageView_, &widgets::ImageView::featureSelected, this, [this](int f) {
+    const auto& mp = imageView_->model().matched_prediction;
+    const int row = f >= 0 && static_cast<std::size_t>(f) < mp.size() ? mp[static_cast<std::size_t>(f)] : -1;
+    assignmentView_->selectCell(row, f);
+  });
 
   auto* pdock = new QDockWidget("Parameters", this);
   pdock->setObjectName("parametersDock");
@@ -217,6 +226,7 @@ void MainWindow::buildMenus() {
     else if (cur == particleView_) name = "particles";
     else if (cur == depthView_) name = "landmark-histogram";
     else if (cur == assignmentView_) name = "assignment";
+    else if (cur == correctionView_) name = "correction";
     else if (cur == preview_) name = "preview";
     if (!grabView(name).save(path, "PNG")) QMessageBox::warning(this, "Screenshot", "Cannot write " + path);
   });
@@ -323,6 +333,8 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   mapView_->setModel(mapModel(*dataset_, *r, *track_));
   particleView_->setModel(particleModel(*dataset_, *r, *track_));
   depthView_->setModel(depthModel(*r));
+  assignmentView_->setModel(assignmentModel(*r));
+  correctionView_->setModel(correctionModel(*track_, static_cast<long>(r->frame)));
   timeline_->setCurrent(static_cast<long>(r->frame));
 }
 
@@ -462,6 +474,7 @@ QImage MainWindow::grabView(const QString& view) {
   if (view == "particles") return grabTab(particleView_);
   if (view == "landmark-histogram") return grabTab(depthView_);
   if (view == "map") return grabTab(mapView_);
+  if (view == "correction") return grabTab(correctionView_);
   if (view == "preview") return grabTab(preview_);
   return grab().toImage();
 }

@@ -53,6 +53,9 @@ class MainWindow : public QMainWindow {
   widgets::ImageView* imageView() const { return imageView_; }
   widgets::MapView* mapView() const { return mapView_; }
   widgets::ParticleHistogramView* particleView() const { return particleView_; }
+  widgets::AssignmentView* assignmentView() const { return assignmentView_; }
+  widgets::DepthHistogramView* depthView() const { return depthView_; }
+  widgets::SeriesView* correctionView() const { return correctionView_; }
   widgets::Timeline* timeline() const { return timeline_; }
   const ParamSet& params() const;
   void setParams(const ParamSet& p);
@@ -67,12 +70,17 @@ class MainWindow : public QMainWindow {
   QString lastError() const { return lastError_; }
   const std::shared_ptr<const Dataset>& dataset() const { return dataset_; }
   const std::shared_ptr<const FrameResult>& result() const { return result_; }
+  // Shows a frame's result (of the open log) in every view: what the session's results go
+  // through; tests also give it hand-built results.
+  void onResult(std::shared_ptr<const FrameResult> r,
+                std::shared_ptr<const std::vector<FrameSummary>> track);
   // True: a parameter change re-runs from the start; false: from the current frame.
   void setRerunFromStart(bool on);
   void setHeadless(bool on) { headless_ = on; }
 
   // Finishes pending work and renders, then grabs the whole window or one view
-  // ("window", "image", "assignment", "particles", "landmark-histogram", "map", "preview").
+  // ("window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
+  // "preview").
   QImage grabView(const QString& view = "window");
   static QStringList viewNames();
 
@@ -95,8 +103,6 @@ class MainWindow : public QMainWindow {
   void buildMenus();
   void onParamsChanged(const QString& name);
   void onOpened(std::shared_ptr<const Dataset> d, const QString& path);
-  void onResult(std::shared_ptr<const FrameResult> r,
-                std::shared_ptr<const std::vector<FrameSummary>> track);
   void onFailed(const QString& msg);
   void updatePreview();
   void updateTitle();

@@ -37,11 +37,138 @@ std::shared_ptr<const std::vector<LandmarkPrediction>> predictionsOf(const Datas
 }
 }  // namespace
 
+namespace {
+const MclFrameResult* mclOf(const FrameResult& r) {
+  const auto* mr = dynamic_cast<const MclSessionResult*>(&r);
+  return mr ? &mr->mcl : nullptr;
+}
+
+bool hasMatch(const MatchResult& mr) {
+  const auto cells = static_cast<std::size_t>(mr.landmarks) * static_cast<std::size_t>(mr.features);
+  return mr.cost.rows() == mr.landmarks && mr.cost.cols() == mr.features && mr.gate.size() == cells &&
+         mr.landmark_to_feature.size() == static_cast<std::size_t>(mr.landmarks) &&
+         mr.feature_to_landmark.size() == static_cast<std::size_t>(mr.features);
+}
+
+// match.cost as rows, +inf wherever the gate forbids the pair.
+std::vector<std::vector<double>> gatedCostRows(const MatchResult& mr) {
+  std::vector<std::vector<double>> rows(static_cast<std::size_t>(mr.landmarks),
+                                        std::vector<double>(static_cast<std::size_t>(mr.features)));
+  for (int i = 0; i < mr.landmarks; ++i)
+    for (int j = 0; j < mr.features; ++j)
+      rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] =
+          mr.gateAt(i, j) == GateStatus::Allowed ? mr.cost(i, j) : kForbiddenCost;
+  return rows;
+}
+
+// Per feature: the forbidden landmark nearest in Mahalanobis distance (descriptor distance
+// without spatial input) when every landmark is forbidden for it, else -1.
+int nearestForbidden(const MatchResult& mr, int j) {
+  const bool spatial = mr.mahal2.rows() == mr.landmarks && mr.mahal2.cols() == mr.features;
+  const bool desc = mr.desc_dist.rows() == mr.landmarks && mr.desc_dist.cols() == mr.features;
+  int best = -1;
+  double bestD = 0;
+  for (int i = 0; i < mr.landmarks; ++i) {
+    if (mr.gateAt(i, j) == GateStatus::Allowed) return -1;
+    const double dist = spatial ? mr.mahal2(i, j) : desc ? mr.desc_dist(i, j) : i;
+    if (best < 0 || dist < bestD) {
+      best = i;
+      bestD = dist;
+    }
+  }
+  return best;
+}
+
+// The nearest-neighbour comparison: each landmark's nearest feature by descriptor distance,
+// among the features whose Laplacian sign does not forbid the pair. (feature, landmark) pairs.
+std::vector<std::pair<int, int>> nearestNeighbourPairs(const MatchResult& mr) {
+  std::vector<std::pair<int, int>> pairs;
+  if (mr.desc_dist.rows() != mr.landmarks || mr.desc_dist.cols() != mr.features) return pairs;
+  for (int i = 0; i < mr.landmarks; ++i) {
+    int best = -1;
+    for (int j = 0; j < mr.features; ++j)
+      if (mr.gateAt(i, j) != GateStatus::SignMismatch &&
+          (best < 0 || mr.desc_dist(i, j) < mr.desc_dist(i, best)))
+        best = j;
+    if (best >= 0) pairs.emplace_back(best, i);
+  }
+  return pairs;
+}
+}  // namespace
+
+bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m) {
+  const MatchResult& mr = r.match;
+  if (r.keypoints.empty() && mr.landmarks == 0) return false;
+  const bool match = hasMatch(mr) && static_cast<std::size_t>(mr.features) == r.keypoints.size();
+  m->features.clear();
+  for (std::size_t j = 0; j < r.keypoints.size(); ++j) {
+    const cv::KeyPoint& k = r.keypoints[j];
+    widgets::ImageFeature f;
+    f.x = k.pt.x;
+    f.y = k.pt.y;
+    f.size = k.size;
+    f.angle_deg = k.angle;
+    const auto& signs = r.match_input.feature_sign;
+    f.sign = j < signs.size() ? signs[j] : (k.class_id == 1 || k.class_id == -1 ? k.class_id : 0);
+    m->features.push_back(f);
+  }
+  m->predictions.clear();
+  m->outcome.assign(m->features.size(), widgets::FeatureOutcome::Unmatched);
+  m->matched_prediction.assign(m->features.size(), -1);
+  m->best_gated_prediction.assign(m->features.size(), -1);
+  m->cost.clear();
+  m->comparison.clear();
+  if (!match) return true;
+  const auto& in = r.match_input;
+  for (int i = 0; i < mr.landmarks; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    widgets::ImagePrediction p;
+    if (ui < in.predicted_px.size()) {
+      p.x = in.predicted_px[ui].x();
+      p.y = in.predicted_px[ui].y();
+    }
+    if (ui < in.innovation_cov_px2.size()) p.cov = in.innovation_cov_px2[ui];
+    p.landmark_id = ui < r.match_landmark_ids.size() ? r.match_landmark_ids[ui] : i;
+    p.matched = !mr.landmarkUnmatched(i);
+    m->predictions.push_back(p);
+  }
+  for (int j = 0; j < mr.features; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    const int i = mr.feature_to_landmark[uj];
+    if (i >= 0) {
+      m->outcome[uj] = widgets::FeatureOutcome::Matched;
+      m->matched_prediction[uj] = i;
+    } else if (mr.landmarks > 0) {
+      m->best_gated_prediction[uj] = nearestForbidden(mr, j);
+      m->outcome[uj] = m->best_gated_prediction[uj] >= 0 ? widgets::FeatureOutcome::GatedOut
+                                                         : widgets::FeatureOutcome::NewCandidate;
+    }
+  }
+  m->cost = gatedCostRows(mr);
+  m->comparison = nearestNeighbourPairs(mr);
+  m->comparison_name = "nn";
+  return true;
+}
+
+widgets::AssignmentViewModel assignmentModel(const FrameResult& r) {
+  widgets::AssignmentViewModel a;
+  const MclFrameResult* mcl = mclOf(r);
+  if (!mcl || !hasMatch(mcl->match)) return a;
+  const MatchResult& mr = mcl->match;
+  a.cost = gatedCostRows(mr);
+  a.row_to_col = mr.landmark_to_feature;
+  a.row_ids = mcl->match_landmark_ids;
+  a.unmatched_cost = 0.5 * mr.nonmatch_cost;
+  return a;
+}
+
 widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r) {
   widgets::ImageViewModel m;
   m.image = frameImage(d, r.frame);
   m.caption = "frame " + std::to_string(r.frame) + "   t = " +
               std::to_string(r.time_s - d.frame(0).t).substr(0, 7) + " s";
+  if (const MclFrameResult* mcl = mclOf(r))
+    if (addMatchOverlay(*mcl, &m)) return m;
   if (const auto preds = predictionsOf(d, r)) {
     for (const auto& p : *preds) {
       if (!p.visible || !d.camera()) continue;
@@ -101,8 +228,11 @@ widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate) {
   const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
   if (!sr || sr->candidates.empty()) return m;
   const SlamCandidate* c = nullptr;
-  for (const auto& cc : sr->candidates)
-    if ((candidate < 0 && cc.alive > 0) || cc.id == candidate) c = &cc;
+  for (const auto& cc : sr->candidates) {
+    if (cc.id == candidate) c = &cc;
+    // By default the live candidate observed most often (ties: the newest): a new one is flat.
+    if (candidate < 0 && cc.alive > 0 && (!c || cc.frames >= c->frames)) c = &cc;
+  }
   if (!c) c = &sr->candidates.back();
   m.title = "candidate " + std::to_string(c->id) + " (" + std::to_string(c->alive) +
             " hypotheses alive, " + std::to_string(c->frames) + " observations)";
@@ -200,6 +330,46 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
     }
   m.has_estimate = r.has_estimate;
   m.estimate = r.estimate;
+  return m;
+}
+
+widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, long current) {
+  widgets::SeriesModel m;
+  m.x_label = "t [s]";
+  m.y_label = "turn scale";
+  m.panel_y_labels = {"drift [rad/m]", "objective"};
+  struct Metric {
+    const char* name;
+    const char* label;
+    int panel;
+    unsigned char r, g, b;
+  };
+  const Metric metrics[] = {{"odo_turn_scale", "turn scale s", 0, 30, 80, 200},
+                            {"odo_drift_rad_per_m", "drift d", 1, 200, 110, 20},
+                            {"odo_objective", "objective", 2, 40, 150, 60}};
+  const double t0 = track.empty() ? 0.0 : track.front().time_s;
+  for (const auto& mt : metrics) {
+    widgets::Series s{mt.label, {}, {}, mt.r, mt.g, mt.b, mt.panel};
+    for (const auto& f : track)
+      for (const auto& [name, v] : f.metrics)
+        if (name == mt.name) {
+          s.t.push_back(f.time_s - t0);
+          s.v.push_back(v);
+        }
+    if (!s.t.empty()) m.series.push_back(std::move(s));
+  }
+  if (m.series.empty()) {
+    m.title = "no odometry correction in this run";
+    m.y_label.clear();
+    m.panel_y_labels.clear();
+    return m;
+  }
+  m.title = "odometry correction";
+  for (const auto& f : track)
+    if (static_cast<long>(f.frame) == current) {
+      m.has_cursor = true;
+      m.cursor_t = f.time_s - t0;
+    }
   return m;
 }
 

@@ -6,7 +6,9 @@
 #include <vector>
 
 #include "monoscope/dataset.h"
+#include "monoscope/localization.h"
 #include "monoscope/session.h"
+#include "monoscope_widgets/assignment_view.h"
 #include "monoscope_widgets/chart_views.h"
 #include "monoscope_widgets/image_view.h"
 #include "monoscope_widgets/map_view.h"
@@ -16,12 +18,41 @@ namespace monoscope::gui {
 // The frame's image as a QImage (grey or BGR -> RGB); a null image when there is none.
 QImage frameImage(const Dataset& d, std::size_t k);
 
+// The frame's image with its overlays. For a camera log stepped by MCL (the result carries the
+// keypoints and the matcher's result) the overlays are the matcher's: see addMatchOverlay.
+// Otherwise the predictions are the landmarks' projections from the estimate.
 widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r);
+
+// The matcher's view of a frame, into `m`: features = r.keypoints (scale circle, orientation,
+// Laplacian sign from class_id), predictions = the cost matrix's rows (predicted_px with the
+// ellipse of innovation_cov_px2, landmark id from match_landmark_ids; grey when unmatched), the
+// cost matrix (+inf where match.gate forbids) for the per-feature explanation, and per feature
+// (column j) its outcome:
+//   Matched       feature_to_landmark[j] >= 0: a line to that landmark's prediction;
+//   GatedOut      unmatched and every landmark forbidden for it (gate or sign): a dashed line
+//                 to the forbidden landmark nearest in Mahalanobis distance;
+//   NewCandidate  unmatched although some landmark was allowed: leaving it unmatched was
+//                 cheaper (the matcher's "new landmark candidate");
+//   Unmatched     no landmark was predicted in view at all (nothing to match against).
+// The comparison overlay ("nn") is each landmark's nearest feature by descriptor distance
+// (match.desc_dist) among those of the same Laplacian sign.
+// Returns false (m unchanged) when r has no camera data.
+bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m);
+
+// The assignment view's model: match.cost with +inf where match.gate forbids a pair, the chosen
+// column per row, the rows' landmark ids. Empty for results without a matcher result.
+widgets::AssignmentViewModel assignmentModel(const FrameResult& r);
+
+// The odometry-correction series over time (turn scale, drift, objective) from the session's
+// per-frame metrics "odo_turn_scale", "odo_drift_rad_per_m", "odo_objective"; no series when
+// the run has no odometry correction. `current`: the frame of the cursor (-1: none).
+widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, long current);
 widgets::BearingStripModel bearingModel(const Dataset& d, const FrameResult& r);
 // `track`: the session's summaries of the frames computed so far, in frame order.
 widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
                            const std::vector<FrameSummary>& track);
-// The depth histogram of a SLAM candidate: `candidate` = its id, or -1 for the newest alive one.
+// The depth histogram of a SLAM candidate: `candidate` = its id, or -1 for the live candidate
+// observed most often (ties: the newest).
 widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate = -1);
 widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,
                                               const std::vector<FrameSummary>& track);

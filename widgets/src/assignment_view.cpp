@@ -42,7 +42,12 @@ void AssignmentView::paintEvent(QPaintEvent*) {
   p.drawText(QRect(4, 2, width() - 8, 18), Qt::AlignLeft | Qt::AlignVCenter,
              QString("cost matrix: %1 landmarks x %2 features; outlined = chosen, x = forbidden")
                  .arg(rows).arg(cols));
-  if (!rows || !cols) return;
+  if (!rows || !cols) {
+    p.drawText(rect(), Qt::AlignCenter | Qt::TextWordWrap,
+               rows ? "no features in this frame"
+                    : "no cost matrix for this frame:\nthe estimator reports no feature matching");
+    return;
+  }
   double lo = 1e300, hi = -1e300;
   for (const auto& r : model_.cost)
     for (double v : r)

@@ -16,6 +16,7 @@
 #include <vtkPlotBar.h>
 #include <vtkRenderer.h>
 #include <vtkTable.h>
+#include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkVector.h>
 
@@ -246,6 +247,14 @@ SeriesView::SeriesView(QWidget* parent) : VtkView(parent) {
   renderer()->AddActor(actor_);
   renderer()->SetBackground(1, 1, 1);
   chart_->SetShowLegend(true);
+  message_->GetTextProperty()->SetFontSize(14);
+  message_->GetTextProperty()->SetColor(0.25, 0.25, 0.25);
+  message_->GetTextProperty()->SetJustificationToCentered();
+  message_->GetTextProperty()->SetVerticalJustificationToCentered();
+  message_->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  message_->SetPosition(0.5, 0.5);
+  message_->SetVisibility(false);
+  renderer()->AddActor2D(message_);
 }
 
 SeriesView::~SeriesView() = default;
@@ -256,37 +265,65 @@ void SeriesView::setModel(SeriesModel m) {
 }
 
 void SeriesView::rebuildScene() {
-  chart_->ClearPlots();
-  styleChart(chart_, model_.title, model_.x_label, model_.y_label);
-  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
-  bool first = true;
-  for (const auto& s : model_.series) {
-    if (s.t.empty()) continue;
-    auto t = table2("t", s.t, s.name.c_str(), s.v);
-    vtkPlot* p = chart_->AddPlot(vtkChart::LINE);
-    p->SetInputData(t, 0, 1);
-    p->SetColor(s.r, s.g, s.b, 255);
-    p->SetWidth(1.5);
-    auto [a, b] = std::minmax_element(s.t.begin(), s.t.end());
-    auto [c, d] = std::minmax_element(s.v.begin(), s.v.end());
-    if (first) {
-      x0 = *a; x1 = *b; y0 = *c; y1 = *d;
-      first = false;
-    } else {
-      x0 = std::min(x0, *a); x1 = std::max(x1, *b);
-      y0 = std::min(y0, *c); y1 = std::max(y1, *d);
+  const bool empty = std::none_of(model_.series.begin(), model_.series.end(),
+                                  [](const Series& s) { return !s.t.empty(); });
+  message_->SetInput(model_.title.c_str());
+  message_->SetVisibility(empty);
+  actor_->SetVisibility(!empty);
+  int panels = 1;
+  for (const auto& s : model_.series) panels = std::max(panels, s.panel + 1);
+  // Panel 0 fills the view on its own (auto size); more panels are laid out by hand, as in
+  // ParticleHistogramView.
+  while (static_cast<int>(more_.size()) < panels - 1) {
+    more_.push_back(vtkSmartPointer<vtkChartXY>::New());
+    more_.back()->SetShowLegend(true);
+    more_.back()->SetAutoSize(false);
+    actor_->GetScene()->AddItem(more_.back());
+  }
+  chart_->SetAutoSize(panels == 1);
+  const float W = static_cast<float>(width() * devicePixelRatioF());
+  const float H = static_cast<float>(height() * devicePixelRatioF());
+  for (int k = 0; k < static_cast<int>(more_.size()) + 1; ++k) {
+    vtkChartXY* c = k == 0 ? chart_.GetPointer() : more_[static_cast<std::size_t>(k - 1)].Get();
+    c->ClearPlots();
+    c->SetVisible(k < panels);
+    if (k >= panels) continue;
+    if (panels > 1) c->SetSize(vtkRectf(0, H * (panels - 1 - k) / panels, W, H / panels));
+    const std::string& yl = k == 0 ? model_.y_label
+                            : static_cast<std::size_t>(k - 1) < model_.panel_y_labels.size()
+                                ? model_.panel_y_labels[static_cast<std::size_t>(k - 1)]
+                                : std::string();
+    styleChart(c, k == 0 ? model_.title : std::string(), model_.x_label, yl);
+    double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+    bool first = true;
+    for (const auto& s : model_.series) {
+      if (s.t.empty() || s.panel != k) continue;
+      auto t = table2("t", s.t, s.name.c_str(), s.v);
+      vtkPlot* p = c->AddPlot(vtkChart::LINE);
+      p->SetInputData(t, 0, 1);
+      p->SetColor(s.r, s.g, s.b, 255);
+      p->SetWidth(1.5);
+      auto [a, b] = std::minmax_element(s.t.begin(), s.t.end());
+      auto [lo, hi] = std::minmax_element(s.v.begin(), s.v.end());
+      if (first) {
+        x0 = *a; x1 = *b; y0 = *lo; y1 = *hi;
+        first = false;
+      } else {
+        x0 = std::min(x0, *a); x1 = std::max(x1, *b);
+        y0 = std::min(y0, *lo); y1 = std::max(y1, *hi);
+      }
     }
+    const double pad = std::max(1e-9, 0.08 * (y1 - y0));
+    if (model_.has_cursor) {
+      auto t = table2("t", {model_.cursor_t, model_.cursor_t}, "cursor", {y0 - pad, y1 + pad});
+      vtkPlot* p = c->AddPlot(vtkChart::LINE);
+      p->SetInputData(t, 0, 1);
+      p->SetColor(200, 40, 40, 255);
+      p->SetLabel("now");
+    }
+    fixRange(c, vtkAxis::BOTTOM, x0, x1 > x0 ? x1 : x0 + 1);
+    fixRange(c, vtkAxis::LEFT, y0 - pad, y1 + pad);
   }
-  const double pad = std::max(1e-9, 0.08 * (y1 - y0));
-  if (model_.has_cursor) {
-    auto t = table2("t", {model_.cursor_t, model_.cursor_t}, "cursor", {y0 - pad, y1 + pad});
-    vtkPlot* p = chart_->AddPlot(vtkChart::LINE);
-    p->SetInputData(t, 0, 1);
-    p->SetColor(200, 40, 40, 255);
-    p->SetLabel("now");
-  }
-  fixRange(chart_, vtkAxis::BOTTOM, x0, x1 > x0 ? x1 : x0 + 1);
-  fixRange(chart_, vtkAxis::LEFT, y0 - pad, y1 + pad);
 }
 
 }  // namespace monoscope::widgets

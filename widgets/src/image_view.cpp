@@ -142,7 +142,8 @@ void ImageView::paintEvent(QPaintEvent*) {
       path.moveTo(W(pts[0].x(), pts[0].y()));
       for (std::size_t j = 1; j < pts.size(); ++j) path.lineTo(W(pts[j].x(), pts[j].y()));
       path.closeSubpath();
-      p.setPen(QPen(sel ? QColor(255, 255, 0) : QColor(90, 170, 255, k == 1.0 ? 230 : 120),
+      const QColor base = pr.matched ? QColor(90, 170, 255) : QColor(150, 150, 150);
+      p.setPen(QPen(sel ? QColor(255, 255, 0) : QColor(base.red(), base.green(), base.blue(), k == 1.0 ? 230 : 120),
                     sel ? 2.0 : 1.0));
       p.setBrush(Qt::NoBrush);
       p.drawPath(path);

@@ -3,7 +3,8 @@
 //   themselves (sorted), and N_eff/N over time.
 // * DepthHistogramView: the depth-hypothesis histogram of one landmark candidate (Davison's
 //   initialization), updating each frame until the candidate becomes a landmark.
-// * SeriesView: named series over time (e.g. the odometry-correction estimate s, d).
+// * SeriesView: named series over time (e.g. the odometry-correction estimate s, d), in one
+//   chart or in panels stacked top to bottom.
 // Each takes a small model struct; the main window fills it from core's per-frame results.
 #pragma once
 
@@ -17,6 +18,7 @@
 class vtkChartXY;
 class vtkChartMatrix;
 class vtkContextActor;
+class vtkTextActor;
 
 namespace monoscope::widgets {
 
@@ -82,11 +84,16 @@ struct Series {
   std::string name;
   std::vector<double> t, v;
   unsigned char r = 30, g = 80, b = 200;
+  int panel = 0;  // the chart it is drawn in (panels are stacked top to bottom)
 };
+// Without any series the view shows only the title, centred (e.g. "no odometry correction in
+// this run").
 struct SeriesModel {
   std::string title, x_label, y_label;
   std::vector<Series> series;
-  double cursor_t = 0;  // current time, drawn as a vertical line
+  // The y label of panel i >= 1 (panel 0 uses y_label); one panel unless series use more.
+  std::vector<std::string> panel_y_labels;
+  double cursor_t = 0;  // current time, drawn as a vertical line in every panel
   bool has_cursor = false;
 };
 
@@ -103,8 +110,10 @@ class SeriesView : public VtkView {
 
  private:
   SeriesModel model_;
-  vtkNew<vtkChartXY> chart_;
+  vtkNew<vtkChartXY> chart_;  // panel 0
+  std::vector<vtkSmartPointer<vtkChartXY>> more_;  // panels 1, 2, ...
   vtkNew<vtkContextActor> actor_;
+  vtkNew<vtkTextActor> message_;  // the title, centred, when there is no series at all
 };
 
 }  // namespace monoscope::widgets

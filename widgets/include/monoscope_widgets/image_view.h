@@ -1,7 +1,8 @@
 // The image view (QPainter, so it works without GL): the frame's image with
 //  * SURF keypoints: a circle of the keypoint's scale and a line for its orientation
 //    (upright keypoints have no line); colour by Laplacian sign;
-//  * predicted landmark projections with their uncertainty ellipses (1 and 3 sigma);
+//  * predicted landmark projections with their uncertainty ellipses (1 and 3 sigma), grey
+//    when the matcher left the landmark unmatched (unseen this frame);
 //  * the assignment: lines from feature to landmark coloured by outcome (matched green, new
 //    candidate orange, unmatched grey, gated out red dashed to the best forbidden landmark);
 //  * optionally a comparison matcher's choices (nearest neighbour, ratio test) in magenta;
@@ -30,6 +31,7 @@ struct ImagePrediction {
   double x = 0, y = 0;                                  // px
   Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();   // px^2
   int landmark_id = -1;
+  bool matched = true;  // false: the matcher left its landmark unmatched (drawn grey)
 };
 
 struct ImageViewModel {

@@ -1,0 +1,242 @@
+// The adapters from core's results to the views' models, on hand-built results: MCL's camera
+// fields (keypoints, the matcher's input and result) -> the image and assignment views, with
+// the main window's wiring between them; the odometry-correction metrics -> the series view.
+#include <cmath>
+
+#include <QApplication>
+#include <QTest>
+#include <gtest/gtest.h>
+
+#include "image_compare.h"
+#include "main_window.h"
+#include "monoscope/estimators.h"
+#include "monoscope/matching.h"
+#include "monoscope_widgets/assignment_view.h"
+#include "monoscope_widgets/chart_views.h"
+#include "monoscope_widgets/image_view.h"
+#include "result_adapters.h"
+#include "test_support.h"
+
+using namespace monoscope;
+using monoscope::widgets::FeatureOutcome;
+
+namespace {
+
+constexpr int kLandmarks = 5, kFeatures = 7;
+
+// 5 landmarks x 7 features, through the real matcher (default options: hungarian, gate 9.21,
+// non-match cost 0.8). Landmark i is predicted at (60 + 100 i, 200) px with sigma 5 px; its
+// descriptor is the unit vector e_i. Features:
+//   0, 1, 2  on landmarks 0, 1, 2 with their descriptors            -> matched
+//   3        3 px from landmark 3, descriptor e_7 (cost 1.43 > 0.8)  -> new candidate
+//   4        on landmark 4 with its descriptor, opposite sign         -> gated out (sign), 4
+//   5        at (100, 400): outside every gate, nearest landmark 0    -> gated out, 0
+//   6        at (500, 50): outside every gate, nearest landmark 4     -> gated out, 4
+// Only the cells (i, i), i < 4, are allowed: 31 of the 35 are forbidden.
+std::shared_ptr<MclSessionResult> handBuiltCameraResult() {
+  auto r = std::make_shared<MclSessionResult>();
+  r->frame = 0;
+  MatchInput in;
+  in.landmark_desc = cv::Mat::zeros(kLandmarks, 8, CV_32F);
+  in.feature_desc = cv::Mat::zeros(kFeatures, 8, CV_32F);
+  for (int i = 0; i < kLandmarks; ++i) {
+    in.landmark_desc.at<float>(i, i) = 1.0f;
+    in.predicted_px.emplace_back(60 + 100 * i, 200);
+    Eigen::Matrix2d S;
+    S << 25, 0, 0, 25;
+    in.innovation_cov_px2.push_back(S);
+    in.landmark_sign.push_back(1);
+    r->mcl.match_landmark_ids.push_back(10 + i);
+  }
+  const double fx[kFeatures] = {60, 160, 260, 363, 460, 100, 500};
+  const double fy[kFeatures] = {200, 200, 200, 200, 200, 400, 50};
+  const int fdesc[kFeatures] = {0, 1, 2, 7, 4, 5, 6};
+  for (int j = 0; j < kFeatures; ++j) {
+    in.feature_desc.at<float>(j, fdesc[j]) = 1.0f;
+    in.feature_px.emplace_back(fx[j], fy[j]);
+    in.feature_sign.push_back(j == 4 ? -1 : 1);
+    cv::KeyPoint k(cv::Point2f(static_cast<float>(fx[j]), static_cast<float>(fy[j])),
+                   static_cast<float>(12 + 2 * j), j % 2 ? -1.0f : 30.0f * j);
+    k.class_id = in.feature_sign.back();
+    r->mcl.keypoints.push_back(k);
+  }
+  r->mcl.match = matchFeatures(in, MatchOptions::fromParams(ParamSet()));
+  in.landmark_desc = cv::Mat();  // the camera path keeps the input without descriptors
+  in.feature_desc = cv::Mat();
+  r->mcl.match_input = in;
+  return r;
+}
+
+int countOutcome(const widgets::ImageViewModel& m, FeatureOutcome o) {
+  return static_cast<int>(std::count(m.outcome.begin(), m.outcome.end(), o));
+}
+
+}  // namespace
+
+TEST(ResultAdapters, CameraResultGivesFeaturesPredictionsAndOutcomeLines) {
+  const auto r = handBuiltCameraResult();
+  ASSERT_EQ(r->mcl.match.matches.size(), 3u) << "the matcher's result is not the one designed";
+  widgets::ImageViewModel m;
+  ASSERT_TRUE(gui::addMatchOverlay(r->mcl, &m));
+  ASSERT_EQ(m.features.size(), 7u);
+  ASSERT_EQ(m.predictions.size(), 5u);
+  // Keypoints: scale circle (size) and orientation (angle; -1 = upright), sign from the input.
+  EXPECT_DOUBLE_EQ(m.features[2].size, 16.0);
+  EXPECT_DOUBLE_EQ(m.features[2].angle_deg, 60.0);
+  EXPECT_DOUBLE_EQ(m.features[3].angle_deg, -1.0);
+  EXPECT_EQ(m.features[4].sign, -1);
+  // Predictions: position, ellipse from the innovation covariance, landmark id, matched flag.
+  EXPECT_DOUBLE_EQ(m.predictions[3].x, 360.0);
+  EXPECT_DOUBLE_EQ(m.predictions[3].cov(0, 0), 25.0);
+  EXPECT_EQ(m.predictions[3].landmark_id, 13);
+  EXPECT_TRUE(m.predictions[0].matched);
+  EXPECT_FALSE(m.predictions[3].matched);
+  EXPECT_FALSE(m.predictions[4].matched);
+  // Outcomes: 3 matched lines, 1 new candidate, 3 gated-out lines, none without landmarks.
+  EXPECT_EQ(countOutcome(m, FeatureOutcome::Matched), 3);
+  EXPECT_EQ(countOutcome(m, FeatureOutcome::NewCandidate), 1);
+  EXPECT_EQ(countOutcome(m, FeatureOutcome::GatedOut), 3);
+  EXPECT_EQ(countOutcome(m, FeatureOutcome::Unmatched), 0);
+  EXPECT_EQ(m.matched_prediction, (std::vector<int>{0, 1, 2, -1, -1, -1, -1}));
+  EXPECT_EQ(m.best_gated_prediction, (std::vector<int>{-1, -1, -1, -1, 4, 0, 4}));
+  // The cost rows behind hover / click.
+  ASSERT_EQ(m.cost.size(), 5u);
+  ASSERT_EQ(m.cost[0].size(), 7u);
+  EXPECT_TRUE(std::isinf(m.cost[4][4]));  // sign mismatch
+  EXPECT_NEAR(m.cost[3][3], std::sqrt(2.0) + 0.05 * 9.0 / 25.0, 1e-6);
+  widgets::ImageView v;
+  v.setModel(m);
+  EXPECT_TRUE(v.explainFeature(1).contains("matched to landmark 11")) << v.explainFeature(1).toStdString();
+  EXPECT_TRUE(v.explainFeature(3).contains("starts a candidate")) << v.explainFeature(3).toStdString();
+  EXPECT_TRUE(v.explainFeature(4).contains("gated out")) << v.explainFeature(4).toStdString();
+  EXPECT_TRUE(v.explainFeature(4).contains("landmark 14: forbidden")) << v.explainFeature(4).toStdString();
+  // The nearest-neighbour comparison: landmark 4's nearest feature of its sign is not feature 4.
+  EXPECT_EQ(m.comparison_name, "nn");
+  ASSERT_EQ(m.comparison.size(), 5u);
+  EXPECT_EQ(m.comparison[0], std::make_pair(0, 0));
+  EXPECT_NE(m.comparison[4].first, 4);
+}
+
+TEST(ResultAdapters, AssignmentModelIsTheGatedCostMatrixWithTheChosenPairs) {
+  const auto r = handBuiltCameraResult();
+  const auto a = gui::assignmentModel(*r);
+  ASSERT_EQ(a.cost.size(), 5u);
+  int forbidden = 0;
+  for (int i = 0; i < kLandmarks; ++i) {
+    ASSERT_EQ(a.cost[static_cast<std::size_t>(i)].size(), 7u);
+    for (int j = 0; j < kFeatures; ++j) {
+      const double c = a.cost[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      const bool allowed = r->mcl.match.gateAt(i, j) == GateStatus::Allowed;
+      EXPECT_EQ(std::isinf(c), !allowed) << i << "," << j;
+      if (allowed) {
+        EXPECT_DOUBLE_EQ(c, r->mcl.match.cost(i, j));
+      }
+      forbidden += !allowed;
+    }
+  }
+  EXPECT_EQ(forbidden, 31);
+  EXPECT_EQ(r->mcl.match.gateAt(4, 4), GateStatus::SignMismatch);
+  EXPECT_EQ(a.row_to_col, (std::vector<int>{0, 1, 2, -1, -1}));
+  EXPECT_EQ(a.row_ids, (std::vector<int>{10, 11, 12, 13, 14}));
+  EXPECT_DOUBLE_EQ(a.unmatched_cost, 0.4);
+  // Results without camera data give empty models (and the image keeps its predictions).
+  EXPECT_TRUE(gui::assignmentModel(MclSessionResult()).cost.empty());
+  widgets::ImageViewModel m;
+  EXPECT_FALSE(gui::addMatchOverlay(MclFrameResult(), &m));
+}
+
+TEST(ResultAdapters, AssignmentCellClickHighlightsThePairInTheImage) {
+  // The main window's wiring, on a hand-built result shown over a small log's frame 0.
+  MemoryDataset d;
+  d.info_.name = "one";
+  d.info_.format = "memory";
+  for (int k = 0; k < 3; ++k) {
+    Frame f;
+    f.t = k;
+    d.frames.push_back(f);
+  }
+  d.finalize();
+  const std::string dir = test::tempDir("log");
+  writeNativeLog(d, dir);
+  gui::MainWindow w{ParamSet()};
+  w.setHeadless(true);
+  w.resize(1100, 720);
+  w.setAttribute(Qt::WA_DontShowOnScreen);
+  w.show();
+  w.openPath(QString::fromStdString(dir));
+  w.waitIdle();
+  ASSERT_TRUE(w.dataset()) << w.lastError().toStdString();
+  w.onResult(handBuiltCameraResult(), std::make_shared<std::vector<FrameSummary>>());
+  auto* av = w.assignmentView();
+  ASSERT_EQ(av->model().cost.size(), 5u);
+  ASSERT_EQ(w.imageView()->model().features.size(), 7u);
+  w.grabView("assignment");  // the tab is current and laid out
+  QPoint at(-1, -1);
+  for (int y = 0; y < av->height() && at.x() < 0; y += 2)
+    for (int x = 0; x < av->width(); x += 2)
+      if (av->cellAt(QPoint(x, y)) == std::make_pair(2, 5)) {
+        at = QPoint(x + 4, y + 4);
+        break;
+      }
+  ASSERT_GE(at.x(), 0);
+  ASSERT_EQ(av->cellAt(at), std::make_pair(2, 5));
+  QTest::mouseClick(av, Qt::LeftButton, {}, at);
+  EXPECT_EQ(w.imageView()->selectedFeature(), 5);
+  // And the image view's selection names its cost row.
+  EXPECT_TRUE(w.imageView()->explainFeature(5).contains("gated out"));
+  // The adapted views, through the window (the demo's camera path has no matcher result yet).
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(w.grabView("assignment"), "adapted_assignment", 0.0005, &msg)) << msg.toStdString();
+  EXPECT_TRUE(test::matchesBaseline(w.grabView("image"), "adapted_image", 0.0005, &msg)) << msg.toStdString();
+}
+
+namespace {
+std::vector<FrameSummary> correctionTrack(int frames) {
+  std::vector<FrameSummary> track;
+  for (int k = 0; k < frames; ++k) {
+    FrameSummary s;
+    s.frame = static_cast<std::size_t>(k);
+    s.time_s = 100.0 + 0.2 * k;
+    const double e = 1 - std::exp(-k / 12.0);
+    s.metrics = {{"neff_ratio", 0.5},
+                 {"odo_turn_scale", 1.0 - 0.04 * e},
+                 {"odo_drift_rad_per_m", 0.02 * e},
+                 {"odo_objective", 3.0 * std::exp(-k / 8.0) + 0.2}};
+    track.push_back(s);
+  }
+  return track;
+}
+}  // namespace
+
+TEST(ResultAdapters, CorrectionSeriesFromTheMetricsAndItsBaseline) {
+  const auto track = correctionTrack(60);
+  const auto m = gui::correctionModel(track, 30);
+  ASSERT_EQ(m.series.size(), 3u);
+  EXPECT_EQ(m.series[0].panel, 0);
+  EXPECT_EQ(m.series[2].panel, 2);
+  ASSERT_EQ(m.series[1].t.size(), 60u);
+  EXPECT_DOUBLE_EQ(m.series[1].t[10], 2.0);
+  EXPECT_DOUBLE_EQ(m.series[1].v[10], 0.02 * (1 - std::exp(-10 / 12.0)));
+  EXPECT_TRUE(m.has_cursor);
+  EXPECT_DOUBLE_EQ(m.cursor_t, 6.0);
+  // A run without odometry correction: no series, and the view says so.
+  std::vector<FrameSummary> plain = track;
+  for (auto& s : plain) s.metrics.resize(1);
+  const auto none = gui::correctionModel(plain, 30);
+  EXPECT_TRUE(none.series.empty());
+  EXPECT_EQ(none.title, "no odometry correction in this run");
+
+  widgets::SeriesView v;
+  v.resize(560, 420);
+  v.setAttribute(Qt::WA_DontShowOnScreen);
+  v.show();
+  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  v.setModel(m);
+  const QImage img = v.grabView();
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(img, "correction_view", 0.0005, &msg)) << msg.toStdString();
+  v.setModel(none);
+  const QImage message = v.grabView();
+  EXPECT_GT(test::compareImages(message, img).fractionDifferent, 0.01);
+  EXPECT_TRUE(test::matchesBaseline(message, "correction_view_none", 0.0005, &msg)) << msg.toStdString();
+}
