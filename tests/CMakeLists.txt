@@ -14,7 +14,8 @@ monoscope_warnings(monoscope_test_support)
 
 # monoscope_add_gtest(NAME SOURCES ... [LIBS ...] [LABEL core|gui] [TIMEOUT s])
 function(monoscope_add_gtest name)
-  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  # ENVIRONMENT / FIXTURES_REQUIRED: optional ctest properties of every test in the binary.
+  cmake_parse_arguments(T "" "LABEL;TIMEOUT;ENVIRONMENT;FIXTURES_REQUIRED" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LABEL)
     set(T_LABEL core)
   endif()
@@ -29,8 +30,14 @@ function(monoscope_add_gtest name)
   add_dependencies(${name} monoscope-cli)
   monoscope_warnings(${name})
   # PRE_TEST: discovery runs when ctest runs, not at build time (GUI binaries need a display).
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT})
+  set(props LABELS ${T_LABEL} TIMEOUT ${T_TIMEOUT})
+  if(T_ENVIRONMENT)
+    list(APPEND props ENVIRONMENT ${T_ENVIRONMENT})
+  endif()
+  if(T_FIXTURES_REQUIRED)
+    list(APPEND props FIXTURES_REQUIRED ${T_FIXTURES_REQUIRED})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 file(GLOB core_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/test_*.cpp)

@@ -9,10 +9,19 @@ target_compile_definitions(monoscope_gui_test_support PUBLIC
   MONOSCOPE_GUI_PATH="$<TARGET_FILE:monoscope>")
 monoscope_warnings(monoscope_gui_test_support)
 
+# The demo log (test_gui_demo) is generated once per build folder into its own cache, not the
+# user's: CI stays self-contained. The fixture generates it before any GUI test runs.
+set(MONOSCOPE_TEST_CACHE "${CMAKE_BINARY_DIR}/test-cache")
+add_test(NAME gui_demo_log COMMAND monoscope-cli simulate --demo)
+set_tests_properties(gui_demo_log PROPERTIES LABELS gui TIMEOUT 600 FIXTURES_SETUP monoscope_demo_log
+                     ENVIRONMENT "XDG_CACHE_HOME=${MONOSCOPE_TEST_CACHE}")
+
 file(GLOB gui_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src IN LISTS gui_tests)
   get_filename_component(n ${src} NAME_WE)
-  monoscope_add_gtest(${n} SOURCES ${src} LIBS monoscope_gui_test_support LABEL gui TIMEOUT 300)
+  monoscope_add_gtest(${n} SOURCES ${src} LIBS monoscope_gui_test_support LABEL gui TIMEOUT 300
+                      ENVIRONMENT "XDG_CACHE_HOME=${MONOSCOPE_TEST_CACHE}"
+                      FIXTURES_REQUIRED monoscope_demo_log)
   add_dependencies(${n} monoscope)
   vtk_module_autoinit(TARGETS ${n} MODULES ${VTK_LIBRARIES})
 endforeach()

@@ -134,12 +134,18 @@ TEST(GuiSession, MalformedLogGivesClearErrorAndKeepsThePreviousSession) {
   w->seek(7);
   w->waitIdle();
   ASSERT_TRUE(w->dataset());
+  std::string why;
+  ASSERT_TRUE(w->paramPanel()->setValue("alpha_side", "0.45", &why)) << why;
+  w->waitIdle();
   const auto before = w->dataset();
+  const ParamSet paramsBefore = w->params();
   w->openPath(QString::fromStdString(bad));
   w->waitIdle();
   EXPECT_TRUE(w->lastError().contains("odometry.txt")) << w->lastError().toStdString();
   EXPECT_TRUE(w->lastError().contains(":3")) << w->lastError().toStdString();
-  EXPECT_EQ(w->dataset(), before);  // the previous session stays open
+  EXPECT_EQ(w->dataset(), before);  // the previous session stays open, with its parameters
+  EXPECT_EQ(w->params(), paramsBefore);
+  EXPECT_EQ(w->result()->frame, 7u);
   w->seek(9);
   w->waitIdle();
   EXPECT_EQ(w->result()->frame, 9u);

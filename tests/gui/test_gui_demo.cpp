@@ -1,0 +1,190 @@
+// The tool on the demo log (the simulator's, generated once into the test cache: the GUI
+// tests run with XDG_CACHE_HOME inside the build folder, tests/gui/CMakeLists.txt), with
+// session_estimator=mcl (slam for the landmark histogram):
+//  * screenshot baselines of every view and of the window at a fixed frame;
+//  * the headless command line gives the same window as the in-process one;
+//  * stepping forward then back gives pixel-identical views (re-run from a snapshot);
+//  * seeking far; a motion alpha changed through the panel changes the particle histogram,
+//    and setting it back (or loading the saved parameters) restores it exactly.
+// Regenerate the baselines with MONOSCOPE_UPDATE_BASELINES=1 (docs/headless.md).
+#include <QApplication>
+#include <QLabel>
+#include <QTest>
+#include <gtest/gtest.h>
+
+#include "image_compare.h"
+#include "main_window.h"
+#include "monoscope/estimators.h"
+#include "monoscope_widgets/assignment_view.h"
+#include "monoscope_widgets/chart_views.h"
+#include "monoscope_widgets/image_view.h"
+#include "monoscope_widgets/map_view.h"
+#include "monoscope_widgets/param_panel.h"
+#include "monoscope_widgets/timeline.h"
+#include "test_support.h"
+
+using namespace monoscope;
+using monoscope::gui::MainWindow;
+
+namespace {
+
+constexpr int kW = 1280, kH = 860;  // wider than the other tests': the views are grabbed too
+constexpr long kFrame = 40;
+// As the other baselines: deterministic grabs, up to 0.05 % of the pixels may differ.
+constexpr double kTolerance = 0.0005;
+
+ParamSet demoParams(const std::string& estimator) {
+  ParamSet p;
+  p.setOrThrow("session_estimator", estimator);
+  return p;
+}
+
+std::unique_ptr<MainWindow> demoWindow(const ParamSet& p) {
+  auto w = std::make_unique<MainWindow>(p);
+  w->setHeadless(true);
+  w->resize(kW, kH);
+  w->setAttribute(Qt::WA_DontShowOnScreen);
+  w->show();
+  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  w->openDemo();
+  w->waitIdle();
+  EXPECT_TRUE(w->dataset()) << w->lastError().toStdString();
+  return w;
+}
+
+// Exact equality: no channel of any pixel differs.
+bool identical(const QImage& a, const QImage& b) {
+  const auto d = test::compareImages(a, b, 0);
+  return d.sizeMatches && d.fractionDifferent == 0.0;
+}
+
+const QStringList kMclViews = {"image", "assignment", "particles", "map", "correction"};
+
+}  // namespace
+
+TEST(GuiDemo, ViewsAtAFixedFrameMatchBaselines) {
+  auto w = demoWindow(demoParams("mcl"));
+  ASSERT_TRUE(w->dataset());
+  w->seek(kFrame);
+  w->waitIdle();
+  ASSERT_TRUE(w->result());
+  ASSERT_EQ(w->result()->frame, static_cast<std::size_t>(kFrame));
+  ASSERT_TRUE(dynamic_cast<const MclSessionResult*>(w->result().get()));
+  // Until MCL's camera path fills its camera fields the assignment view is empty on the demo
+  // (its baseline then shows the empty matrix; test_result_adapters covers a filled one).
+  std::cerr << "assignment on the demo at frame " << kFrame << ": "
+            << w->assignmentView()->model().cost.size() << " rows\n";
+  QString msg;
+  // The window first: grabbing a view makes its tab current (as --view does in a fresh run).
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("window"), "demo_window", kTolerance, &msg)) << msg.toStdString();
+  for (const QString& v : kMclViews)
+    EXPECT_TRUE(test::matchesBaseline(w->grabView(v), "demo_" + v, kTolerance, &msg)) << msg.toStdString();
+}
+
+TEST(GuiDemo, LandmarkHistogramWithSlamMatchesBaseline) {
+  auto w = demoWindow(demoParams("slam"));
+  ASSERT_TRUE(w->dataset());
+  w->seek(kFrame);
+  w->waitIdle();
+  ASSERT_TRUE(w->result()) << w->lastError().toStdString();
+  EXPECT_FALSE(w->depthView()->model().depths_m.empty()) << "no landmark candidate at frame " << kFrame;
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("landmark-histogram"), "demo_landmark-histogram", kTolerance, &msg))
+      << msg.toStdString();
+}
+
+TEST(GuiDemo, HeadlessCommandGivesTheSameWindow) {
+  const std::string out = test::tempDir("shot");
+  const auto r = test::runCommand(std::string(MONOSCOPE_GUI_PATH) +
+                                  " --offscreen --demo --set session_estimator=mcl --frame " +
+                                  std::to_string(kFrame) + " --view window --size " + std::to_string(kW) +
+                                  "x" + std::to_string(kH) + " --screenshot " + out + "/w.png");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(QImage(QString::fromStdString(out + "/w.png")), "demo_window", kTolerance, &msg))
+      << msg.toStdString();
+}
+
+TEST(GuiDemo, StepForwardThenBackGivesIdenticalViews) {
+  // One cached result: going back re-runs from a snapshot instead of reusing the result.
+  ParamSet p = demoParams("mcl");
+  p.setOrThrow("session_cached_results", 1.0);
+  auto w = demoWindow(p);
+  ASSERT_TRUE(w->dataset());
+  constexpr long k = 23;  // k - 3 = 20 is past the snapshot at 10
+  w->seek(k - 4);
+  w->waitIdle();
+  auto step = [&](Qt::Key key) {
+    QTest::keyClick(w->timeline(), key);
+    w->waitIdle();
+  };
+  step(Qt::Key_Right);
+  ASSERT_EQ(w->result()->frame, static_cast<std::size_t>(k - 3));
+  std::vector<QImage> forward;
+  for (const QString& v : kMclViews) forward.push_back(w->grabView(v));
+  const QImage forwardWindow = w->grabView("window");
+  for (int i = 0; i < 3; ++i) step(Qt::Key_Right);
+  ASSERT_EQ(w->result()->frame, static_cast<std::size_t>(k));
+  EXPECT_FALSE(identical(w->grabView("particles"), forward[2])) << "frame k looks like frame k-3";
+  for (int i = 0; i < 3; ++i) step(Qt::Key_Left);
+  ASSERT_EQ(w->result()->frame, static_cast<std::size_t>(k - 3));
+  for (int i = 0; i < kMclViews.size(); ++i)
+    EXPECT_TRUE(identical(w->grabView(kMclViews[i]), forward[static_cast<std::size_t>(i)])) << kMclViews[i].toStdString();
+  EXPECT_TRUE(identical(w->grabView("window"), forwardWindow));
+}
+
+TEST(GuiDemo, SeekFarShowsThatFrameEverywhere) {
+  auto w = demoWindow(demoParams("mcl"));
+  ASSERT_TRUE(w->dataset());
+  const long last = static_cast<long>(w->dataset()->size()) - 1;
+  QTest::keyClick(w->timeline(), Qt::Key_End);
+  w->waitIdle();
+  ASSERT_TRUE(w->result());
+  EXPECT_EQ(w->result()->frame, static_cast<std::size_t>(last));
+  EXPECT_EQ(w->timeline()->current(), last);
+  const auto* info = w->timeline()->findChild<QLabel*>("info");
+  ASSERT_TRUE(info);
+  EXPECT_TRUE(info->text().startsWith(QString("frame %1 / %1").arg(last))) << info->text().toStdString();
+  EXPECT_EQ(w->mapView()->model().trajectories.at(0).poses.size(), static_cast<std::size_t>(last + 1));
+  EXPECT_EQ(w->particleView()->model().current_frame, last);
+  EXPECT_EQ(w->particleView()->model().neff_fraction.size(), static_cast<std::size_t>(last + 1));
+  // And back to a middle frame: the map's track is cut there again.
+  w->seek(last / 2);
+  w->waitIdle();
+  EXPECT_EQ(w->mapView()->model().trajectories.at(0).poses.size(), static_cast<std::size_t>(last / 2 + 1));
+}
+
+TEST(GuiDemo, MotionAlphaChangesTheParticlesAndSettingItBackRestoresThem) {
+  auto w = demoWindow(demoParams("mcl"));
+  ASSERT_TRUE(w->dataset());
+  w->setRerunFromStart(true);
+  w->seek(kFrame);
+  w->waitIdle();
+  const QImage original = w->grabView("particles");
+  const auto originalParticles = w->particleView()->model().particles;
+  const std::string was = QString::number(w->params().real("alpha_rot"), 'g', 17).toStdString();
+  std::string why;
+  ASSERT_TRUE(w->paramPanel()->setValue("alpha_rot", "0.5", &why)) << why;
+  w->waitIdle();
+  ASSERT_EQ(w->result()->frame, static_cast<std::size_t>(kFrame));
+  const QImage changed = w->grabView("particles");
+  EXPECT_GT(test::compareImages(changed, original).fractionDifferent, 0.001);
+  EXPECT_NE(w->particleView()->model().particles, originalParticles);
+  // Save the changed parameters, set the old value back: the original histogram, exactly.
+  const std::string file = test::tempDir("params") + "/p.json";
+  QString err;
+  ASSERT_TRUE(w->saveParams(QString::fromStdString(file), &err)) << err.toStdString();
+  EXPECT_FALSE(w->paramsModified());
+  ASSERT_TRUE(w->paramPanel()->setValue("alpha_rot", was, &why)) << why;
+  w->waitIdle();
+  EXPECT_TRUE(w->paramsModified());
+  EXPECT_TRUE(identical(w->grabView("particles"), original));
+  EXPECT_EQ(w->particleView()->model().particles, originalParticles);
+  // Loading the saved file brings the changed run back, and clears the modified indicator.
+  ASSERT_TRUE(w->loadParams(QString::fromStdString(file), &err)) << err.toStdString();
+  w->waitIdle();
+  EXPECT_FALSE(w->paramsModified());
+  EXPECT_FALSE(w->windowTitle().contains("modified"));
+  EXPECT_DOUBLE_EQ(w->params().real("alpha_rot"), 0.5);
+  EXPECT_TRUE(identical(w->grabView("particles"), changed));
+}
