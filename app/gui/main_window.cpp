@@ -1,6 +1,7 @@
 #include "main_window.h"
 
 #include <QAction>
+#include <QActionGroup>
 #include <QApplication>
 #include <QComboBox>
 #include <QDir>
@@ -236,9 +237,20 @@ void MainWindow::buildMenus() {
   connect(quit, &QAction::triggered, this, &QWidget::close);
 
   auto* view = menuBar()->addMenu("&View");
-  auto* cmp = view->addAction("Overlay the &nearest-neighbour matches");
-  cmp->setCheckable(true);
-  connect(cmp, &QAction::toggled, imageView_, &widgets::ImageView::setShowComparison);
+  // The image view's comparison overlay: none, nearest neighbour or ratio test.
+  auto* cmpGroup = new QActionGroup(this);
+  const std::pair<const char*, const char*> cmps[] = {
+      {"", "&No comparison overlay"}, {"nn", "Overlay the &nearest-neighbour matches"},
+      {"ratio", "Overlay the &ratio-test matches"}};
+  for (const auto& [matcher, label] : cmps) {
+    auto* a = view->addAction(label);
+    a->setCheckable(true);
+    a->setChecked(*matcher == 0);
+    cmpGroup->addAction(a);
+    const QString mt = matcher;
+    connect(a, &QAction::triggered, this, [this, mt] { setComparison(mt); });
+  }
+  view->addSeparator();
   auto* threeD = view->addAction("Map in &3-D");
   threeD->setCheckable(true);
   connect(threeD, &QAction::toggled, mapView_, &widgets::MapView::set3d);
@@ -328,7 +340,7 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   if (!dataset_ || !r) return;
   result_ = r;
   track_ = std::move(track);
-  imageView_->setModel(imageModel(*dataset_, *r));
+  imageView_->setModel(imageModel(*dataset_, *r, comparison()));
   bearingStrip_->setModel(bearingModel(*dataset_, *r));
   mapView_->setModel(mapModel(*dataset_, *r, *track_));
   particleView_->setModel(particleModel(*dataset_, *r, *track_));
@@ -336,6 +348,19 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   assignmentView_->setModel(assignmentModel(*r));
   correctionView_->setModel(correctionModel(*track_, static_cast<long>(r->frame)));
   timeline_->setCurrent(static_cast<long>(r->frame));
+}
+
+Comparison MainWindow::comparison() const {
+  Comparison c;
+  c.matcher = comparison_.isEmpty() ? "nn" : comparison_.toStdString();
+  c.ratio = params().real("match_ratio");
+  return c;
+}
+
+void MainWindow::setComparison(const QString& matcher) {
+  comparison_ = matcher;
+  if (dataset_ && result_) imageView_->setModel(imageModel(*dataset_, *result_, comparison()));
+  imageView_->setShowComparison(!matcher.isEmpty());
 }
 
 void MainWindow::onFailed(const QString& msg) {

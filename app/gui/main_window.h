@@ -38,6 +38,7 @@ class Timeline;
 namespace monoscope::gui {
 
 class SessionController;
+struct Comparison;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -77,6 +78,8 @@ class MainWindow : public QMainWindow {
   // True: a parameter change re-runs from the start; false: from the current frame.
   void setRerunFromStart(bool on);
   void setHeadless(bool on) { headless_ = on; }
+  // The image view's comparison overlay: "" (none), "nn" or "ratio" (View menu).
+  void setComparison(const QString& matcher);
 
   // Finishes pending work and renders, then grabs the whole window or one view
   // ("window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
@@ -104,6 +107,7 @@ class MainWindow : public QMainWindow {
   void onParamsChanged(const QString& name);
   void onOpened(std::shared_ptr<const Dataset> d, const QString& path);
   void onFailed(const QString& msg);
+  Comparison comparison() const;
   void updatePreview();
   void updateTitle();
   void autosave();
@@ -136,6 +140,7 @@ class MainWindow : public QMainWindow {
   bool keepRecent_ = false;
   bool headless_ = false;
   QString lastError_;
+  QString comparison_;  // "" = no comparison overlay
   QString datasetPath_;
   ParamSet savedParams_;  // the reference for the modified indicator
 };

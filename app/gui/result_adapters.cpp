@@ -79,24 +79,32 @@ int nearestForbidden(const MatchResult& mr, int j) {
   return best;
 }
 
-// The nearest-neighbour comparison: each landmark's nearest feature by descriptor distance,
-// among the features whose Laplacian sign does not forbid the pair. (feature, landmark) pairs.
-std::vector<std::pair<int, int>> nearestNeighbourPairs(const MatchResult& mr) {
+// The comparison matchers, on the descriptor distances: each landmark's nearest feature among
+// those whose Laplacian sign does not forbid the pair; with ratio > 0 kept only when it is
+// nearer than ratio times the second nearest (Lowe's test). (feature, landmark) pairs.
+std::vector<std::pair<int, int>> descriptorPairs(const MatchResult& mr, double ratio) {
   std::vector<std::pair<int, int>> pairs;
   if (mr.desc_dist.rows() != mr.landmarks || mr.desc_dist.cols() != mr.features) return pairs;
   for (int i = 0; i < mr.landmarks; ++i) {
     int best = -1;
-    for (int j = 0; j < mr.features; ++j)
-      if (mr.gateAt(i, j) != GateStatus::SignMismatch &&
-          (best < 0 || mr.desc_dist(i, j) < mr.desc_dist(i, best)))
+    double second = kForbiddenCost;
+    for (int j = 0; j < mr.features; ++j) {
+      if (mr.gateAt(i, j) == GateStatus::SignMismatch) continue;
+      const double d = mr.desc_dist(i, j);
+      if (best < 0 || d < mr.desc_dist(i, best)) {
+        if (best >= 0) second = mr.desc_dist(i, best);
         best = j;
-    if (best >= 0) pairs.emplace_back(best, i);
+      } else if (d < second) {
+        second = d;
+      }
+    }
+    if (best >= 0 && (ratio <= 0 || mr.desc_dist(i, best) < ratio * second)) pairs.emplace_back(best, i);
   }
   return pairs;
 }
 }  // namespace
 
-bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m) {
+bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m, const Comparison& cmp) {
   const MatchResult& mr = r.match;
   if (r.keypoints.empty() && mr.landmarks == 0) return false;
   const bool match = hasMatch(mr) && static_cast<std::size_t>(mr.features) == r.keypoints.size();
@@ -145,8 +153,8 @@ bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m) {
     }
   }
   m->cost = gatedCostRows(mr);
-  m->comparison = nearestNeighbourPairs(mr);
-  m->comparison_name = "nn";
+  m->comparison = descriptorPairs(mr, cmp.matcher == "ratio" ? cmp.ratio : 0.0);
+  m->comparison_name = cmp.matcher == "ratio" ? "ratio" : "nn";
   return true;
 }
 
@@ -162,13 +170,13 @@ widgets::AssignmentViewModel assignmentModel(const FrameResult& r) {
   return a;
 }
 
-widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r) {
+widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r, const Comparison& cmp) {
   widgets::ImageViewModel m;
   m.image = frameImage(d, r.frame);
   m.caption = "frame " + std::to_string(r.frame) + "   t = " +
               std::to_string(r.time_s - d.frame(0).t).substr(0, 7) + " s";
   if (const MclFrameResult* mcl = mclOf(r))
-    if (addMatchOverlay(*mcl, &m)) return m;
+    if (addMatchOverlay(*mcl, &m, cmp)) return m;
   if (const auto preds = predictionsOf(d, r)) {
     for (const auto& p : *preds) {
       if (!p.visible || !d.camera()) continue;

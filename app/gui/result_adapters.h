@@ -2,6 +2,7 @@
 // The only place that knows both core's result structs and the widgets' model structs.
 #pragma once
 
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -21,7 +22,13 @@ QImage frameImage(const Dataset& d, std::size_t k);
 // The frame's image with its overlays. For a camera log stepped by MCL (the result carries the
 // keypoints and the matcher's result) the overlays are the matcher's: see addMatchOverlay.
 // Otherwise the predictions are the landmarks' projections from the estimate.
-widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r);
+// The matcher the image view's comparison overlay shows: "nn" (nearest neighbour) or "ratio"
+// (nearest neighbour kept when nearer than `ratio` times the second nearest: match_ratio).
+struct Comparison {
+  std::string matcher = "nn";
+  double ratio = 0.8;
+};
+widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r, const Comparison& cmp = {});
 
 // The matcher's view of a frame, into `m`: features = r.keypoints (scale circle, orientation,
 // Laplacian sign from class_id), predictions = the cost matrix's rows (predicted_px with the
@@ -34,10 +41,10 @@ widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r);
 //   NewCandidate  unmatched although some landmark was allowed: leaving it unmatched was
 //                 cheaper (the matcher's "new landmark candidate");
 //   Unmatched     no landmark was predicted in view at all (nothing to match against).
-// The comparison overlay ("nn") is each landmark's nearest feature by descriptor distance
-// (match.desc_dist) among those of the same Laplacian sign.
+// The comparison overlay (cmp: "nn" or "ratio") is computed on the descriptor distances
+// (match.desc_dist) among the features whose Laplacian sign allows the pair.
 // Returns false (m unchanged) when r has no camera data.
-bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m);
+bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m, const Comparison& cmp = {});
 
 // The assignment view's model: match.cost with +inf where match.gate forbids a pair, the chosen
 // column per row, the rows' landmark ids. Empty for results without a matcher result.

@@ -115,6 +115,12 @@ TEST(ResultAdapters, CameraResultGivesFeaturesPredictionsAndOutcomeLines) {
   ASSERT_EQ(m.comparison.size(), 5u);
   EXPECT_EQ(m.comparison[0], std::make_pair(0, 0));
   EXPECT_NE(m.comparison[4].first, 4);
+  // The ratio test keeps only the unambiguous ones: landmarks 3 and 4 have no feature nearer
+  // than the others (all at sqrt 2).
+  widgets::ImageViewModel mr;
+  ASSERT_TRUE(gui::addMatchOverlay(r->mcl, &mr, gui::Comparison{"ratio", 0.8}));
+  EXPECT_EQ(mr.comparison_name, "ratio");
+  EXPECT_EQ(mr.comparison, (std::vector<std::pair<int, int>>{{0, 0}, {1, 1}, {2, 2}}));
 }
 
 TEST(ResultAdapters, AssignmentModelIsTheGatedCostMatrixWithTheChosenPairs) {
@@ -188,6 +194,14 @@ TEST(ResultAdapters, AssignmentCellClickHighlightsThePairInTheImage) {
   QString msg;
   EXPECT_TRUE(test::matchesBaseline(w.grabView("assignment"), "adapted_assignment", 0.0005, &msg)) << msg.toStdString();
   EXPECT_TRUE(test::matchesBaseline(w.grabView("image"), "adapted_image", 0.0005, &msg)) << msg.toStdString();
+  // View > Overlay the ratio-test matches: the window re-adapts the image with match_ratio.
+  w.setComparison("ratio");
+  EXPECT_TRUE(w.imageView()->showComparison());
+  EXPECT_EQ(w.imageView()->model().comparison.size(), 3u);
+  w.setComparison("nn");
+  EXPECT_EQ(w.imageView()->model().comparison.size(), 5u);
+  w.setComparison("");
+  EXPECT_FALSE(w.imageView()->showComparison());
 }
 
 namespace {
