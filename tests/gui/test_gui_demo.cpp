@@ -79,6 +79,8 @@ TEST(GuiDemo, ViewsAtAFixedFrameMatchBaselines) {
   EXPECT_TRUE(test::matchesBaseline(w->grabView("window"), "demo_window", kTolerance, &msg)) << msg.toStdString();
   for (const QString& v : kMclViews)
     EXPECT_TRUE(test::matchesBaseline(w->grabView(v), "demo_" + v, kTolerance, &msg)) << msg.toStdString();
+  w->mapView()->set3d(true);  // View > Map in 3-D
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("map"), "demo_map_3d", kTolerance, &msg)) << msg.toStdString();
 }
 
 TEST(GuiDemo, LandmarkHistogramWithSlamMatchesBaseline) {
