@@ -1,6 +1,7 @@
 #include "main_window.h"
 
 #include <QAction>
+#include <QActionGroup>
 #include <QApplication>
 #include <QComboBox>
 #include <QDir>
@@ -73,7 +74,8 @@ MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, bool keepR
 MainWindow::~MainWindow() = default;
 
 QStringList MainWindow::viewNames() {
-  return {"window", "image", "assignment", "particles", "landmark-histogram", "map", "preview"};
+  return {"window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
+          "preview"};
 }
 
 const ParamSet& MainWindow::params() const { return panel_->params(); }
@@ -101,6 +103,8 @@ void MainWindow::buildUi() {
   depthView_ = new widgets::DepthHistogramView(views_);
   assignmentView_ = new widgets::AssignmentView(views_);
   correctionView_ = new widgets::SeriesView(views_);
+  correctionView_->setObjectName("correctionView");
+  correctionView_->setModel(correctionModel({}, -1));
   preview_ = new widgets::MotionPreviewView(views_);
   preview_->setObjectName("motionPreview");
   views_->addTab(preview_, "Motion preview");
@@ -114,8 +118,14 @@ void MainWindow::buildUi() {
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
   setCentralWidget(split);
+  // The assignment's rows are the image view's predictions, its columns the features.
   connect(assignmentView_, &widgets::AssignmentView::cellClicked, this,
           [this](int row, int col) { imageView_->selectPair(row, col); });
+  connect(imageView_, &widgets::ImageView::featureSelected, this, [this](int f) {
+    const auto& mp = imageView_->model().matched_prediction;
+    const int row = f >= 0 && static_cast<std::size_t>(f) < mp.size() ? mp[static_cast<std::size_t>(f)] : -1;
+    assignmentView_->selectCell(row, f);
+  });
 
   auto* pdock = new QDockWidget("Parameters", this);
   pdock->setObjectName("parametersDock");
@@ -217,6 +227,7 @@ void MainWindow::buildMenus() {
     else if (cur == particleView_) name = "particles";
     else if (cur == depthView_) name = "landmark-histogram";
     else if (cur == assignmentView_) name = "assignment";
+    else if (cur == correctionView_) name = "correction";
     else if (cur == preview_) name = "preview";
     if (!grabView(name).save(path, "PNG")) QMessageBox::warning(this, "Screenshot", "Cannot write " + path);
   });
@@ -226,9 +237,20 @@ void MainWindow::buildMenus() {
   connect(quit, &QAction::triggered, this, &QWidget::close);
 
   auto* view = menuBar()->addMenu("&View");
-  auto* cmp = view->addAction("Overlay the &nearest-neighbour matches");
-  cmp->setCheckable(true);
-  connect(cmp, &QAction::toggled, imageView_, &widgets::ImageView::setShowComparison);
+  // The image view's comparison overlay: none, nearest neighbour or ratio test.
+  auto* cmpGroup = new QActionGroup(this);
+  const std::pair<const char*, const char*> cmps[] = {
+      {"", "&No comparison overlay"}, {"nn", "Overlay the &nearest-neighbour matches"},
+      {"ratio", "Overlay the &ratio-test matches"}};
+  for (const auto& [matcher, label] : cmps) {
+    auto* a = view->addAction(label);
+    a->setCheckable(true);
+    a->setChecked(*matcher == 0);
+    cmpGroup->addAction(a);
+    const QString mt = matcher;
+    connect(a, &QAction::triggered, this, [this, mt] { setComparison(mt); });
+  }
+  view->addSeparator();
   auto* threeD = view->addAction("Map in &3-D");
   threeD->setCheckable(true);
   connect(threeD, &QAction::toggled, mapView_, &widgets::MapView::set3d);
@@ -318,12 +340,27 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   if (!dataset_ || !r) return;
   result_ = r;
   track_ = std::move(track);
-  imageView_->setModel(imageModel(*dataset_, *r));
+  imageView_->setModel(imageModel(*dataset_, *r, comparison()));
   bearingStrip_->setModel(bearingModel(*dataset_, *r));
   mapView_->setModel(mapModel(*dataset_, *r, *track_));
   particleView_->setModel(particleModel(*dataset_, *r, *track_));
   depthView_->setModel(depthModel(*r));
+  assignmentView_->setModel(assignmentModel(*r));
+  correctionView_->setModel(correctionModel(*track_, static_cast<long>(r->frame)));
   timeline_->setCurrent(static_cast<long>(r->frame));
+}
+
+Comparison MainWindow::comparison() const {
+  Comparison c;
+  c.matcher = comparison_.isEmpty() ? "nn" : comparison_.toStdString();
+  c.ratio = params().real("match_ratio");
+  return c;
+}
+
+void MainWindow::setComparison(const QString& matcher) {
+  comparison_ = matcher;
+  if (dataset_ && result_) imageView_->setModel(imageModel(*dataset_, *result_, comparison()));
+  imageView_->setShowComparison(!matcher.isEmpty());
 }
 
 void MainWindow::onFailed(const QString& msg) {
@@ -462,6 +499,7 @@ QImage MainWindow::grabView(const QString& view) {
   if (view == "particles") return grabTab(particleView_);
   if (view == "landmark-histogram") return grabTab(depthView_);
   if (view == "map") return grabTab(mapView_);
+  if (view == "correction") return grabTab(correctionView_);
   if (view == "preview") return grabTab(preview_);
   return grab().toImage();
 }
