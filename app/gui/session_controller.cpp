@@ -2,6 +2,7 @@
 
 #include <QCoreApplication>
 #include <QMetaObject>
+#include <QTimer>
 
 #include "monoscope/error.h"
 #include "monoscope/estimators.h"
@@ -35,6 +36,7 @@ class SessionWorker : public QObject {
       dataset_ = ds;
       emit opened(ds, QString::fromStdString(dir));
       emitResult(session_->seek(0));
+      scheduleAhead();
     } catch (const std::exception& e) {
       emit failed(QString::fromStdString(e.what()));
     }
@@ -47,6 +49,7 @@ class SessionWorker : public QObject {
       const auto total = static_cast<long>(session_->frameCount());
       k = std::max(0L, std::min(k, total - 1));
       emitResult(session_->seek(static_cast<std::size_t>(k), progressFn("seeking")));
+      scheduleAhead();
     } catch (const std::exception& e) {
       emit failed(QString::fromStdString(e.what()));
     }
@@ -56,6 +59,9 @@ class SessionWorker : public QObject {
     Busy b(this);
     if (!session_) return;
     try {
+      // Back to the frame on screen first: a background run may have moved the session ahead,
+      // and "from the current frame" means the frame the user sees.
+      if (shown_ >= 0) session_->seek(static_cast<std::size_t>(shown_));
       // Another estimator or other session settings: a new session, run to the same frame.
       const SessionParams now = SessionParams::fromParams(session_->params());
       const SessionParams next = SessionParams::fromParams(p);
@@ -66,11 +72,13 @@ class SessionWorker : public QObject {
         auto s = makeSession(dataset_, p);
         session_ = std::move(s);
         emitResult(session_->seek(static_cast<std::size_t>(at), progressFn("re-running")));
+        scheduleAhead();
         return;
       }
       emitResult(session_->setParams(p, fromStart ? Session::Rerun::FromStart
                                                   : Session::Rerun::FromCurrentFrame,
                                      progressFn("re-running")));
+      scheduleAhead();
     } catch (const std::exception& e) {
       emit failed(QString::fromStdString(e.what()));
     }
@@ -84,6 +92,27 @@ class SessionWorker : public QObject {
   void busyChanged(bool busy);
 
  private:
+  // Background prefetch (session_prefetch): while no request is queued, compute the next
+  // kAheadChunk frames past the computed prefix, without showing them; each chunk is a separate
+  // event, so a request waits at most one chunk. The session's snapshots then cover the whole
+  // computed part, and any later seek re-runs at most session_snapshot_every frames.
+  static constexpr std::size_t kAheadChunk = 10;
+  void scheduleAhead() {
+    if (!session_ || !SessionParams::fromParams(session_->params()).session_prefetch) return;
+    QTimer::singleShot(0, this, [this] { ahead(); });
+  }
+  void ahead() {
+    if (!session_ || pending_->load() > 0 || cancel_->load()) return;
+    const std::size_t from = session_->computedPrefix();
+    if (from >= session_->frameCount()) return;
+    try {
+      session_->seek(std::min(from + kAheadChunk, session_->frameCount()) - 1,
+                     [this](std::size_t, std::size_t) { return pending_->load() == 0 && !cancel_->load(); });
+    } catch (const std::exception&) {
+      return;  // the next request reports the problem
+    }
+    scheduleAhead();
+  }
   struct Busy {
     explicit Busy(SessionWorker* w) : w_(w) {
       w_->cancel_->store(false);
@@ -111,6 +140,7 @@ class SessionWorker : public QObject {
     if (!r && session_) r = session_->result();  // cancelled: show where we stopped
     if (!r) return;
     auto track = std::make_shared<std::vector<FrameSummary>>(session_->summaries(r->frame));
+    shown_ = static_cast<long>(r->frame);
     emit resultReady(std::move(r), std::move(track));
   }
 
@@ -118,6 +148,7 @@ class SessionWorker : public QObject {
   std::shared_ptr<std::atomic<int>> pending_;
   std::shared_ptr<const Dataset> dataset_;
   std::unique_ptr<Session> session_;
+  long shown_ = -1;  // the frame of the last result emitted (the one on screen)
 };
 
 SessionController::SessionController(QObject* parent)

@@ -140,6 +140,12 @@ std::shared_ptr<const FrameResult> Session::seek(std::size_t k, const ProgressCa
   return currentResult_;
 }
 
+std::size_t Session::computedPrefix() const {
+  std::size_t k = 0;
+  while (k < computed_.size() && computed_[k]) ++k;
+  return k;
+}
+
 std::shared_ptr<const FrameResult> Session::next() {
   if (current_ + 1 >= static_cast<long>(frameCount())) return nullptr;
   return seek(static_cast<std::size_t>(current_ + 1));

@@ -104,6 +104,29 @@ TEST(Session, BackwardSeekReRunsOnlyFromTheNearestSnapshot) {
   EXPECT_EQ(s.stats().frames_stepped - before, 6u);
 }
 
+// What the GUI's background prefetch relies on: the computed prefix grows with the frames
+// computed, shrinks when a parameter change invalidates the future, and once the whole log is
+// computed a seek anywhere re-runs at most snapshot_every frames.
+TEST(Session, ComputedPrefixAndSeeksAfterAFullPass) {
+  SessionOptions o;
+  o.snapshot_every = 10;
+  o.max_cached_results = 1;
+  Session s(std::make_unique<WalkFilter>(200), params(0.2), o);
+  EXPECT_EQ(s.computedPrefix(), 0u);
+  s.seek(49);
+  EXPECT_EQ(s.computedPrefix(), 50u);
+  for (std::size_t k = 59; k < 200; k += 10) s.seek(k);  // the prefetch's chunks
+  EXPECT_EQ(s.computedPrefix(), 200u);
+  for (std::size_t k : {199u, 3u, 120u, 57u, 188u}) {
+    const auto before = s.stats().frames_stepped;
+    s.seek(k);
+    EXPECT_LE(s.stats().frames_stepped - before, 10u) << k;
+  }
+  s.seek(80);
+  s.setParams(params(0.3), Session::Rerun::FromCurrentFrame);
+  EXPECT_EQ(s.computedPrefix(), 81u);
+}
+
 TEST(Session, MemoryStaysBoundedOnLongLogs) {
   SessionOptions o;
   o.snapshot_every = 5;

@@ -25,7 +25,10 @@
   INT(session_snapshot_every, 10, 1, 100000, "frames",                                          \
       "Session: frames between filter snapshots (stepping back re-runs at most this many)")    \
   INT(session_cached_results, 2000, 1, 1000000, "frames",                                       \
-      "Session: per-frame results kept for instant revisits (memory bound)")
+      "Session: per-frame results kept for instant revisits (memory bound)")                   \
+  BOOL(session_prefetch, true,                                                                  \
+       "Session (GUI): compute ahead to the end of the log in the background while idle, so "   \
+       "that seeking anywhere costs at most session_snapshot_every steps")
 
 namespace monoscope {
 

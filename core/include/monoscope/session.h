@@ -115,6 +115,10 @@ class Session {
   // series the views draw. Kept for every frame, independent of the result cache.
   std::vector<FrameSummary> summaries(std::size_t upTo) const;
   std::vector<std::pair<std::size_t, Pose2>> estimateTrack(std::size_t upTo) const;
+  // How many frames from frame 0 on are computed under the current parameter history (the
+  // first frame not yet computed; frameCount() when all are). Seeking anywhere below it costs
+  // at most snapshot_every steps.
+  std::size_t computedPrefix() const;
   // The last frame whose time is <= t (0 if t is before the first frame).
   std::size_t frameAtTime(double t) const;
 
