@@ -9,6 +9,7 @@
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
 #include "monoscope/localization.h"
+#include "monoscope/odometry_correction.h"
 
 namespace monoscope::cli {
 namespace {
@@ -56,8 +57,13 @@ int runLocalize(const Args& a) {
   double se = 0.0;
   long ne = 0, pairs = 0, correct = 0;
   std::size_t lastPct = 101;
+  OdometryCorrectionRun odo;
   while (!loc.done()) {
     const MclFrameResult r = loc.step();
+    if (r.odometry_correction.enabled) {
+      odo.t.push_back(r.t);
+      odo.results.push_back(r.odometry_correction);
+    }
     const Pose2& m = r.estimate.mean;
     const double th = thetaFromBeta(m.beta);
     tum << r.t << ' ' << m.x << ' ' << m.y << " 0 0 0 " << std::sin(th / 2) << ' '
@@ -85,6 +91,7 @@ int runLocalize(const Args& a) {
   }
   std::cerr << "\n";
   p.save((out / "params.json").string());
+  if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
   if (!tum || !csv) throw Error(out.string() + ": write failed");
   if (ne) {
     std::fprintf(stdout, "frames %zu  position RMSE %.4f m", n, std::sqrt(se / double(ne)));
@@ -111,6 +118,8 @@ Command makeCommand() {
       "(tracking) or, with --global, from particles spread over the map. Writes into DIR:\n"
       "  trajectory.tum  the estimate per frame (TUM: t x y z qx qy qz qw, yaw = beta + pi/2)\n"
       "  frames.csv      N_eff, particle count, pairs, error and timing per frame\n"
+      "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
+      "                  objective per frame (docs/odometry.md)\n"
       "  params.json     the parameters used\n"
       "and prints the position RMSE when the log has ground truth. Progress goes to stderr.\n"
       "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N; the tuned parameters are in\n"

@@ -11,6 +11,7 @@
 #include "monoscope/error.h"
 #include "monoscope/evaluation.h"
 #include "monoscope/localization.h"
+#include "monoscope/odometry_correction.h"
 #include "monoscope/slam.h"
 
 namespace monoscope::cli {
@@ -60,7 +61,12 @@ int runSlamCommand(const Args& a) {
          "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms\n";
   const std::size_t n = d.size();
   std::size_t lastPct = 101;
+  OdometryCorrectionRun odo;
   const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
+    if (r.odometry_correction.enabled) {
+      odo.t.push_back(r.time_s);
+      odo.results.push_back(r.odometry_correction);
+    }
     const Pose2& m = r.estimate;
     csv << r.frame << ',' << r.time_s << ',' << m.x << ',' << m.y << ',' << m.beta << ','
         << r.best_pose.x << ',' << r.best_pose.y << ',' << r.best_pose.beta << ',' << r.n_eff
@@ -78,6 +84,7 @@ int runSlamCommand(const Args& a) {
   std::cerr << "\n";
   writeTumTrajectory((out / "best.tum").string(), sum.best_path);
   writeTumTrajectory((out / "mean.tum").string(), sum.mean_track);
+  if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
   {
     std::ofstream m = openOut(out / "map.txt");
     m << "# monoscope slam map (best particle): id x y z cxx cxy cxz cyy cyz czz observations\n";
@@ -121,6 +128,8 @@ Command makeCommand() {
       "  mean.tum     the weighted-mean pose per frame (TUM)\n"
       "  map.txt      the best particle's landmarks with covariances\n"
       "  frames.csv   N_eff, landmark and candidate counts, timing per frame\n"
+      "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
+      "               objective per frame (docs/odometry.md)\n"
       "  params.json  the parameters used\n"
       "and prints the aligned ATE and the median landmark error when the log has ground truth.\n"
       "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N --params eval/slam_mrclam.json\n"

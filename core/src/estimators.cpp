@@ -65,6 +65,7 @@ class MclEstimator final : public SteppableFilter {
     r->metrics = {{"neff_ratio", r->mcl.n_eff_ratio},
                   {"particles", static_cast<double>(r->mcl.particle_count)},
                   {"matched", static_cast<double>(r->mcl.pairs.size())}};
+    appendOdometryMetrics(r->mcl.odometry_correction, &r->metrics);
     return r;
   }
   std::shared_ptr<const FilterState> snapshot() const override {

@@ -9,6 +9,7 @@
 #include "monoscope/localization.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
+#include "monoscope/odometry_correction.h"
 #include "monoscope/preview.h"
 #include "monoscope/simulator.h"
 #include "monoscope/slam.h"
@@ -38,6 +39,7 @@ const ParamTable& ParamTable::global() {
       FeaturesOptions::paramModule(),
       SurfOptions::paramModule(),
       MatchOptions::paramModule(),
+      OdometryCorrectionOptions::paramModule(),
       MclOptions::paramModule(),
       SlamOptions::paramModule(),
       SessionParams::paramModule(),

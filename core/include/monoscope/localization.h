@@ -3,7 +3,9 @@
 // THE FILTER (MclFilter) holds particles (x, y, beta) with log-weights:
 // * Motion: MotionModel::propagate (motion.h) on the particle array, in steps of at most
 //   mcl_step_max_s, the odometry read at t - mcl_odom_delay_s and its FSR components scaled by
-//   mcl_odom_scale_for / mcl_odom_scale_rot (MRCLAM's odometry is the COMMANDED velocity: the
+//   mcl_odom_scale_for / mcl_odom_scale_rot, or, with odometry_correction on, its rotation
+//   corrected by the online estimate instead of mcl_odom_scale_rot (odometry_correction.h;
+//   fed with the matched bearings and the delayed odometry) (MRCLAM's odometry is the COMMANDED velocity: the
 //   Vicon track follows it about 0.2 s late, at about 0.9 of the speed and 0.8 of the turn
 //   rate; docs/localization.md). A random walk of mcl_time_sigma_xy / mcl_time_sigma_beta per
 //   square root of a second is added on top: commanded motion is not executed motion, even
@@ -76,6 +78,7 @@
 #include "monoscope/geometry.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
+#include "monoscope/odometry_correction.h"
 #include "monoscope/params.h"
 #include "monoscope/rng.h"
 
@@ -171,6 +174,7 @@ struct MclState {
   Pose2 odom;                   // odometry pose at t - mcl_odom_delay_s
   std::size_t next_frame = 0;   // the frame the localizer processes next
   bool initialized = false;
+  OdometryCorrectorState odo;   // odometry correction (odometry_correction.h)
 };
 
 // One bearing observation matched to a landmark (the input of the bearing update).
@@ -227,6 +231,8 @@ struct MclFrameResult {
   MclEstimate estimate;
   std::optional<Pose2> ground_truth;
   MclTiming timing;
+  // The odometry correction's estimate after this frame (enabled = odometry_correction on).
+  OdometryCorrectionResult odometry_correction;
   // Camera logs only (all empty for bearing-only logs): the frame's features and the matcher's
   // full result, for the image and assignment views. match.cost is rows = candidate landmarks
   // x columns = keypoints; match_input keeps the predictions (predicted_px, innovation_cov_px2)
@@ -342,6 +348,7 @@ class MclLocalizer {
   bool keepParticles_ = false;
   std::vector<double> frameT_;
   std::vector<Pose2> frameOdom_;
+  OdometryCorrector corrector_;
 };
 
 // A synthetic bearing-only log (MemoryDataset) for the demo, tests and benchmarks: a robot

@@ -77,6 +77,7 @@
 #include "monoscope/dataset.h"
 #include "monoscope/geometry.h"
 #include "monoscope/motion.h"
+#include "monoscope/odometry_correction.h"
 #include "monoscope/params.h"
 #include "monoscope/rng.h"
 #include "monoscope/session.h"
@@ -211,6 +212,7 @@ struct SlamState {
   Pose2 odom;
   std::size_t next_frame = 0;
   bool initialized = false;
+  OdometryCorrectorState odo;  // odometry correction (odometry_correction.h)
 };
 
 struct SlamEstimate {
@@ -250,6 +252,9 @@ struct SlamFrameResult : FrameResult {
   int observations = 0;
   std::optional<Pose2> ground_truth;
   SlamTiming timing;
+  // The odometry correction's estimate after this frame (enabled = odometry_correction on);
+  // also in metrics as odo_turn_scale, odo_drift_rad_per_m, odo_objective when on.
+  OdometryCorrectionResult odometry_correction;
 };
 
 // The filter proper, independent of any log.
@@ -323,6 +328,7 @@ class SlamRunner final : public SteppableFilter {
   BearingSensor sensor_;
   std::vector<double> frameT_;
   std::vector<Pose2> frameOdom_;
+  OdometryCorrector corrector_;
 };
 
 // A whole run, for the CLI, tests and docs.

@@ -107,7 +107,9 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
       o_(MclOptions::fromParams(p)),
       match_(MatchOptions::fromParams(p)),
       filter_(o_, MotionOptions::fromParams(p), p.seed()),
-      global_(global) {
+      global_(global),
+      corrector_(OdometryCorrectionOptions::fromParams(p),
+                 d.bearingSensor() ? *d.bearingSensor() : BearingSensor{}) {
   if (d.empty()) throw Error("localize: the dataset '" + d.name() + "' has no frames");
   if (!d.landmarks() || d.landmarks()->empty())
     throw Error("localize: the dataset '" + d.name() + "' has no landmark map");
@@ -143,9 +145,14 @@ void MclLocalizer::propagateTo(double t) {
     const double t1 = std::min(t, s.t + o_.mcl_step_max_s);
     const Pose2 o1 = odometryAt(t1);
     FsrStep st = decomposeFsr(s.odom, o1);
+    double rotScale = o_.mcl_odom_scale_rot;
+    if (corrector_.enabled()) {  // the estimate replaces the fixed rotation factor
+      st = s.odo.model.correct(st);
+      rotScale = 1.0;
+    }
     const Pose2 scaled = s.odom.compose(st.side_m * o_.mcl_odom_scale_for,
                                         st.forward_m * o_.mcl_odom_scale_for,
-                                        st.rot_rad * o_.mcl_odom_scale_rot);
+                                        st.rot_rad * rotScale);
     filter_.predict(s.odom, scaled, t1 - s.t);
     s.odom = o1;
     s.t = t1;
@@ -172,6 +179,7 @@ MclFrameResult MclLocalizer::step() {
     s.odom = odometryAt(f.t);
     s.initialized = true;
     s.next_frame = keep.next_frame;
+    s.odo = corrector_.initialState();
   }
 
   // Observations in groups of equal time, each processed at its own time.
@@ -263,11 +271,18 @@ MclFrameResult MclLocalizer::step() {
       res.pairs.push_back(pairs[q]);
     }
     for (const auto& b : z) injectFrom.push_back(b);
+    if (corrector_.enabled()) {
+      std::vector<OdometrySighting> seen;
+      for (const auto& q : pairs) seen.push_back({q.landmark_id, q.measured});
+      corrector_.add(s.odo, obs[g].t, odometryAt(obs[g].t), seen);
+    }
     if (!z.empty()) res.updated = true;
     g = h;
   }
   auto t0 = Clock::now();
   propagateTo(f.t);
+  if (corrector_.enabled()) corrector_.endFrame(s.odo, f.t, odometryAt(f.t));
+  res.odometry_correction = OdometryCorrector::result(s.odo, corrector_.enabled());
   res.timing.predict_ms += msSince(t0);
 
   if (keepParticles_) {

@@ -483,7 +483,9 @@ struct SlamFilterState final : FilterState {
 
 SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
     : data_(d), o_(SlamOptions::fromParams(p)),
-      filter_(o_, MotionOptions::fromParams(p), p.seed()) {
+      filter_(o_, MotionOptions::fromParams(p), p.seed()),
+      corrector_(OdometryCorrectionOptions::fromParams(p),
+                 d.bearingSensor() ? *d.bearingSensor() : BearingSensor{}) {
   if (d.empty()) throw Error(d.name() + ": the log has no frames");
   if (!d.bearingSensor())
     throw Error(d.name() + ": SLAM needs bearing observations; this log has none");
@@ -499,11 +501,13 @@ SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
 void SlamRunner::reset(const ParamSet& p) {
   o_ = SlamOptions::fromParams(p);
   filter_ = SlamFilter(o_, MotionOptions::fromParams(p), p.seed());
+  corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
 }
 
 void SlamRunner::setParams(const ParamSet& p) {
   o_ = SlamOptions::fromParams(p);
   filter_.setOptions(o_, MotionOptions::fromParams(p));
+  corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
 }
 
 std::shared_ptr<const FilterState> SlamRunner::snapshot() const {
@@ -541,10 +545,15 @@ void SlamRunner::propagateTo(double t) {
   while (s.t < t) {
     const double t1 = std::min(t, s.t + o_.slam_step_max_s);
     const Pose2 o1 = odometryAt(t1);
-    const FsrStep st = decomposeFsr(s.odom, o1);
+    FsrStep st = decomposeFsr(s.odom, o1);
+    double rotScale = o_.slam_odom_scale_rot;
+    if (corrector_.enabled()) {  // the estimate replaces the fixed rotation factor
+      st = s.odo.model.correct(st);
+      rotScale = 1.0;
+    }
     const Pose2 scaled = s.odom.compose(st.side_m * o_.slam_odom_scale_for,
                                         st.forward_m * o_.slam_odom_scale_for,
-                                        st.rot_rad * o_.slam_odom_scale_rot);
+                                        st.rot_rad * rotScale);
     filter_.predict(s.odom, scaled, t1 - s.t);
     s.odom = o1;
     s.t = t1;
@@ -566,6 +575,7 @@ SlamFrameResult SlamRunner::stepNext() {
     s.t = f.t;
     s.odom = odometryAt(f.t);
     s.initialized = true;
+    s.odo = corrector_.initialState();
   }
   const auto& obs = f.bearings;
   res.observations = static_cast<int>(obs.size());
@@ -580,6 +590,11 @@ SlamFrameResult SlamRunner::stepNext() {
     std::vector<std::pair<double, int>> z;
     for (std::size_t j = g; j < h; ++j) z.emplace_back(obs[j].bearing_rad, obs[j].landmark_id);
     auto pairs = filter_.observe(z, sensor_, &res.converged_ids);
+    if (corrector_.enabled()) {
+      std::vector<OdometrySighting> seen;
+      for (const auto& [bearing, id] : z) seen.push_back({id, bearing});
+      corrector_.add(s.odo, obs[g].t, odometryAt(obs[g].t), seen);
+    }
     for (auto& p : pairs) {
       p.observation += static_cast<int>(g);
       res.pairs.push_back(p);
@@ -589,6 +604,8 @@ SlamFrameResult SlamRunner::stepNext() {
   }
   auto t0 = Clock::now();
   propagateTo(f.t);
+  if (corrector_.enabled()) corrector_.endFrame(s.odo, f.t, odometryAt(f.t));
+  res.odometry_correction = OdometryCorrector::result(s.odo, corrector_.enabled());
   res.timing.predict_ms += msSince(t0);
   filter_.recordPaths(f.t);
 
@@ -619,6 +636,7 @@ SlamFrameResult SlamRunner::stepNext() {
   res.metrics = {{"neff_ratio", res.n_eff_ratio},
                  {"landmarks", static_cast<double>(res.landmark_count)},
                  {"candidates", static_cast<double>(res.candidate_count)}};
+  appendOdometryMetrics(res.odometry_correction, &res.metrics);
   return res;
 }
 

@@ -1,0 +1,244 @@
+// Monoscope: online correction of biased odometry rotation from bearing observations.
+//
+// THE MODEL (OdometryErrorModel). Wheeled odometry's usual fault is systematic rotation error.
+// One odometry step in FSR terms (motion.h: forward, side, rot, in the frame of the previous
+// odometry pose) is modelled as
+//     rot_odom = s * rot_true + d * |forward|
+// with s the TURN SCALE (CARMEN's default motion model: 0.9638) and d the rotational DRIFT per
+// metre travelled (rad/m); the translation is taken as measured. The correction of a step is
+//     rot_true = (rot_odom - d * |forward|) / s.
+// This is exactly the bias the simulator injects (simulator.h: sim_turn_scale,
+// sim_drift_rad_per_m). The parameters are a small vector (OdometryErrorModel::vector(),
+// fromVector(), kNames) so a further parameter (say a translation scale) is one more entry in
+// kNames, in the vector and in correct().
+//
+// THE OBJECTIVE (map-free, so the same code serves MCL and SLAM). The corrector keeps a sliding
+// WINDOW of the last odometry_window_s seconds of log time: one entry per observation time, each
+// with the raw odometry pose (as the filter reads it, i.e. after the filter's odometry delay)
+// and the (landmark id, bearing) pairs seen then. For a parameter vector theta = (s, d):
+//   1. the window's poses are integrated from the corrected odometry steps, starting at the
+//      window's first entry at the origin (the gauge: the objective does not depend on where
+//      the window starts);
+//   2. every landmark id with at least odometry_min_sightings sightings in the window, whose
+//      rays spread by at least odometry_min_parallax_rad, is triangulated from its bearing rays
+//      by linear least squares (the point minimising the sum of squared perpendicular distances
+//      to the rays): the landmark positions are eliminated (variable projection);
+//   3. each sighting's residual is r = wrapPi(measured bearing - bearing of the triangulated
+//      point from the integrated pose);
+//   4. F(theta) = sum over sightings of huber(r) with threshold odometry_huber_rad
+//      (huber(r) = r^2 for |r| <= k, 2k|r| - k^2 beyond: wrong bearings and near-degenerate
+//      triangulations count linearly), plus the PRIOR (theta - theta_p)^T H_p (theta - theta_p)
+//      that carries the past windows.
+// WHY A SHORT WINDOW AND A PRIOR: odometry noise makes the integrated heading a random walk that
+// the two-parameter model cannot explain; over a long window it biases the fit (measured: with
+// a 60 s window the turn scale wanders by 0.5-1%). A short window (20 s) keeps that walk small;
+// in one window on a path of nearly constant curvature s and d are almost interchangeable
+// (both turn the heading in proportion to the distance), so the windows' information is
+// accumulated: every odometry_window_s of log time the current solve is COMMITTED,
+// theta_p = theta and H_p = odometry_memory * (J^T W J + H_p) (J: the residuals' Jacobian,
+// W: the Huber weights), i.e. recursive least squares over consecutive windows with
+// exponential forgetting (odometry_memory = 1: none). The windows overlap the committed data
+// until they have slid past it, so the most recent window counts up to twice.
+// The landmarks used and the sightings' Huber weights are chosen at the start of each solve
+// (from the current estimate) and kept during it, so F is smooth in theta.
+//
+// THE SOLVER: Gauss-Newton (iteratively reweighted for Huber) with Levenberg damping, starting
+// from the current estimate. The Jacobian of the residuals by central differences (steps
+// 1e-6 in s, 1e-7 rad/m in d). A step is accepted when it lowers F; else the damping grows
+// tenfold and the step is retried (at most 8 times). STOPPING RULE: stop after
+// odometry_max_iterations accepted steps, or when a step changes s by less than
+// odometry_tolerance and d by less than odometry_tolerance rad/m, or when no damped step lowers
+// F. After each solve, the commit rule above. The estimate is clamped to s in [0.5, 2], |d| <= 0.5 rad/m. A solve runs every
+// odometry_update_every frames once the window holds at least odometry_min_landmarks usable
+// landmarks; otherwise the estimate is kept.
+//
+// DETERMINISM: no randomness at all; the landmark ids are processed in increasing order.
+//
+// HOW IT IS APPLIED (localization.h, slam.h): with odometry_correction on, each odometry step
+// fed to the motion model is corrected with the current estimate; the estimate then REPLACES
+// the fixed rotation factor (mcl_odom_scale_rot / slam_odom_scale_rot is ignored: it estimates
+// the same thing, as 1/s); the translation factor (mcl_odom_scale_for) still applies. The
+// corrector's state is part of MclState / SlamState, so snapshots restore it exactly.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <deque>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "monoscope/camera.h"
+#include "monoscope/dataset.h"
+#include "monoscope/geometry.h"
+#include "monoscope/motion.h"
+#include "monoscope/params.h"
+
+#define MONOSCOPE_ODOMETRY_PARAMS(REAL, INT, BOOL, CHOICE)                                     \
+  BOOL(odometry_correction, false,                                                              \
+       "Odometry correction: estimate the turn scale and drift from the bearings and correct " \
+       "the odometry before the motion model (localize and slam; on|off)")                     \
+  REAL(odometry_window_s, 20.0, 1.0, 3600.0, "s",                                               \
+       "Odometry correction: length of the sliding window of observations, log time")          \
+  INT(odometry_min_sightings, 3, 2, 100000, "",                                                 \
+      "Odometry correction: sightings of a landmark in the window for it to be triangulated")  \
+  REAL(odometry_min_parallax_rad, 0.05, 0.0, 3.0, "rad",                                        \
+       "Odometry correction: smallest spread of a landmark's bearing rays for it to be used")  \
+  INT(odometry_min_landmarks, 3, 1, 100000, "",                                                 \
+      "Odometry correction: usable landmarks in the window before the estimate is updated")   \
+  INT(odometry_update_every, 1, 1, 100000, "",                                                  \
+      "Odometry correction: frames between two solves")                                       \
+  INT(odometry_max_iterations, 5, 1, 1000, "",                                                  \
+      "Odometry correction: largest number of accepted Gauss-Newton steps per solve")          \
+  REAL(odometry_tolerance, 1e-6, 0.0, 1.0, "",                                                  \
+       "Odometry correction: a solve stops when a step changes s and d (rad/m) by less")       \
+  REAL(odometry_huber_rad, 0.02, 1e-5, 3.0, "rad",                                              \
+       "Odometry correction: Huber threshold on a bearing residual")                           \
+  REAL(odometry_memory, 1.0, 0.0, 1.0, "",                                                      \
+       "Odometry correction: factor on the accumulated information at each commit (1 = keep "  \
+       "all past windows, 0 = the window alone)")                                              \
+  REAL(odometry_init_turn_scale, 1.0, 0.5, 2.0, "",                                             \
+       "Odometry correction: initial turn scale s (odometry rotation = s x true rotation)")    \
+  REAL(odometry_init_drift_rad_per_m, 0.0, -0.5, 0.5, "rad/m",                                  \
+       "Odometry correction: initial rotational drift per metre travelled")
+
+namespace monoscope {
+
+struct OdometryCorrectionOptions {
+  MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_ODOMETRY_PARAMS)
+
+  static ParamModule paramModule();
+  static OdometryCorrectionOptions fromParams(const ParamSet& p);
+  void toParams(ParamSet* p) const;
+  bool IsValid(std::string* why) const;
+};
+
+// The odometry error model: rot_odom = turn_scale * rot_true + drift_rad_per_m * |forward|.
+struct OdometryErrorModel {
+  static constexpr int kSize = 2;
+  using Vector = Eigen::Matrix<double, kSize, 1>;
+  static const std::array<const char*, kSize> kNames;  // "turn_scale", "drift_rad_per_m"
+
+  double turn_scale = 1.0;
+  double drift_rad_per_m = 0.0;
+
+  Vector vector() const { return Vector(turn_scale, drift_rad_per_m); }
+  static OdometryErrorModel fromVector(const Vector& v) { return {v(0), v(1)}; }
+
+  // The true step from a measured one, and the measured step from a true one (the bias).
+  FsrStep correct(const FsrStep& measured) const;
+  FsrStep bias(const FsrStep& truth) const;
+  // The pose reached from `from` by the corrected step odomPrev -> odomCur.
+  Pose2 apply(const Pose2& from, const Pose2& odomPrev, const Pose2& odomCur) const;
+};
+
+// Corrects a whole odometry track: poses[0] is kept, each later step corrected.
+std::vector<Pose2> correctTrack(const std::vector<Pose2>& odometry, const OdometryErrorModel& m);
+
+// One sighting: a landmark id and its bearing (rad, BearingSensor's convention).
+struct OdometrySighting {
+  int id = -1;
+  double bearing_rad = 0.0;
+};
+
+// One window entry: an observation time, the raw odometry pose then, what was seen.
+struct OdometryWindowEntry {
+  double t = 0.0;
+  Pose2 odom;
+  std::vector<OdometrySighting> sightings;
+};
+
+// The corrector's whole state: a copyable value (part of MclState / SlamState).
+struct OdometryCorrectorState {
+  OdometryErrorModel model;
+  std::deque<OdometryWindowEntry> window;
+  Eigen::Matrix2d info = Eigen::Matrix2d::Zero();  // J^T W J of the last solve (window only)
+  OdometryErrorModel::Vector prior_model = OdometryErrorModel::Vector(1.0, 0.0);  // theta_p
+  Eigen::Matrix2d prior_info = Eigen::Matrix2d::Zero();                           // H_p
+  double last_commit_t = 0.0;  // log time of the last commit (or of the first frame)
+  bool started = false;        // a frame has been seen
+  double objective = 0.0;     // F at the estimate after the last solve (rad^2)
+  int used_sightings = 0;     // sightings in the last solve's objective
+  int used_landmarks = 0;     // landmarks triangulated in the last solve
+  int iterations = 0;         // accepted steps in the last solve
+  std::size_t frames = 0;     // frames seen (for odometry_update_every)
+  bool solved = false;        // at least one solve so far
+};
+
+// What the per-frame results carry.
+struct OdometryCorrectionResult {
+  bool enabled = false;
+  double turn_scale = 1.0;
+  double drift_rad_per_m = 0.0;
+  double objective = 0.0;
+  int window_sightings = 0;
+  int window_landmarks = 0;
+  int iterations = 0;
+};
+
+// Appends ("odo_turn_scale", s), ("odo_drift_rad_per_m", d), ("odo_objective", F) to a frame's
+// metrics (session.h) when r.enabled; nothing otherwise. The GUI plots them by these names.
+void appendOdometryMetrics(const OdometryCorrectionResult& r,
+                           std::vector<std::pair<std::string, double>>* metrics);
+
+// The window's objective for one parameter vector (for tests and the GUI).
+struct OdometryObjective {
+  double value = 0.0;         // sum of huber(r) (rad^2), without the prior
+  int sightings = 0;
+  int landmarks = 0;
+  std::vector<double> residuals_rad;
+};
+
+class OdometryCorrector {
+ public:
+  // Throws Error naming the parameter and its rule when the options are invalid.
+  OdometryCorrector(const OdometryCorrectionOptions& o, const BearingSensor& sensor);
+
+  const OdometryCorrectionOptions& options() const { return o_; }
+  bool enabled() const { return o_.odometry_correction; }
+  // The state before any frame: the initial estimate, an empty window.
+  OdometryCorrectorState initialState() const;
+
+  // Adds the sightings of one instant with the raw odometry pose at that instant; drops
+  // entries older than the window. Sightings with id < 0 are ignored.
+  void add(OdometryCorrectorState& s, double t, const Pose2& odom,
+           const std::vector<OdometrySighting>& z) const;
+  // Ends a frame: adds the frame's odometry pose (so the path between observations is
+  // integrated) and solves when due. Returns whether it solved.
+  bool endFrame(OdometryCorrectorState& s, double t, const Pose2& odom) const;
+  // One solve from the current estimate (the stopping rule at the top).
+  void solve(OdometryCorrectorState& s) const;
+
+  // The window's objective at model m (the landmark selection made at m itself).
+  OdometryObjective objective(const std::deque<OdometryWindowEntry>& window,
+                              const OdometryErrorModel& m) const;
+
+  static OdometryCorrectionResult result(const OdometryCorrectorState& s, bool enabled);
+
+ private:
+  OdometryCorrectionOptions o_;
+  BearingSensor sensor_;
+};
+
+// The odometry pose at time tq (s) from per-frame times and poses: linear between the two
+// frames around tq (heading along the short arc), clamped at the ends. times ascending.
+Pose2 interpolateOdometry(const std::vector<double>& times, const std::vector<Pose2>& odom,
+                          double tq);
+
+// The corrector alone over a bearing log (no filter): per frame, its sightings with the
+// odometry at each observation's time minus odom_delay_s, then endFrame at the frame's time.
+// One result per frame (the estimate after that frame), with its time. Observations without a
+// landmark id are ignored. Throws Error when the log has no bearing sensor.
+struct OdometryCorrectionRun {
+  std::vector<double> t;
+  std::vector<OdometryCorrectionResult> results;
+};
+// Writes a run as CSV: t,turn_scale,drift_rad_per_m,objective,window_sightings,
+// window_landmarks,iterations (one line per frame). Throws Error naming the file on failure.
+void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run);
+OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorrectionOptions& o,
+                                            double odom_delay_s = 0.0);
+
+}  // namespace monoscope

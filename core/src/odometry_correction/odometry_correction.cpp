@@ -1,0 +1,389 @@
+// Odometry correction: the error model, the window objective, the damped Gauss-Newton solve.
+#include "monoscope/odometry_correction.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include <Eigen/Dense>
+
+#include "monoscope/error.h"
+
+namespace monoscope {
+
+const std::array<const char*, OdometryErrorModel::kSize> OdometryErrorModel::kNames = {
+    "turn_scale", "drift_rad_per_m"};
+
+ParamModule OdometryCorrectionOptions::paramModule() {
+  return {"odometry", "Odometry correction",
+          MONOSCOPE_PARAM_DEFS(MONOSCOPE_ODOMETRY_PARAMS, "odometry"), {}};
+}
+
+OdometryCorrectionOptions OdometryCorrectionOptions::fromParams(const ParamSet& p_) {
+  OdometryCorrectionOptions o_;
+  MONOSCOPE_READ_PARAMS(MONOSCOPE_ODOMETRY_PARAMS)
+  return o_;
+}
+
+void OdometryCorrectionOptions::toParams(ParamSet* p) const {
+  ParamSet& p_ = *p;
+  const OdometryCorrectionOptions& o_ = *this;
+  MONOSCOPE_WRITE_PARAMS(MONOSCOPE_ODOMETRY_PARAMS)
+}
+
+bool OdometryCorrectionOptions::IsValid(std::string* why_) const {
+  const OdometryCorrectionOptions& o_ = *this;
+  MONOSCOPE_VALIDATE_FIELDS(MONOSCOPE_ODOMETRY_PARAMS)
+  return true;
+}
+
+// ---------------------------------------------------------------- model
+
+FsrStep OdometryErrorModel::correct(const FsrStep& m) const {
+  FsrStep t = m;
+  t.rot_rad = (m.rot_rad - drift_rad_per_m * std::fabs(m.forward_m)) / turn_scale;
+  return t;
+}
+
+FsrStep OdometryErrorModel::bias(const FsrStep& t) const {
+  FsrStep m = t;
+  m.rot_rad = turn_scale * t.rot_rad + drift_rad_per_m * std::fabs(t.forward_m);
+  return m;
+}
+
+Pose2 OdometryErrorModel::apply(const Pose2& from, const Pose2& odomPrev,
+                                const Pose2& odomCur) const {
+  const FsrStep c = correct(decomposeFsr(odomPrev, odomCur));
+  return from.compose(c.side_m, c.forward_m, c.rot_rad);
+}
+
+std::vector<Pose2> correctTrack(const std::vector<Pose2>& odometry, const OdometryErrorModel& m) {
+  std::vector<Pose2> out;
+  out.reserve(odometry.size());
+  for (std::size_t k = 0; k < odometry.size(); ++k)
+    out.push_back(k == 0 ? odometry[0] : m.apply(out.back(), odometry[k - 1], odometry[k]));
+  return out;
+}
+
+// ---------------------------------------------------------------- objective
+
+namespace {
+
+using Vec = OdometryErrorModel::Vector;
+
+constexpr double kMinScale = 0.5, kMaxScale = 2.0, kMaxDrift = 0.5;
+constexpr int kMaxDampingTries = 8;
+
+// One landmark's sightings: (window entry, bearing).
+struct Track {
+  int id = -1;
+  std::vector<std::pair<std::size_t, double>> z;
+};
+
+std::vector<Pose2> integrate(const std::deque<OdometryWindowEntry>& w, const OdometryErrorModel& m) {
+  std::vector<Pose2> p;
+  p.reserve(w.size());
+  for (std::size_t k = 0; k < w.size(); ++k)
+    p.push_back(k == 0 ? Pose2() : m.apply(p.back(), w[k - 1].odom, w[k].odom));
+  return p;
+}
+
+// Ray direction in the beta convention (unit vector (-sin a, cos a)).
+double rayAngle(const BearingSensor& s, const Pose2& pose, double bearing) {
+  return pose.beta + s.yaw_rad + bearing;
+}
+
+// Linear least-squares triangulation: the point minimising the squared perpendicular distances
+// to the rays. False when the normal matrix is singular.
+bool triangulate(const BearingSensor& s, const std::vector<Pose2>& poses, const Track& tr,
+                 Eigen::Vector2d* x) {
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  for (const auto& [k, z] : tr.z) {
+    const double a = rayAngle(s, poses[k], z);
+    const Eigen::Vector2d n(std::cos(a), std::sin(a));
+    const Eigen::Vector2d p = s.position(poses[k]);
+    A += n * n.transpose();
+    b += n * n.dot(p);
+  }
+  const double det = A.determinant();
+  if (!(std::fabs(det) > 1e-12 * std::max(1.0, A.trace() * A.trace()))) return false;
+  *x = A.inverse() * b;
+  return true;
+}
+
+// The landmarks usable at poses: enough sightings, enough parallax, in front of every ray.
+std::vector<Track> selectTracks(const BearingSensor& s, const OdometryCorrectionOptions& o,
+                                const std::deque<OdometryWindowEntry>& w,
+                                const std::vector<Pose2>& poses) {
+  std::map<int, Track> byId;
+  for (std::size_t k = 0; k < w.size(); ++k)
+    for (const auto& z : w[k].sightings) {
+      Track& t = byId[z.id];
+      t.id = z.id;
+      t.z.emplace_back(k, z.bearing_rad);
+    }
+  std::vector<Track> out;
+  for (auto& [id, t] : byId) {
+    if (static_cast<int>(t.z.size()) < o.odometry_min_sightings) continue;
+    const double a0 = rayAngle(s, poses[t.z[0].first], t.z[0].second);
+    double lo = 0.0, hi = 0.0;
+    for (const auto& [k, z] : t.z) {
+      const double d = wrapPi(rayAngle(s, poses[k], z) - a0);
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    if (hi - lo < o.odometry_min_parallax_rad) continue;
+    Eigen::Vector2d x;
+    if (!triangulate(s, poses, t, &x)) continue;
+    bool ahead = true;
+    for (const auto& [k, z] : t.z) {
+      const double a = rayAngle(s, poses[k], z);
+      const Eigen::Vector2d u(-std::sin(a), std::cos(a));
+      if (u.dot(x - s.position(poses[k])) <= 0.0) ahead = false;
+    }
+    if (ahead) out.push_back(std::move(t));
+  }
+  return out;
+}
+
+// Residuals of the selected tracks at model m (in track order, sightings in window order).
+Eigen::VectorXd residuals(const BearingSensor& s, const std::deque<OdometryWindowEntry>& w,
+                          const std::vector<Track>& tracks, const OdometryErrorModel& m) {
+  const std::vector<Pose2> poses = integrate(w, m);
+  std::size_t n = 0;
+  for (const auto& t : tracks) n += t.z.size();
+  Eigen::VectorXd r(static_cast<Eigen::Index>(n));
+  Eigen::Index i = 0;
+  for (const auto& t : tracks) {
+    Eigen::Vector2d x;
+    const bool ok = triangulate(s, poses, t, &x);
+    for (const auto& [k, z] : t.z) r(i++) = ok ? wrapPi(z - s.bearing(poses[k], x)) : kPi;
+  }
+  return r;
+}
+
+double huber(double r, double k) {
+  const double a = std::fabs(r);
+  return a <= k ? r * r : 2.0 * k * a - k * k;
+}
+
+double huberSum(const Eigen::VectorXd& r, double k) {
+  double f = 0.0;
+  for (Eigen::Index i = 0; i < r.size(); ++i) f += huber(r(i), k);
+  return f;
+}
+
+Vec clampParams(Vec v) {
+  v(0) = std::clamp(v(0), kMinScale, kMaxScale);
+  v(1) = std::clamp(v(1), -kMaxDrift, kMaxDrift);
+  return v;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- corrector
+
+OdometryCorrector::OdometryCorrector(const OdometryCorrectionOptions& o, const BearingSensor& sensor)
+    : o_(o), sensor_(sensor) {
+  std::string why;
+  if (!o_.IsValid(&why)) throw Error(why);
+}
+
+OdometryCorrectorState OdometryCorrector::initialState() const {
+  OdometryCorrectorState s;
+  s.model.turn_scale = o_.odometry_init_turn_scale;
+  s.model.drift_rad_per_m = o_.odometry_init_drift_rad_per_m;
+  s.prior_model = s.model.vector();
+  return s;
+}
+
+void OdometryCorrector::add(OdometryCorrectorState& s, double t, const Pose2& odom,
+                            const std::vector<OdometrySighting>& z) const {
+  OdometryWindowEntry e;
+  e.t = t;
+  e.odom = odom;
+  for (const auto& q : z)
+    if (q.id >= 0) e.sightings.push_back(q);
+  s.window.push_back(std::move(e));
+  while (!s.window.empty() && s.window.front().t < t - o_.odometry_window_s) s.window.pop_front();
+}
+
+bool OdometryCorrector::endFrame(OdometryCorrectorState& s, double t, const Pose2& odom) const {
+  if (s.window.empty() || s.window.back().t < t) add(s, t, odom, {});
+  if (!s.started) {
+    s.started = true;
+    s.last_commit_t = t;
+  }
+  ++s.frames;
+  if (s.frames % static_cast<std::size_t>(o_.odometry_update_every) != 0) return false;
+  solve(s);
+  if (s.solved && t - s.last_commit_t >= o_.odometry_window_s) {
+    s.prior_model = s.model.vector();
+    s.prior_info = o_.odometry_memory * (s.info + s.prior_info);
+    s.last_commit_t = t;
+  }
+  return true;
+}
+
+OdometryObjective OdometryCorrector::objective(const std::deque<OdometryWindowEntry>& window,
+                                               const OdometryErrorModel& m) const {
+  OdometryObjective out;
+  const std::vector<Track> tracks = selectTracks(sensor_, o_, window, integrate(window, m));
+  const Eigen::VectorXd r = residuals(sensor_, window, tracks, m);
+  out.value = huberSum(r, o_.odometry_huber_rad);
+  out.sightings = static_cast<int>(r.size());
+  out.landmarks = static_cast<int>(tracks.size());
+  out.residuals_rad.assign(r.data(), r.data() + r.size());
+  return out;
+}
+
+void OdometryCorrector::solve(OdometryCorrectorState& s) const {
+  const std::vector<Track> tracks =
+      selectTracks(sensor_, o_, s.window, integrate(s.window, s.model));
+  s.iterations = 0;
+  if (static_cast<int>(tracks.size()) < o_.odometry_min_landmarks) return;
+  const double k = o_.odometry_huber_rad;
+  const Vec prev = s.prior_model;
+  const Eigen::Matrix2d& prior = s.prior_info;
+  auto priorTerm = [&](const Vec& v) { return (v - prev).dot(prior * (v - prev)); };
+  auto eval = [&](const Vec& v) {
+    return residuals(sensor_, s.window, tracks, OdometryErrorModel::fromVector(v));
+  };
+  const Vec h(1e-6, 1e-7);  // central-difference steps (s, rad/m)
+
+  Vec theta = s.model.vector();
+  Eigen::VectorXd r = eval(theta);
+  double f = huberSum(r, k) + priorTerm(theta);
+  double lambda = 1e-3;
+  Eigen::Matrix2d H = prior;
+  for (int it = 0; it < o_.odometry_max_iterations; ++it) {
+    Eigen::MatrixXd J(r.size(), OdometryErrorModel::kSize);
+    for (int j = 0; j < OdometryErrorModel::kSize; ++j) {
+      Vec a = theta, b = theta;
+      a(j) += h(j);
+      b(j) -= h(j);
+      J.col(j) = (eval(a) - eval(b)) / (2.0 * h(j));
+    }
+    Eigen::VectorXd w(r.size());
+    for (Eigen::Index i = 0; i < r.size(); ++i)
+      w(i) = std::fabs(r(i)) <= k ? 1.0 : k / std::fabs(r(i));
+    H = J.transpose() * w.asDiagonal() * J + prior;
+    const Vec g = J.transpose() * w.asDiagonal() * r + prior * (theta - prev);
+    const double eps = 1e-12 * std::max(1e-30, H.trace());
+    bool accepted = false;
+    Vec step = Vec::Zero();
+    for (int tries = 0; tries < kMaxDampingTries && !accepted; ++tries) {
+      Eigen::Matrix2d A = H;
+      A.diagonal() += lambda * H.diagonal() + Vec::Constant(eps);
+      // r = z - prediction, so J = dr/dtheta and the Gauss-Newton step is -(J'WJ)^-1 J'W r.
+      const Vec cand = clampParams(theta - A.ldlt().solve(g));
+      const Eigen::VectorXd rc = eval(cand);
+      const double fc = huberSum(rc, k) + priorTerm(cand);
+      if (fc < f) {
+        step = cand - theta;
+        theta = cand;
+        r = rc;
+        f = fc;
+        lambda = std::max(1e-9, lambda * 0.1);
+        accepted = true;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!accepted) break;
+    ++s.iterations;
+    if (std::fabs(step(0)) < o_.odometry_tolerance && std::fabs(step(1)) < o_.odometry_tolerance)
+      break;
+  }
+  s.model = OdometryErrorModel::fromVector(theta);
+  s.info = H - prior;
+  s.objective = huberSum(r, k);
+  s.used_sightings = static_cast<int>(r.size());
+  s.used_landmarks = static_cast<int>(tracks.size());
+  s.solved = true;
+}
+
+OdometryCorrectionResult OdometryCorrector::result(const OdometryCorrectorState& s, bool enabled) {
+  OdometryCorrectionResult r;
+  r.enabled = enabled;
+  r.turn_scale = s.model.turn_scale;
+  r.drift_rad_per_m = s.model.drift_rad_per_m;
+  r.objective = s.objective;
+  r.window_sightings = s.used_sightings;
+  r.window_landmarks = s.used_landmarks;
+  r.iterations = s.iterations;
+  return r;
+}
+
+void appendOdometryMetrics(const OdometryCorrectionResult& r,
+                           std::vector<std::pair<std::string, double>>* metrics) {
+  if (!r.enabled) return;
+  metrics->emplace_back("odo_turn_scale", r.turn_scale);
+  metrics->emplace_back("odo_drift_rad_per_m", r.drift_rad_per_m);
+  metrics->emplace_back("odo_objective", r.objective);
+}
+
+// ---------------------------------------------------------------- standalone run
+
+Pose2 interpolateOdometry(const std::vector<double>& times, const std::vector<Pose2>& odom,
+                          double tq) {
+  if (times.empty()) throw Error("interpolateOdometry: no odometry");
+  if (tq <= times.front()) return odom.front();
+  if (tq >= times.back()) return odom.back();
+  const auto it = std::upper_bound(times.begin(), times.end(), tq);
+  const auto k = static_cast<std::size_t>(it - times.begin());  // times[k-1] <= tq < times[k]
+  const double t0 = times[k - 1], t1 = times[k];
+  const double u = t1 > t0 ? (tq - t0) / (t1 - t0) : 0.0;
+  const Pose2& a = odom[k - 1];
+  const Pose2& b = odom[k];
+  return {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y),
+          wrapTwoPi(a.beta + u * wrapPi(b.beta - a.beta))};
+}
+
+void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run) {
+  std::ofstream f(path);
+  if (!f) throw Error(path + ": cannot open for writing");
+  f.precision(10);
+  f << "t,turn_scale,drift_rad_per_m,objective,window_sightings,window_landmarks,iterations\n";
+  for (std::size_t k = 0; k < run.t.size(); ++k) {
+    const OdometryCorrectionResult& r = run.results[k];
+    f << run.t[k] << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
+      << r.window_sightings << ',' << r.window_landmarks << ',' << r.iterations << '\n';
+  }
+  if (!f) throw Error(path + ": write failed");
+}
+
+OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorrectionOptions& o,
+                                            double odom_delay_s) {
+  if (!d.bearingSensor())
+    throw Error(d.name() + ": odometry correction needs bearing observations; this log has none");
+  const OdometryCorrector c(o, *d.bearingSensor());
+  OdometryCorrectorState s = c.initialState();
+  std::vector<double> times;
+  std::vector<Pose2> odom;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    times.push_back(d.frame(k).t);
+    odom.push_back(d.frame(k).odometry);
+  }
+  OdometryCorrectionRun run;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    const Frame& f = d.frame(k);
+    std::size_t g = 0;
+    while (g < f.bearings.size()) {
+      std::size_t h = g;
+      std::vector<OdometrySighting> z;
+      for (; h < f.bearings.size() && f.bearings[h].t - f.bearings[g].t <= 1e-9; ++h)
+        z.push_back({f.bearings[h].landmark_id, f.bearings[h].bearing_rad});
+      c.add(s, f.bearings[g].t, interpolateOdometry(times, odom, f.bearings[g].t - odom_delay_s), z);
+      g = h;
+    }
+    c.endFrame(s, f.t, interpolateOdometry(times, odom, f.t - odom_delay_s));
+    run.t.push_back(f.t);
+    run.results.push_back(OdometryCorrector::result(s, true));
+  }
+  return run;
+}
+
+}  // namespace monoscope

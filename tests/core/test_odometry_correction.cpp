@@ -1,0 +1,185 @@
+// Odometry correction: the error model, the window objective, the online estimate on simulator
+// logs with injected rotation bias (docs/odometry.md).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "monoscope/dataset.h"
+#include "monoscope/error.h"
+#include "monoscope/evaluation.h"
+#include "monoscope/odometry_correction.h"
+#include "monoscope/simulator.h"
+#include "test_support.h"
+
+namespace monoscope {
+namespace {
+
+constexpr double kHalfDegPerM = 0.5 * kPi / 180.0;  // 0.0087266 rad/m
+
+// A bearing-only simulator log: small images (bearings do not depend on the image size, only
+// on the field of view, which is kept).
+SimulatorOptions simOptions(double s, double d, int frames, bool noise) {
+  SimulatorOptions o;
+  o.sim_frames = frames;
+  o.sim_width = 64;
+  o.sim_height = 48;
+  o.sim_image_noise = 0.0;
+  o.sim_threads = 1;
+  o.sim_turn_scale = s;
+  o.sim_drift_rad_per_m = d;
+  o.sim_odometry_noise = noise;
+  // figure8: left and right turns, so a turn scale and a drift per metre differ in effect
+  // (on the loop's one-way turns they are nearly interchangeable; docs/odometry.md).
+  o.sim_trajectory = "figure8";
+  // The odometry noise of the acceptance runs (docs/odometry.md): 1% of each translation,
+  // 1% of each rotation, 0.002 rad per metre (standard deviations per step).
+  const double a = 0.01;
+  o.motion.alpha_for = a;
+  o.motion.alpha_side = a;
+  o.motion.alpha_rot = a;
+  o.motion.alpha_rot_for = 0.2 * a;
+  return o;
+}
+
+std::unique_ptr<Dataset> simulate(const SimulatorOptions& o, const std::string& tag) {
+  const std::string dir = test::tempDir(tag);
+  simulateLog(o, dir);
+  return openDataset(dir);
+}
+
+OdometryCorrectionOptions onOptions() {
+  OdometryCorrectionOptions o;
+  o.odometry_correction = true;
+  return o;
+}
+
+TEST(OdometryErrorModel, BiasThenCorrectGivesTheTrueStep) {
+  const OdometryErrorModel m{0.9638, kHalfDegPerM};
+  for (const FsrStep t : {FsrStep{0.3, 0.01, 0.2}, FsrStep{-0.2, 0.0, -0.4}, FsrStep{0, 0, 0.1}}) {
+    const FsrStep b = m.bias(t);
+    EXPECT_NEAR(b.rot_rad, 0.9638 * t.rot_rad + kHalfDegPerM * std::fabs(t.forward_m), 1e-15);
+    const FsrStep c = m.correct(b);
+    EXPECT_NEAR(c.rot_rad, t.rot_rad, 1e-14);
+    EXPECT_EQ(c.forward_m, t.forward_m);
+    EXPECT_EQ(c.side_m, t.side_m);
+  }
+  EXPECT_EQ(OdometryErrorModel::fromVector(m.vector()).turn_scale, m.turn_scale);
+  EXPECT_STREQ(OdometryErrorModel::kNames[0], "turn_scale");
+}
+
+TEST(OdometryErrorModel, CorrectingTheSimulatorsNoiseFreeOdometryGivesTheGroundTruth) {
+  SimulatorOptions o = simOptions(1.03, kHalfDegPerM, 60, false);
+  const std::vector<Pose2> truth = makeTrajectory(o);
+  const std::vector<Pose2> odo = makeOdometry(o, truth);
+  const std::vector<Pose2> fixed = correctTrack(odo, {1.03, kHalfDegPerM});
+  double worstRaw = 0.0, worstFixed = 0.0;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    worstRaw = std::max(worstRaw, std::hypot(odo[k].x - truth[k].x, odo[k].y - truth[k].y));
+    worstFixed = std::max(worstFixed, std::hypot(fixed[k].x - truth[k].x, fixed[k].y - truth[k].y));
+  }
+  EXPECT_GT(worstRaw, 0.01);
+  EXPECT_LT(worstFixed, 1e-9);
+}
+
+TEST(OdometryCorrector, InvalidParametersNameTheParameter) {
+  OdometryCorrectionOptions o = onOptions();
+  o.odometry_window_s = 0.1;
+  try {
+    OdometryCorrector c(o, BearingSensor{});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("odometry_window_s"), std::string::npos) << e.what();
+  }
+  ParamSet p;
+  std::string why;
+  EXPECT_FALSE(p.applyOverride("odometry_min_sightings=1", &why));
+  EXPECT_NE(why.find("odometry_min_sightings"), std::string::npos) << why;
+  EXPECT_TRUE(p.applyOverride("odometry_correction=on", &why)) << why;
+  EXPECT_TRUE(OdometryCorrectionOptions::fromParams(p).odometry_correction);
+}
+
+TEST(OdometryCorrector, ObjectiveIsZeroAtTheTruthOnNoiseFreeDataAndPositiveElsewhere) {
+  SimulatorOptions so = simOptions(0.95, kHalfDegPerM, 100, false);
+  so.sim_bearing_noise_rad = 0.0;
+  const auto d = simulate(so, "odo-objective");
+  const OdometryCorrector c(onOptions(), *d->bearingSensor());
+  OdometryCorrectorState s = c.initialState();
+  for (std::size_t k = 0; k < d->size(); ++k) {
+    std::vector<OdometrySighting> z;
+    for (const auto& b : d->frame(k).bearings) z.push_back({b.landmark_id, b.bearing_rad});
+    c.add(s, d->frame(k).t, d->frame(k).odometry, z);
+  }
+  const OdometryObjective at = c.objective(s.window, {0.95, kHalfDegPerM});
+  EXPECT_GT(at.landmarks, 10);
+  EXPECT_GT(at.sightings, 200);
+  EXPECT_LT(at.value, 1e-12 * at.sightings);
+  for (const OdometryErrorModel off : {OdometryErrorModel{0.96, kHalfDegPerM},
+                                       OdometryErrorModel{0.95, 0.0},
+                                       OdometryErrorModel{1.0, 0.0}})
+    EXPECT_GT(c.objective(s.window, off).value, 1e-6 * at.sightings);
+}
+
+TEST(OdometryCorrector, SameInputSameBits) {
+  const auto d = simulate(simOptions(1.03, 0.0, 120, true), "odo-determinism");
+  const OdometryCorrectionRun a = runOdometryCorrection(*d, onOptions());
+  const OdometryCorrectionRun b = runOdometryCorrection(*d, onOptions());
+  ASSERT_EQ(a.results.size(), b.results.size());
+  for (std::size_t k = 0; k < a.results.size(); ++k) {
+    EXPECT_EQ(a.results[k].turn_scale, b.results[k].turn_scale);
+    EXPECT_EQ(a.results[k].drift_rad_per_m, b.results[k].drift_rad_per_m);
+    EXPECT_EQ(a.results[k].objective, b.results[k].objective);
+  }
+}
+
+// The acceptance runs: every bias of the issue, 120 s of log, odometry noise on.
+struct BiasCase {
+  double s, d;
+};
+class OdometryCorrectionSim : public ::testing::TestWithParam<BiasCase> {};
+
+TEST_P(OdometryCorrectionSim, EstimatesTheBiasAfter30sAndCutsDeadReckoningError) {
+  const BiasCase bc = GetParam();
+  const auto d = simulate(simOptions(bc.s, bc.d, 600, true), "odo-sim");
+  const OdometryCorrectionRun run = runOdometryCorrection(*d, onOptions());
+  double worstS = 0.0, worstD = 0.0, worstS60 = 0.0;
+  for (std::size_t k = 0; k < run.t.size(); ++k) {
+    if (run.t[k] < 30.0) continue;
+    const double es = std::fabs(run.results[k].turn_scale - bc.s);
+    worstS = std::max(worstS, es);
+    if (run.t[k] >= 60.0) worstS60 = std::max(worstS60, es);
+    worstD = std::max(worstD, std::fabs(run.results[k].drift_rad_per_m - bc.d));
+  }
+  // Dead reckoning with the odometry corrected online: each step by the estimate of its frame.
+  std::vector<TimedPose> raw, fixed;
+  for (std::size_t k = 0; k < d->size(); ++k) {
+    const Frame& f = d->frame(k);
+    raw.push_back({f.t, f.odometry});
+    const Pose2 p = k == 0 ? f.odometry
+                           : OdometryErrorModel{run.results[k - 1].turn_scale,
+                                                run.results[k - 1].drift_rad_per_m}
+                                 .apply(fixed.back().pose, d->frame(k - 1).odometry, f.odometry);
+    fixed.push_back({f.t, p});
+  }
+  const std::vector<TimedPose> gt = d->groundTruthAtFrames();
+  const double ateRaw = evaluateTrajectory(gt, raw).ate_aligned_m.rmse;
+  const double ateFixed = evaluateTrajectory(gt, fixed).ate_aligned_m.rmse;
+  std::printf("s %.4f d %.5f: final s %.5f d %.6f; worst after 30 s |ds| %.5f (after 60 s %.5f) |dd| %.6f rad/m; "
+              "ATE raw %.3f m corrected %.3f m (x%.1f)\n",
+              bc.s, bc.d, run.results.back().turn_scale, run.results.back().drift_rad_per_m,
+              worstS, worstS60, worstD, ateRaw, ateFixed, ateRaw / ateFixed);
+  EXPECT_LE(worstS, 0.003);
+  EXPECT_LE(worstD, 0.1 * kPi / 180.0);
+  EXPECT_GE(ateRaw, 5.0 * ateFixed);
+}
+
+INSTANTIATE_TEST_SUITE_P(Biases, OdometryCorrectionSim,
+                         ::testing::Values(BiasCase{0.95, 0.0}, BiasCase{0.9638, 0.0},
+                                           BiasCase{1.03, 0.0}, BiasCase{0.95, kHalfDegPerM},
+                                           BiasCase{0.9638, kHalfDegPerM},
+                                           BiasCase{1.03, kHalfDegPerM}));
+
+}  // namespace
+}  // namespace monoscope
