@@ -9,9 +9,12 @@
 
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
+#include "monoscope/estimators.h"
 #include "monoscope/evaluation.h"
+#include "monoscope/localization.h"
 #include "monoscope/odometry_correction.h"
 #include "monoscope/simulator.h"
+#include "monoscope/slam.h"
 #include "test_support.h"
 
 namespace monoscope {
@@ -180,6 +183,51 @@ INSTANTIATE_TEST_SUITE_P(Biases, OdometryCorrectionSim,
                                            BiasCase{1.03, 0.0}, BiasCase{0.95, kHalfDegPerM},
                                            BiasCase{0.9638, kHalfDegPerM},
                                            BiasCase{1.03, kHalfDegPerM}));
+
+// Applied in MCL and SLAM: the metrics the GUI plots, the estimate, and SLAM's ATE with and
+// without the correction on one simulator log (s = 0.9638, d = 0.5 deg/m).
+TEST(OdometryCorrection, AppliedInLocalizationAndSlam) {
+  const auto d = simulate(simOptions(0.9638, kHalfDegPerM, 600, true), "odo-applied");
+  ParamSet p;
+  p.setOrThrow("mcl_particles", 500.0);
+  p.setOrThrow("odometry_correction", 1.0);
+  for (const char* a : {"alpha_for", "alpha_side", "alpha_rot"}) p.setOrThrow(a, 0.01);
+  p.setOrThrow("alpha_rot_for", 0.002);
+
+  // Through the session estimator: the metrics by name.
+  const std::shared_ptr<const Dataset> shared(d.get(), [](const Dataset*) {});
+  auto mcl = makeEstimator("mcl", shared);
+  mcl->reset(p);
+  std::shared_ptr<const FrameResult> last;
+  for (std::size_t k = 0; k < d->size(); ++k) last = mcl->step(k);
+  auto metric = [&](const FrameResult& r, const std::string& name) {
+    for (const auto& [n, v] : r.metrics)
+      if (n == name) return v;
+    return std::nan("");
+  };
+  EXPECT_NEAR(metric(*last, "odo_turn_scale"), 0.9638, 0.003);
+  EXPECT_NEAR(metric(*last, "odo_drift_rad_per_m"), kHalfDegPerM, 0.1 * kPi / 180.0);
+  EXPECT_GT(metric(*last, "odo_objective"), 0.0);
+
+  auto slamAte = [&](bool on) {
+    ParamSet q = p;
+    q.setOrThrow("odometry_correction", on ? 1.0 : 0.0);
+    SlamRunner r(*d, q);
+    const SlamRunSummary sum = runSlam(r);
+    return evaluateTrajectory(d->groundTruthTrack(), sum.best_path).ate_aligned_m.rmse;
+  };
+  const double off = slamAte(false), on = slamAte(true);
+  std::printf("SLAM ATE (best path, aligned): without %.4f m, with %.4f m\n", off, on);
+  EXPECT_LE(on, off);  // no worse (measured: 0.46 m without, 0.09 m with)
+  auto slam = makeEstimator("slam", shared);
+  slam->reset(p);
+  const auto r0 = slam->step(0);
+  EXPECT_EQ(metric(*r0, "odo_turn_scale"), 1.0);  // the initial value
+  ParamSet offP = p;
+  offP.setOrThrow("odometry_correction", 0.0);
+  slam->reset(offP);
+  EXPECT_TRUE(std::isnan(metric(*slam->step(0), "odo_turn_scale")));  // off: no metric
+}
 
 }  // namespace
 }  // namespace monoscope

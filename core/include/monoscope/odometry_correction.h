@@ -55,7 +55,9 @@
 // DETERMINISM: no randomness at all; the landmark ids are processed in increasing order.
 //
 // HOW IT IS APPLIED (localization.h, slam.h): with odometry_correction on, each odometry step
-// fed to the motion model is corrected with the current estimate; the estimate then REPLACES
+// fed to the motion model is corrected with OdometryCorrectorState::applied: the initial values
+// during the first window (the first solves rest on little data and swing by several per
+// cent), the current estimate from the first commit on; the estimate then REPLACES
 // the fixed rotation factor (mcl_odom_scale_rot / slam_odom_scale_rot is ignored: it estimates
 // the same thing, as 1/s); the translation factor (mcl_odom_scale_for) still applies. The
 // corrector's state is part of MclState / SlamState, so snapshots restore it exactly.
@@ -152,13 +154,16 @@ struct OdometryWindowEntry {
 
 // The corrector's whole state: a copyable value (part of MclState / SlamState).
 struct OdometryCorrectorState {
-  OdometryErrorModel model;
+  OdometryErrorModel model;    // the current estimate
+  OdometryErrorModel applied;  // what corrects the odometry: the initial values until the first
+                               // commit (one window of log time), then the estimate
   std::deque<OdometryWindowEntry> window;
   Eigen::Matrix2d info = Eigen::Matrix2d::Zero();  // J^T W J of the last solve (window only)
   OdometryErrorModel::Vector prior_model = OdometryErrorModel::Vector(1.0, 0.0);  // theta_p
   Eigen::Matrix2d prior_info = Eigen::Matrix2d::Zero();                           // H_p
   double last_commit_t = 0.0;  // log time of the last commit (or of the first frame)
   bool started = false;        // a frame has been seen
+  bool committed = false;      // a window has been committed
   double objective = 0.0;     // F at the estimate after the last solve (rad^2)
   int used_sightings = 0;     // sightings in the last solve's objective
   int used_landmarks = 0;     // landmarks triangulated in the last solve
@@ -240,5 +245,19 @@ struct OdometryCorrectionRun {
 void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run);
 OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorrectionOptions& o,
                                             double odom_delay_s = 0.0);
+
+// The error model that best explains the ground truth (evaluation only: it uses the truth).
+// The log is cut into consecutive, non-overlapping windows of window_s (frames with ground
+// truth only; a window with a frame without one is skipped); per window, the odometry's heading
+// change (odometry read at t - odom_delay_s) and the ground truth's heading change and path
+// length. Least squares of  dtheta_odom = s * dtheta_true + d * length  over the windows
+// (turn scale only, d = 0, when fit_drift is false). Throws Error with fewer than 3 windows.
+struct OdometryFit {
+  OdometryErrorModel model;
+  int windows = 0;
+  double rms_rad = 0.0;  // RMS of the fit's heading residual per window
+};
+OdometryFit fitOdometryToGroundTruth(const Dataset& d, double odom_delay_s, double window_s,
+                                     bool fit_drift = true);
 
 }  // namespace monoscope

@@ -147,7 +147,7 @@ void MclLocalizer::propagateTo(double t) {
     FsrStep st = decomposeFsr(s.odom, o1);
     double rotScale = o_.mcl_odom_scale_rot;
     if (corrector_.enabled()) {  // the estimate replaces the fixed rotation factor
-      st = s.odo.model.correct(st);
+      st = s.odo.applied.correct(st);
       rotScale = 1.0;
     }
     const Pose2 scaled = s.odom.compose(st.side_m * o_.mcl_odom_scale_for,

@@ -196,6 +196,7 @@ OdometryCorrectorState OdometryCorrector::initialState() const {
   s.model.turn_scale = o_.odometry_init_turn_scale;
   s.model.drift_rad_per_m = o_.odometry_init_drift_rad_per_m;
   s.prior_model = s.model.vector();
+  s.applied = s.model;
   return s;
 }
 
@@ -223,7 +224,9 @@ bool OdometryCorrector::endFrame(OdometryCorrectorState& s, double t, const Pose
     s.prior_model = s.model.vector();
     s.prior_info = o_.odometry_memory * (s.info + s.prior_info);
     s.last_commit_t = t;
+    s.committed = true;
   }
+  if (s.committed) s.applied = s.model;
   return true;
 }
 
@@ -384,6 +387,72 @@ OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorr
     run.results.push_back(OdometryCorrector::result(s, true));
   }
   return run;
+}
+
+OdometryFit fitOdometryToGroundTruth(const Dataset& d, double odom_delay_s, double window_s,
+                                     bool fit_drift) {
+  std::vector<double> times;
+  std::vector<Pose2> odom;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    times.push_back(d.frame(k).t);
+    odom.push_back(d.frame(k).odometry);
+  }
+  std::vector<Eigen::Vector2d> rows;  // (dtheta_true, length)
+  std::vector<double> rhs;            // dtheta_odom
+  std::size_t k = 0;
+  while (k < d.size()) {
+    if (!d.frame(k).ground_truth) {
+      ++k;
+      continue;
+    }
+    double turned = 0.0, length = 0.0;
+    std::size_t j = k;
+    bool ok = true;
+    while (j + 1 < d.size() && d.frame(j).t - d.frame(k).t < window_s) {
+      const Frame& a = d.frame(j);
+      const Frame& b = d.frame(j + 1);
+      if (!b.ground_truth) {
+        ok = false;
+        break;
+      }
+      turned += wrapPi(b.ground_truth->beta - a.ground_truth->beta);
+      length += std::hypot(b.ground_truth->x - a.ground_truth->x, b.ground_truth->y - a.ground_truth->y);
+      ++j;
+    }
+    if (ok && d.frame(j).t - d.frame(k).t >= window_s) {
+      double odoTurn = 0.0;  // summed over the frames too, so turns of more than pi add up
+      for (std::size_t q = k; q < j; ++q)
+        odoTurn += wrapPi(interpolateOdometry(times, odom, d.frame(q + 1).t - odom_delay_s).beta -
+                          interpolateOdometry(times, odom, d.frame(q).t - odom_delay_s).beta);
+      rows.emplace_back(turned, length);
+      rhs.push_back(odoTurn);
+    }
+    k = j + 1;
+  }
+  if (rows.size() < 3)
+    throw Error(d.name() + ": fewer than 3 windows of " + std::to_string(window_s) +
+                " s with ground truth to fit the odometry error");
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    A += rows[i] * rows[i].transpose();
+    b += rows[i] * rhs[i];
+  }
+  OdometryFit f;
+  if (fit_drift) {
+    const Eigen::Vector2d x = A.ldlt().solve(b);
+    f.model = {x(0), x(1)};
+  } else {
+    f.model = {b(0) / A(0, 0), 0.0};
+  }
+  double se = 0.0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double e = rhs[i] - f.model.turn_scale * rows[i](0) - f.model.drift_rad_per_m * rows[i](1);
+    se += e * e;
+  }
+  f.windows = static_cast<int>(rows.size());
+  f.rms_rad = std::sqrt(se / static_cast<double>(rows.size()));
+  return f;
 }
 
 }  // namespace monoscope
