@@ -229,5 +229,23 @@ TEST(OdometryCorrection, AppliedInLocalizationAndSlam) {
   EXPECT_TRUE(std::isnan(metric(*slam->step(0), "odo_turn_scale")));  // off: no metric
 }
 
+// MRCLAM Dataset 6: what holds of the acceptance (docs/odometry.md). The turn scale fitted to
+// the Vicon track is 1.05-1.07 for every robot; the online estimate from bearings alone ends
+// within 3% of it for robots 2 and 4 only (1: -21%, 3: +11%, 5: -3.4%; not asserted).
+TEST(OdometryCorrectionMrclam, FitAndOnlineEstimateWhereTheyAgree) {
+  MONOSCOPE_REQUIRE_SHARED_DATA("mrclam/MRCLAM_Dataset6");
+  const std::string dir = test::sharedDataDir() + "/mrclam/MRCLAM_Dataset6";
+  for (int robot = 1; robot <= 5; ++robot) {
+    const auto d = readMrclam(dir, robot);
+    const OdometryFit fit = fitOdometryToGroundTruth(*d, 0.2, 2.0);
+    EXPECT_GT(fit.model.turn_scale, 1.03) << "robot " << robot;
+    EXPECT_LT(fit.model.turn_scale, 1.09) << "robot " << robot;
+    if (robot != 2 && robot != 4) continue;
+    const OdometryCorrectionRun run = runOdometryCorrection(*d, onOptions(), 0.2);
+    EXPECT_NEAR(run.results.back().turn_scale / fit.model.turn_scale, 1.0, 0.03)
+        << "robot " << robot;
+  }
+}
+
 }  // namespace
 }  // namespace monoscope

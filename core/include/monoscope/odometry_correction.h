@@ -101,6 +101,9 @@
   REAL(odometry_memory, 1.0, 0.0, 1.0, "",                                                      \
        "Odometry correction: factor on the accumulated information at each commit (1 = keep "  \
        "all past windows, 0 = the window alone)")                                              \
+  BOOL(odometry_estimate_drift, true,                                                           \
+       "Odometry correction: estimate the drift per metre too (off: it stays at its initial "  \
+       "value and only the turn scale is estimated)")                                          \
   REAL(odometry_init_turn_scale, 1.0, 0.5, 2.0, "",                                             \
        "Odometry correction: initial turn scale s (odometry rotation = s x true rotation)")    \
   REAL(odometry_init_drift_rad_per_m, 0.0, -0.5, 0.5, "rad/m",                                  \
@@ -249,9 +252,11 @@ OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorr
 // The error model that best explains the ground truth (evaluation only: it uses the truth).
 // The log is cut into consecutive, non-overlapping windows of window_s (frames with ground
 // truth only; a window with a frame without one is skipped); per window, the odometry's heading
-// change (odometry read at t - odom_delay_s) and the ground truth's heading change and path
-// length. Least squares of  dtheta_odom = s * dtheta_true + d * length  over the windows
-// (turn scale only, d = 0, when fit_drift is false). Throws Error with fewer than 3 windows.
+// change and forward length (odometry read at t - odom_delay_s, summed over the frames' FSR
+// steps) and the ground truth's heading change. The truth is predicted from the odometry, as
+// the filters do: least squares of  dtheta_true = (dtheta_odom - d * length) / s  (linear in
+// 1/s and d/s) over the windows (turn scale only, d = 0, when fit_drift is false). Throws Error
+// with fewer than 3 windows.
 struct OdometryFit {
   OdometryErrorModel model;
   int windows = 0;

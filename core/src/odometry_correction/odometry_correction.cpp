@@ -273,7 +273,15 @@ void OdometryCorrector::solve(OdometryCorrectorState& s) const {
     for (Eigen::Index i = 0; i < r.size(); ++i)
       w(i) = std::fabs(r(i)) <= k ? 1.0 : k / std::fabs(r(i));
     H = J.transpose() * w.asDiagonal() * J + prior;
-    const Vec g = J.transpose() * w.asDiagonal() * r + prior * (theta - prev);
+    const Vec gradient = J.transpose() * w.asDiagonal() * r + prior * (theta - prev);
+    if (!o_.odometry_estimate_drift) {  // d held: a one-parameter problem in s
+      const double hs = H(0, 0);
+      H.setZero();
+      H(0, 0) = hs;
+      H(1, 1) = 1.0;
+    }
+    const Vec g = gradient.cwiseProduct(
+        Vec(1.0, o_.odometry_estimate_drift ? 1.0 : 0.0));
     const double eps = 1e-12 * std::max(1e-30, H.trace());
     bool accepted = false;
     Vec step = Vec::Zero();
@@ -397,15 +405,15 @@ OdometryFit fitOdometryToGroundTruth(const Dataset& d, double odom_delay_s, doub
     times.push_back(d.frame(k).t);
     odom.push_back(d.frame(k).odometry);
   }
-  std::vector<Eigen::Vector2d> rows;  // (dtheta_true, length)
-  std::vector<double> rhs;            // dtheta_odom
+  std::vector<Eigen::Vector2d> rows;  // (odometry heading change, odometry forward length)
+  std::vector<double> rhs;            // true heading change
   std::size_t k = 0;
   while (k < d.size()) {
     if (!d.frame(k).ground_truth) {
       ++k;
       continue;
     }
-    double turned = 0.0, length = 0.0;
+    double turned = 0.0, odoTurn = 0.0, odoLength = 0.0;
     std::size_t j = k;
     bool ok = true;
     while (j + 1 < d.size() && d.frame(j).t - d.frame(k).t < window_s) {
@@ -415,39 +423,37 @@ OdometryFit fitOdometryToGroundTruth(const Dataset& d, double odom_delay_s, doub
         ok = false;
         break;
       }
+      // Summed over the frames, so turns of more than pi add up.
       turned += wrapPi(b.ground_truth->beta - a.ground_truth->beta);
-      length += std::hypot(b.ground_truth->x - a.ground_truth->x, b.ground_truth->y - a.ground_truth->y);
+      const FsrStep st = decomposeFsr(interpolateOdometry(times, odom, a.t - odom_delay_s),
+                                      interpolateOdometry(times, odom, b.t - odom_delay_s));
+      odoTurn += st.rot_rad;
+      odoLength += std::fabs(st.forward_m);
       ++j;
     }
     if (ok && d.frame(j).t - d.frame(k).t >= window_s) {
-      double odoTurn = 0.0;  // summed over the frames too, so turns of more than pi add up
-      for (std::size_t q = k; q < j; ++q)
-        odoTurn += wrapPi(interpolateOdometry(times, odom, d.frame(q + 1).t - odom_delay_s).beta -
-                          interpolateOdometry(times, odom, d.frame(q).t - odom_delay_s).beta);
-      rows.emplace_back(turned, length);
-      rhs.push_back(odoTurn);
+      rows.emplace_back(odoTurn, odoLength);
+      rhs.push_back(turned);
     }
     k = j + 1;
   }
   if (rows.size() < 3)
     throw Error(d.name() + ": fewer than 3 windows of " + std::to_string(window_s) +
                 " s with ground truth to fit the odometry error");
+  // true = (odo - d * length) / s = (1/s) odo - (d/s) length: linear in (1/s, -d/s).
   Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
   Eigen::Vector2d b = Eigen::Vector2d::Zero();
   for (std::size_t i = 0; i < rows.size(); ++i) {
     A += rows[i] * rows[i].transpose();
     b += rows[i] * rhs[i];
   }
+  Eigen::Vector2d x(b(0) / A(0, 0), 0.0);
+  if (fit_drift) x = A.ldlt().solve(b);
   OdometryFit f;
-  if (fit_drift) {
-    const Eigen::Vector2d x = A.ldlt().solve(b);
-    f.model = {x(0), x(1)};
-  } else {
-    f.model = {b(0) / A(0, 0), 0.0};
-  }
+  f.model = {1.0 / x(0), -x(1) / x(0)};
   double se = 0.0;
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    const double e = rhs[i] - f.model.turn_scale * rows[i](0) - f.model.drift_rad_per_m * rows[i](1);
+    const double e = rhs[i] - x.dot(rows[i]);
     se += e * e;
   }
   f.windows = static_cast<int>(rows.size());
