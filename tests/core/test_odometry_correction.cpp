@@ -1,7 +1,9 @@
 // Odometry correction: the error model, the window objective, the online estimate on simulator
 // logs with injected rotation bias (docs/odometry.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -244,6 +246,22 @@ TEST(OdometryCorrectionMrclam, FitAndOnlineEstimateWhereTheyAgree) {
     const OdometryCorrectionRun run = runOdometryCorrection(*d, onOptions(), 0.2);
     EXPECT_NEAR(run.results.back().turn_scale / fit.model.turn_scale, 1.0, 0.03)
         << "robot " << robot;
+  }
+}
+
+// The CLI: --set odometry_correction=on writes the estimate over time; off writes nothing.
+TEST(OdometryCorrectionCli, LocalizeAndSlamWriteTheEstimateWhenOn) {
+  for (const std::string cmd : {"localize --set mcl_particles=500", "slam --set slam_particles=20"}) {
+    const std::string on = test::tempDir("odo-cli-on"), off = test::tempDir("odo-cli-off");
+    const auto a = test::runCommand(test::cliPath() + " " + cmd +
+                                    " --demo --set odometry_correction=on --out " + on);
+    ASSERT_EQ(a.exitCode, 0) << cmd << ": " << a.err;
+    const std::string csv = test::readFile(on + "/odometry_correction.csv");
+    EXPECT_EQ(csv.rfind("t,turn_scale,drift_rad_per_m,objective,window_sightings,", 0), 0u) << cmd;
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 602) << cmd;  // header + 601 frames
+    const auto b = test::runCommand(test::cliPath() + " " + cmd + " --demo --out " + off);
+    ASSERT_EQ(b.exitCode, 0) << cmd << ": " << b.err;
+    EXPECT_FALSE(std::filesystem::exists(off + "/odometry_correction.csv")) << cmd;
   }
 }
 
