@@ -22,7 +22,8 @@
 //   2. every landmark id with at least odometry_min_sightings sightings in the window, whose
 //      rays spread by at least odometry_min_parallax_rad, is triangulated from its bearing rays
 //      by linear least squares (the point minimising the sum of squared perpendicular distances
-//      to the rays): the landmark positions are eliminated (variable projection);
+//      to the rays): the landmark positions are eliminated (variable projection). A landmark
+//      whose point falls behind one of its rays is left out (near-degenerate triangulation);
 //   3. each sighting's residual is r = wrapPi(measured bearing - bearing of the triangulated
 //      point from the integrated pose);
 //   4. F(theta) = sum over sightings of huber(r) with threshold odometry_huber_rad
@@ -30,8 +31,9 @@
 //      triangulations count linearly), plus the PRIOR (theta - theta_p)^T H_p (theta - theta_p)
 //      that carries the past windows.
 // WHY A SHORT WINDOW AND A PRIOR: odometry noise makes the integrated heading a random walk that
-// the two-parameter model cannot explain; over a long window it biases the fit (measured: with
-// a 60 s window the turn scale wanders by 0.5-1%). A short window (20 s) keeps that walk small;
+// the two-parameter model cannot explain; over a long window it biases the fit (measured on the
+// simulator's loop, alphas 0.02: with a 60 s window the turn scale wanders by 0.5-1%). A short
+// window (20 s by default; MRCLAM's 15 landmarks want longer, docs/odometry.md) keeps it small;
 // in one window on a path of nearly constant curvature s and d are almost interchangeable
 // (both turn the heading in proportion to the distance), so the windows' information is
 // accumulated: every odometry_window_s of log time the current solve is COMMITTED,
@@ -48,9 +50,10 @@
 // tenfold and the step is retried (at most 8 times). STOPPING RULE: stop after
 // odometry_max_iterations accepted steps, or when a step changes s by less than
 // odometry_tolerance and d by less than odometry_tolerance rad/m, or when no damped step lowers
-// F. After each solve, the commit rule above. The estimate is clamped to s in [0.5, 2], |d| <= 0.5 rad/m. A solve runs every
-// odometry_update_every frames once the window holds at least odometry_min_landmarks usable
-// landmarks; otherwise the estimate is kept.
+// F. After each solve, the commit rule above. The estimate is clamped to s in [0.5, 2] and
+// |d| <= 0.5 rad/m. A solve runs every odometry_update_every frames once the window holds at
+// least odometry_min_landmarks usable landmarks; otherwise the estimate is kept. With
+// odometry_estimate_drift off, d stays at its initial value and only s is solved for.
 //
 // DETERMINISM: no randomness at all; the landmark ids are processed in increasing order.
 //

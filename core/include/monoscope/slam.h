@@ -51,6 +51,10 @@
 //   particle gets the same landmark relative to its pose, so the pose-landmark correlation of
 //   the first sightings is not represented.
 //
+// ODOMETRY CORRECTION (odometry_correction = on; odometry_correction.h): each odometry step is
+// corrected by the online turn-scale / drift estimate (fed with the observations' ids) before
+// the motion model; the estimate then replaces slam_odom_scale_rot.
+//
 // DATA ASSOCIATION: known ids (the observation's landmark_id); observations without an id
 // (other robots) are ignored. Association without ids is not implemented.
 //
