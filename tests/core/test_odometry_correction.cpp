@@ -14,6 +14,7 @@
 #include "monoscope/estimators.h"
 #include "monoscope/evaluation.h"
 #include "monoscope/localization.h"
+#include "monoscope/session.h"
 #include "monoscope/odometry_correction.h"
 #include "monoscope/simulator.h"
 #include "monoscope/slam.h"
@@ -262,6 +263,34 @@ TEST(OdometryCorrectionCli, LocalizeAndSlamWriteTheEstimateWhenOn) {
     const auto b = test::runCommand(test::cliPath() + " " + cmd + " --demo --out " + off);
     ASSERT_EQ(b.exitCode, 0) << cmd << ": " << b.err;
     EXPECT_FALSE(std::filesystem::exists(off + "/odometry_correction.csv")) << cmd;
+  }
+}
+
+// The corrector's state is part of the filter state: stepping back through the session's
+// snapshots gives the same estimate, bit for bit (MCL and SLAM).
+TEST(OdometryCorrection, SessionSnapshotsRestoreTheEstimateExactly) {
+  const std::shared_ptr<const Dataset> d = makeSyntheticBearingLog(SyntheticLogOptions{});
+  ParamSet p;
+  p.setOrThrow("mcl_particles", 500.0);
+  p.setOrThrow("mcl_kld_min_particles", 100.0);
+  p.setOrThrow("slam_particles", 20.0);
+  p.setOrThrow("odometry_correction", 1.0);
+  for (const char* name : {"mcl", "slam"}) {
+    SessionOptions so;
+    so.snapshot_every = 40;
+    so.max_cached_results = 4;
+    Session s(makeEstimator(name, d), p, so);
+    const auto forward = s.seek(400);
+    ASSERT_TRUE(forward);
+    const auto metrics = forward->metrics;
+    s.seek(130);
+    const auto again = s.seek(400);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->metrics, metrics) << name;
+    bool turned = false;
+    for (const auto& [n, v] : metrics)
+      if (n == "odo_turn_scale") turned = v != 1.0;
+    EXPECT_TRUE(turned) << name << ": the estimate moved from its initial value";
   }
 }
 
