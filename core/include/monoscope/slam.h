@@ -75,6 +75,10 @@
 //   particle gets the same landmark relative to its pose, so the pose-landmark correlation of
 //   the first sightings is not represented.
 //
+// ODOMETRY CORRECTION (odometry_correction = on; odometry_correction.h): each odometry step is
+// corrected by the online turn-scale / drift estimate (fed with the observations' ids) before
+// the motion model; the estimate then replaces slam_odom_scale_rot.
+//
 // DATA ASSOCIATION: known ids (the observation's landmark_id); observations without an id
 // (other robots) are ignored. Association without ids is not implemented.
 //
@@ -101,6 +105,7 @@
 #include "monoscope/dataset.h"
 #include "monoscope/geometry.h"
 #include "monoscope/motion.h"
+#include "monoscope/odometry_correction.h"
 #include "monoscope/params.h"
 #include "monoscope/rng.h"
 #include "monoscope/session.h"
@@ -248,6 +253,7 @@ struct SlamState {
   Pose2 odom;
   std::size_t next_frame = 0;
   bool initialized = false;
+  OdometryCorrectorState odo;  // odometry correction (odometry_correction.h)
 };
 
 struct SlamEstimate {
@@ -288,6 +294,9 @@ struct SlamFrameResult : FrameResult {
   int observations = 0;
   std::optional<Pose2> ground_truth;
   SlamTiming timing;
+  // The odometry correction's estimate after this frame (enabled = odometry_correction on);
+  // also in metrics as odo_turn_scale, odo_drift_rad_per_m, odo_objective when on.
+  OdometryCorrectionResult odometry_correction;
 };
 
 // The filter proper, independent of any log.
@@ -370,6 +379,7 @@ class SlamRunner final : public SteppableFilter {
   BearingSensor sensor_;
   std::vector<double> frameT_;
   std::vector<Pose2> frameOdom_;
+  OdometryCorrector corrector_;
 };
 
 // A whole run, for the CLI, tests and docs.
