@@ -51,7 +51,7 @@ int runLocalize(const Args& a) {
   tum << "# monoscope localize: " << d.name() << (global ? " (global)" : " (tracking)")
       << "\n# timestamp tx ty tz qx qy qz qw  (yaw about z = theta = beta + pi/2)\n";
   csv << "frame,t,x,y,beta,n_eff,n_eff_ratio,particles,resampled,injected,observations,pairs,"
-         "error_m,predict_ms,associate_ms,update_ms,resample_ms,total_ms\n";
+         "error_m,predict_ms,associate_ms,update_ms,resample_ms,total_ms,extract_ms\n";
   const std::size_t n = d.size();
   double se = 0.0;
   long ne = 0, pairs = 0, correct = 0;
@@ -76,7 +76,7 @@ int runLocalize(const Args& a) {
         << ',' << r.n_eff_ratio << ',' << r.particle_count << ',' << (r.resampled ? 1 : 0) << ','
         << r.injected << ',' << r.observations << ',' << r.pairs.size() << ',' << e << ','
         << r.timing.predict_ms << ',' << r.timing.associate_ms << ',' << r.timing.update_ms << ','
-        << r.timing.resample_ms << ',' << r.timing.total_ms << '\n';
+        << r.timing.resample_ms << ',' << r.timing.total_ms << ',' << r.timing.extract_ms << '\n';
     const std::size_t pct = (r.frame + 1) * 100 / n;
     if (pct != lastPct && pct % 5 == 0) {
       std::cerr << "\rlocalize: " << pct << "% (" << r.frame + 1 << "/" << n << " frames)";
@@ -89,8 +89,11 @@ int runLocalize(const Args& a) {
   if (ne) {
     std::fprintf(stdout, "frames %zu  position RMSE %.4f m", n, std::sqrt(se / double(ne)));
     if (pairs)
-      std::fprintf(stdout, "  associations %ld, matching the log's ids %.4f", pairs,
-                   double(correct) / double(pairs));
+      std::fprintf(stdout,
+                   loc.cameraMode()
+                       ? "  associations %ld, within 3 px of the truth's projection %.4f"
+                       : "  associations %ld, matching the log's ids %.4f",
+                   pairs, double(correct) / double(pairs));
     std::fprintf(stdout, "\n");
   } else {
     std::fprintf(stdout, "frames %zu (no ground truth)\n", n);
@@ -110,11 +113,15 @@ Command makeCommand() {
       "'monoscope-cli params') over every frame of the log, from the first ground-truth pose\n"
       "(tracking) or, with --global, from particles spread over the map. Writes into DIR:\n"
       "  trajectory.tum  the estimate per frame (TUM: t x y z qx qy qz qw, yaw = beta + pi/2)\n"
-      "  frames.csv      N_eff, particle count, pairs, error and timing per frame\n"
+      "  frames.csv      N_eff, particle count, observations (camera: features), pairs, error\n"
+      "                  and timing per frame (extract_ms: camera logs' feature extraction)\n"
       "  params.json     the parameters used\n"
       "and prints the position RMSE when the log has ground truth. Progress goes to stderr.\n"
       "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N; the tuned parameters are in\n"
-      "eval/mcl_mrclam.json (docs/localization.md).";
+      "eval/mcl_mrclam.json (docs/localization.md).\n"
+      "Camera logs (no bearings; a map with SURF descriptors, e.g. 'simulate --set\n"
+      "sim_surf_map=true --set sim_bearings=false'): SURF per frame, matched to the map by\n"
+      "match_* (descriptor + spatial cost, Hungarian), pixel update (mcl_pixel_sigma).";
   c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
                {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
                {"global", 0, false, "", "start unknown: global localization"},

@@ -101,13 +101,16 @@ struct Landmark {
   Eigen::Vector3d position_sd = Eigen::Vector3d::Zero();  // m, 0 when unknown
   int barcode = -1;                                       // MRCLAM barcode, -1 if none
   std::vector<float> descriptor;                          // optional, e.g. a 64-D SURF vector
+  int sign = 0;  // the descriptor's Laplacian sign (SURF: +1 / -1), 0 = unknown
 };
 
 // The landmark map; landmarks sorted by id, ids unique.
 // File format (landmarks.txt, docs/log-format.md): '#' comments, then one landmark per line,
 //   id x y z [d1 d2 ... dN]
 // (metres; N descriptor values, the same N on every line that has one). Header comments
-// "# descriptor: TYPE" name the descriptor type; "# no-height" marks a 2-D map.
+// "# descriptor: TYPE" name the descriptor type; "# no-height" marks a 2-D map; "# signs"
+// means every line has the Laplacian sign (-1, 0 or 1) after z: id x y z sign [d1 ... dN].
+// write() adds the signs when any landmark has one.
 struct LandmarkMap {
   std::string descriptor_type;  // "" when none, else e.g. "surf64", "sift128", "orb32"
   std::vector<Landmark> landmarks;

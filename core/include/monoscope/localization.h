@@ -53,8 +53,14 @@
 //   another robot) costs mcl_assoc_gate_chi2, a landmark left unmatched costs nothing.
 //   Solved with solveAssignment (assignment.h).
 // * camera logs: matchFeatures (matching.h, descriptor + spatial cost, Hungarian) of the map's
-//   landmarks (stored descriptors, predicted projections from the weighted mean pose, covariance
-//   from the particle spread through the projection Jacobian) against the frame's features.
+//   landmarks (stored descriptors and Laplacian signs, predicted projections from the weighted
+//   mean pose, covariance from the particle spread through the projection Jacobian) against
+//   the frame's features. MclLocalizer runs a log in camera mode when it has no bearings but a
+//   camera, images and a map with descriptors: per frame it extracts the features the map's
+//   descriptor_type names ("usurf64"/"usurf128": U-SURF, "surf64"/"surf128": SURF, with the
+//   surf_* parameters), associates them (associateFeatures with the match_* parameters) and
+//   updates with updatePixels. Random-particle injection is not done in camera mode (the
+//   injected particles come from bearings).
 //
 // MAP: LandmarkMap (dataset.h; file format documented there and in docs/log-format.md):
 // 3-D position, descriptor, id. readMrclam fills it from Landmark_Groundtruth.dat.
@@ -73,6 +79,7 @@
 
 #include "monoscope/camera.h"
 #include "monoscope/dataset.h"
+#include "monoscope/features.h"
 #include "monoscope/geometry.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
@@ -195,15 +202,23 @@ struct MclEstimate {
 struct MclPair {
   int observation = -1;       // index in the frame's observation list
   int landmark_id = -1;       // the map id it was matched to
-  int true_landmark_id = -1;  // the log's id (barcode truth), -1 when none (clutter)
+  // Bearings: the log's id (barcode truth), -1 when none (clutter). Camera logs: landmark_id
+  // when the frame has ground truth and the landmark projects from it within kMclTruePairPx of
+  // the feature (a geometrically correct pair), else -1.
+  int true_landmark_id = -1;
   double measured = 0.0;      // rad (bearing) or, for pixels, u
   double predicted = 0.0;     // from the estimate's mean (rad, or u)
   double cost = 0.0;          // association cost (0 for ids)
   double likelihood = 0.0;    // weighted mean over the particles of p(z | x)
 };
 
+// A camera pair is correct when its landmark projects within this of the feature (px) from the
+// ground-truth pose.
+constexpr double kMclTruePairPx = 3.0;
+
 struct MclTiming {
   double predict_ms = 0, associate_ms = 0, update_ms = 0, resample_ms = 0, total_ms = 0;
+  double extract_ms = 0;  // camera logs: feature extraction (inside total, not in the others)
 };
 
 // What one frame did, for the GUI and the CLI. The particle copies are filled only when asked
@@ -294,6 +309,11 @@ class MclFilter {
 // the image (by more than 10% of its size) are not candidates. Returns the matched pixels in
 // feature order and, in *pairs, the (feature, landmark id) pairs; *match gets the matcher's
 // full result (rows = the candidate landmarks, in map order) when non-null.
+struct MclMatchDetail {
+  MatchInput input;               // what the matcher saw, without the descriptors (empty Mats)
+  MatchResult match;              // rows = candidate landmarks, columns = features
+  std::vector<int> landmark_ids;  // row -> map landmark id
+};
 struct MclFeatures {
   std::vector<Eigen::Vector2d> uv;  // px
   cv::Mat descriptors;              // one CV_32F row per feature
@@ -302,14 +322,16 @@ struct MclFeatures {
 std::vector<MclPixel> associateFeatures(const MclFilter& f, const MclFeatures& z,
                                         const LandmarkMap& map, const PinholeCamera& cam,
                                         const CameraMount& mount, const MatchOptions& mo,
-                                        std::vector<MclPair>* pairs, MatchResult* match = nullptr);
+                                        std::vector<MclPair>* pairs,
+                                        MclMatchDetail* detail = nullptr);
 
 // Drives an MclFilter over a Dataset, one frame per step().
 class MclLocalizer {
  public:
   // global = start unknown (uniform over the map bounds), else the first frame's ground truth
   // (or its odometry pose when the log has none). Throws Error when the log has no landmark
-  // map, or no bearings and no camera, or the parameters are invalid.
+  // map, or neither bearings nor (camera mode) a camera, images and a map with descriptors of
+  // a known type, or the parameters are invalid.
   MclLocalizer(const Dataset& d, const ParamSet& p, bool global);
 
   bool done() const { return filter_.state().next_frame >= data_.size(); }
@@ -326,10 +348,14 @@ class MclLocalizer {
   const MclFilter& filter() const { return filter_; }
   const MclBounds& bounds() const { return bounds_; }
   bool global() const { return global_; }
+  bool cameraMode() const { return static_cast<bool>(extractor_); }
 
  private:
   Pose2 odometryAt(double t) const;  // interpolated over the frames' odometry, delayed
   void propagateTo(double t);
+  // The frame's observation updates (after which the particles are at the frame's time).
+  void observeBearings(const Frame& f, MclFrameResult& res, std::vector<MclBearing>& injectFrom);
+  void observeImage(std::size_t k, MclFrameResult& res);
 
   const Dataset& data_;
   MclOptions o_;
@@ -337,6 +363,9 @@ class MclLocalizer {
   MclFilter filter_;
   LandmarkMap map_;
   BearingSensor sensor_;
+  PinholeCamera camera_;
+  CameraMount mount_;
+  std::shared_ptr<const FeatureExtractor> extractor_;  // camera mode only
   MclBounds bounds_;
   bool global_ = false;
   bool keepParticles_ = false;

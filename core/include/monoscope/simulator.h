@@ -38,6 +38,29 @@
 // the landmarks in the image and not hidden by a wall, with sim_bearing_noise_rad noise
 // (bearings.txt; the range is kept aside for reference).
 //
+// KIDNAPPING (sim_kidnap_frame >= 0): makeTrajectory gives the PLANNED path; the true path
+// (ground truth, images, bearings) is the planned one up to frame sim_kidnap_frame - 1 and,
+// from that frame on, the planned pose moved by one rigid motion of the plane: turned by
+// sim_kidnap_dbeta_rad counter-clockwise about the world origin (the room's centre), then
+// shifted by (sim_kidnap_dx_m, sim_kidnap_dy_m); the heading turns by the same angle. The
+// odometry is made from the planned path, so it goes on as if nothing happened (no jump), and
+// after the kidnap its steps are the true steps again. simulateLog refuses (Error naming the
+// kidnap parameters and the frame) a kidnapped path that leaves the free space (outside the
+// room, inside a pillar, or closer than 0.15 m to a wall).
+//
+// SURF LANDMARK MAP (sim_surf_map): SURF keypoints do not sit on the texture corners, so the
+// map that a camera log is localized in is built from SURF itself: every sim_surf_map_every
+// frames k, the true view half way between frames k and k + 1 is rendered with its own noise
+// stream (so no log image is a map image and no map view is a log frame's pose), U-SURF (surf_* parameters, upright forced: the simulated camera never rolls, so the
+// orientation only costs time and distinctiveness) is extracted, and each keypoint's ray
+// (undistorted, through the mount) is cast from the true camera pose to the nearest wall
+// (keypoints whose ray meets the floor or the ceiling first are dropped). Hits of the same
+// Laplacian sign within sim_surf_map_merge_m of a landmark merge into it (its position and
+// descriptor are the means of its hits; the descriptor renormalised); landmarks seen in fewer
+// than sim_surf_map_min_views views are dropped (a keypoint on a silhouette lands on different
+// wall points from different views). Ids 0..n-1 in order of first sight. landmarks.txt then
+// holds this map (descriptor type "usurf64" or "usurf128", with signs; docs/log-format.md).
+//
 // DETERMINISM: the same options and seed give the same files, bit for bit.
 #pragma once
 
@@ -51,6 +74,7 @@
 
 #include "monoscope/camera.h"
 #include "monoscope/dataset.h"
+#include "monoscope/features.h"
 #include "monoscope/geometry.h"
 #include "monoscope/motion.h"
 #include "monoscope/params.h"
@@ -87,7 +111,27 @@
   BOOL(sim_bearings, true, "Simulator: write the visible landmarks' bearings per frame")        \
   REAL(sim_bearing_noise_rad, 0.005, 0.0, 0.5, "rad",                                           \
        "Simulator: standard deviation of the bearing noise")                                     \
-  INT(sim_threads, 2, 1, 64, "", "Simulator: rendering threads (the result does not depend on it)")
+  INT(sim_threads, 2, 1, 64, "", "Simulator: rendering threads (the result does not depend on it)") \
+  INT(sim_kidnap_frame, -1, -1, 100000, "",                                                       \
+      "Simulator: kidnapping: from this frame on the true path is the planned one moved by the "  \
+      "rigid motion below while the odometry goes on unchanged (-1 = off)")                      \
+  REAL(sim_kidnap_dx_m, 0.0, -100.0, 100.0, "m",                                                 \
+       "Simulator kidnapping: x shift, applied after the turn about the world origin")           \
+  REAL(sim_kidnap_dy_m, 0.0, -100.0, 100.0, "m",                                                 \
+       "Simulator kidnapping: y shift, applied after the turn about the world origin")           \
+  REAL(sim_kidnap_dbeta_rad, 1.5707963267948966, -6.2832, 6.2832, "rad",                         \
+       "Simulator kidnapping: turn of the path about the world origin (counter-clockwise)")      \
+  BOOL(sim_surf_map, false,                                                                       \
+       "Simulator: landmarks.txt holds a SURF landmark map (wall points with U-SURF "             \
+       "descriptors, from ray casting keypoints of ground-truth views) instead of the texture "   \
+       "corners; needs sim_bearings off")                                                        \
+  INT(sim_surf_map_every, 5, 1, 100000, "",                                                      \
+      "Simulator SURF map: every this many frames, the ground-truth view is rendered again "     \
+      "(own noise) and its keypoints are mapped")                                                \
+  REAL(sim_surf_map_merge_m, 0.015, 0.0001, 1.0, "m",                                            \
+       "Simulator SURF map: wall points of one sign closer than this are one landmark")          \
+  INT(sim_surf_map_min_views, 2, 1, 1000, "",                                                    \
+      "Simulator SURF map: keep a landmark seen in at least this many mapping views")
 
 namespace monoscope {
 
@@ -99,12 +143,13 @@ constexpr int kSimulatorVersion = 2;
 struct SimulatorOptions {
   MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_SIMULATOR_PARAMS)
   MotionOptions motion;  // the odometry noise (motion_model and alphas)
+  SurfOptions surf;      // the SURF map's extractor (sim_surf_map; upright is forced)
   std::uint64_t seed = 42;
   std::string texture_dir = kDefaultTextureDir;
   bool allow_procedural_textures = true;  // false: an Error when texture_dir has no photographs
 
   static ParamModule paramModule();
-  // The simulator's parameters, the motion parameters and the seed from p.
+  // The simulator's parameters, the motion and SURF parameters and the seed from p.
   static SimulatorOptions fromParams(const ParamSet& p);
   bool IsValid(std::string* why) const;
   // A canonical text of every option that changes the output (keys the demo cache).
@@ -135,8 +180,28 @@ struct SimWorld {
 // The world for a trajectory; textures from o.texture_dir (or procedural; see the top).
 // Throws Error when allow_procedural_textures is false and no photograph is found.
 SimWorld makeWorld(const SimulatorOptions& o);
-// The ground-truth poses, one per frame.
+// The planned poses, one per frame: the ground truth unless kidnapped.
 std::vector<Pose2> makeTrajectory(const SimulatorOptions& o);
+// The true poses for the planned ones (kidnapping, see the top; a copy when it is off).
+std::vector<Pose2> kidnapTrajectory(const SimulatorOptions& o, const std::vector<Pose2>& planned);
+// The first frame whose robot centre is outside the world's free space (inside the outer walls,
+// outside every pillar, at least clearance_m from every wall), or -1.
+long firstPoseOutsideFreeSpace(const SimWorld& w, const std::vector<Pose2>& path,
+                               double clearance_m);
+// The nearest wall point hit by the ray origin + lam * dir (lam > 0), within the wall's height;
+// false when the ray meets the floor (z = 0) first or no wall.
+bool castRayToWalls(const SimWorld& w, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                    Eigen::Vector3d* hit);
+
+struct SurfMapStats {
+  std::size_t views = 0;      // mapping views rendered
+  std::size_t keypoints = 0;  // keypoints extracted in them
+  std::size_t wall_hits = 0;  // keypoints whose ray met a wall
+  std::size_t landmarks = 0;  // kept (seen in >= sim_surf_map_min_views views)
+};
+// The SURF landmark map of the top, from the true poses `truth` (one per log frame).
+LandmarkMap makeSurfLandmarkMap(const SimulatorOptions& o, const SimWorld& w,
+                                const std::vector<Pose2>& truth, SurfMapStats* stats = nullptr);
 // The odometry poses for the ground truth (bias and noise as at the top).
 std::vector<Pose2> makeOdometry(const SimulatorOptions& o, const std::vector<Pose2>& truth);
 // The ground-truth landmarks on the walls.

@@ -41,7 +41,7 @@ LandmarkMap LandmarkMap::read(const std::string& path) {
   to.min_fields = 4;
   to.strict = true;  // a map is small: a cut line is an error, never a silent loss
   LandmarkMap m;
-  bool noHeight = false;
+  bool noHeight = false, signs = false;
   // "# descriptor: TYPE" in the header names the descriptor type.
   {
     std::ifstream in(path);
@@ -49,6 +49,7 @@ LandmarkMap LandmarkMap::read(const std::string& path) {
     while (std::getline(in, line)) {
       if (line.empty() || line[0] != '#') break;
       if (line.find("no-height") != std::string::npos) noHeight = true;
+      if (line.rfind("# signs", 0) == 0) signs = true;
       const auto k = line.find("descriptor:");
       if (k != std::string::npos) {
         std::string v = line.substr(k + 11);
@@ -70,7 +71,17 @@ LandmarkMap LandmarkMap::read(const std::string& path) {
     l.position = {detail::fieldNumber(path, r, 1, "x"), detail::fieldNumber(path, r, 2, "y"),
                   detail::fieldNumber(path, r, 3, "z")};
     l.has_height = !noHeight;
-    const std::size_t nd = r.fields.size() - 4;
+    std::size_t first = 4;
+    if (signs) {
+      if (r.fields.size() < 5)
+        throw Error(fileLineMessage(path, r.line, "the header says '# signs': expected id x y z sign"));
+      const long long sg = detail::fieldInteger(path, r, 4, "sign");
+      if (sg < -1 || sg > 1)
+        throw Error(fileLineMessage(path, r.line, "sign must be -1, 0 or 1"));
+      l.sign = static_cast<int>(sg);
+      first = 5;
+    }
+    const std::size_t nd = r.fields.size() - first;
     if (nd > 0) {
       if (descDim == 0) {
         descDim = nd;
@@ -83,7 +94,8 @@ LandmarkMap LandmarkMap::read(const std::string& path) {
       }
       l.descriptor.resize(nd);
       for (std::size_t i = 0; i < nd; ++i)
-        l.descriptor[i] = static_cast<float>(detail::fieldNumber(path, r, 4 + i, "descriptor value"));
+        l.descriptor[i] =
+            static_cast<float>(detail::fieldNumber(path, r, first + i, "descriptor value"));
     }
     m.landmarks.push_back(std::move(l));
   }
@@ -104,8 +116,12 @@ void LandmarkMap::write(const std::string& path) const {
   if (!landmarks.empty() && std::none_of(landmarks.begin(), landmarks.end(),
                                          [](const Landmark& l) { return l.has_height; }))
     std::fprintf(f, "# no-height (a 2-D map: z is unused)\n");
+  const bool signs =
+      std::any_of(landmarks.begin(), landmarks.end(), [](const Landmark& l) { return l.sign != 0; });
+  if (signs) std::fprintf(f, "# signs (the Laplacian sign -1/0/1 follows z)\n");
   for (const auto& l : landmarks) {
     std::fprintf(f, "%d %.17g %.17g %.17g", l.id, l.position.x(), l.position.y(), l.position.z());
+    if (signs) std::fprintf(f, " %d", l.sign);
     for (float d : l.descriptor) std::fprintf(f, " %.9g", static_cast<double>(d));
     std::fputc('\n', f);
   }

@@ -41,8 +41,9 @@ std::optional<Pose2> trackAt(const std::vector<TimedPose>& tr, double t) {
 std::vector<MclPixel> associateFeatures(const MclFilter& f, const MclFeatures& z,
                                         const LandmarkMap& map, const PinholeCamera& cam,
                                         const CameraMount& mount, const MatchOptions& mo,
-                                        std::vector<MclPair>* pairs, MatchResult* match) {
+                                        std::vector<MclPair>* pairs, MclMatchDetail* detail) {
   if (pairs) pairs->clear();
+  if (detail) *detail = MclMatchDetail();
   std::vector<MclPixel> out;
   if (z.uv.empty() || map.empty()) return out;
   if (z.descriptors.rows != static_cast<int>(z.uv.size()))
@@ -79,7 +80,7 @@ std::vector<MclPixel> associateFeatures(const MclFilter& f, const MclFeatures& z
   in.feature_px = z.uv;
   if (!z.signs.empty()) {
     in.feature_sign = z.signs;
-    in.landmark_sign.assign(cand.size(), 0);
+    for (int i : cand) in.landmark_sign.push_back(map.landmarks[static_cast<std::size_t>(i)].sign);
   }
   MatchResult r = matchFeatures(in, mo);
   for (int j = 0; j < r.features; ++j) {
@@ -98,7 +99,13 @@ std::vector<MclPixel> associateFeatures(const MclFilter& f, const MclFeatures& z
       pairs->push_back(p);
     }
   }
-  if (match) *match = std::move(r);
+  if (detail) {
+    detail->match = std::move(r);
+    for (int i : cand) detail->landmark_ids.push_back(map.landmarks[static_cast<std::size_t>(i)].id);
+    in.landmark_desc = cv::Mat();
+    in.feature_desc = cv::Mat();
+    detail->input = std::move(in);
+  }
   return out;
 }
 
@@ -111,12 +118,29 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
   if (d.empty()) throw Error("localize: the dataset '" + d.name() + "' has no frames");
   if (!d.landmarks() || d.landmarks()->empty())
     throw Error("localize: the dataset '" + d.name() + "' has no landmark map");
-  if (!d.bearingSensor())
-    throw Error("localize: the dataset '" + d.name() +
-                "' has no bearing observations (camera logs need features: not supported by "
-                "this reader)");
   map_ = *d.landmarks();
-  sensor_ = *d.bearingSensor();
+  if (d.bearingSensor()) {
+    sensor_ = *d.bearingSensor();
+  } else {
+    // Camera mode: the extractor the map's descriptors come from.
+    const std::string& type = map_.descriptor_type;
+    const bool hasDesc = std::any_of(map_.landmarks.begin(), map_.landmarks.end(),
+                                     [](const Landmark& l) { return !l.descriptor.empty(); });
+    if (!d.camera() || !d.info().has_images || !hasDesc)
+      throw Error("localize: the dataset '" + d.name() +
+                  "' has no bearing observations, and no camera with images and a landmark map "
+                  "with descriptors (camera mode)");
+    const bool upright = type.rfind("usurf", 0) == 0;
+    if (!upright && type.rfind("surf", 0) != 0)
+      throw Error("localize: the dataset '" + d.name() + "': landmark descriptor type '" + type +
+                  "' is not one the camera mode extracts (usurf64, usurf128, surf64, surf128)");
+    ParamSet q = p;
+    const bool extended = type.size() >= 3 && type.compare(type.size() - 3, 3, "128") == 0;
+    q.setOrThrow("surf_extended", extended ? "true" : "false");
+    extractor_ = makeFeatureExtractor(upright ? "usurf" : "surf", q);
+    camera_ = *d.camera();
+    mount_ = d.mount();
+  }
   bounds_ = mapBounds(map_, o_.mcl_global_margin_m);
   frameT_.reserve(d.size());
   frameOdom_.reserve(d.size());
@@ -152,32 +176,12 @@ void MclLocalizer::propagateTo(double t) {
   }
 }
 
-MclFrameResult MclLocalizer::step() {
-  if (done()) throw Error("localize: no frame left to process");
-  const auto tStart = Clock::now();
-  MclState& s = filter_.state();
-  const std::size_t k = s.next_frame;
-  const Frame& f = data_.frame(k);
-  MclFrameResult res;
-  res.frame = k;
-  if (!s.initialized) {
-    const MclState keep = s;  // the rng state and bookkeeping survive init
-    if (global_) {
-      filter_.initGlobal(bounds_);
-    } else {
-      const Pose2 start = f.ground_truth ? *f.ground_truth : f.odometry;
-      filter_.initTracking(start);
-    }
-    s.t = f.t;
-    s.odom = odometryAt(f.t);
-    s.initialized = true;
-    s.next_frame = keep.next_frame;
-  }
-
+void MclLocalizer::observeBearings(const Frame& f, MclFrameResult& res,
+                                   std::vector<MclBearing>& injectFrom) {
   // Observations in groups of equal time, each processed at its own time.
+  MclState& s = filter_.state();
   const auto& obs = f.bearings;
   res.observations = static_cast<int>(obs.size());
-  std::vector<MclBearing> injectFrom;  // matched observations, for sensor resetting
   std::size_t g = 0;
   while (g < obs.size()) {
     std::size_t h = g + 1;
@@ -266,6 +270,69 @@ MclFrameResult MclLocalizer::step() {
     if (!z.empty()) res.updated = true;
     g = h;
   }
+}
+
+void MclLocalizer::observeImage(std::size_t k, MclFrameResult& res) {
+  auto t0 = Clock::now();
+  propagateTo(data_.frame(k).t);
+  res.timing.predict_ms += msSince(t0);
+  if (!data_.frame(k).hasImage()) return;
+  const cv::Mat img = data_.image(k);
+  t0 = Clock::now();
+  FeatureSet fs = extractor_->extract(img);
+  res.timing.extract_ms = msSince(t0);
+  res.observations = static_cast<int>(fs.keypoints.size());
+  t0 = Clock::now();
+  MclFeatures z;
+  z.descriptors = fs.descriptors;
+  for (const cv::KeyPoint& kp : fs.keypoints) {
+    z.uv.emplace_back(kp.pt.x, kp.pt.y);
+    z.signs.push_back(kp.class_id);
+  }
+  MclMatchDetail detail;
+  std::vector<MclPair> pairs;
+  const std::vector<MclPixel> px =
+      associateFeatures(filter_, z, map_, camera_, mount_, match_, &pairs, &detail);
+  res.timing.associate_ms += msSince(t0);
+  t0 = Clock::now();
+  const std::vector<double> lik = filter_.updatePixels(px, camera_, mount_);
+  res.timing.update_ms += msSince(t0);
+  for (std::size_t q = 0; q < pairs.size(); ++q) pairs[q].likelihood = lik[q];
+  res.pairs = std::move(pairs);
+  res.updated = !px.empty();
+  res.keypoints = std::move(fs.keypoints);
+  res.match_input = std::move(detail.input);
+  res.match = std::move(detail.match);
+  res.match_landmark_ids = std::move(detail.landmark_ids);
+}
+
+MclFrameResult MclLocalizer::step() {
+  if (done()) throw Error("localize: no frame left to process");
+  const auto tStart = Clock::now();
+  MclState& s = filter_.state();
+  const std::size_t k = s.next_frame;
+  const Frame& f = data_.frame(k);
+  MclFrameResult res;
+  res.frame = k;
+  if (!s.initialized) {
+    const MclState keep = s;  // the rng state and bookkeeping survive init
+    if (global_) {
+      filter_.initGlobal(bounds_);
+    } else {
+      const Pose2 start = f.ground_truth ? *f.ground_truth : f.odometry;
+      filter_.initTracking(start);
+    }
+    s.t = f.t;
+    s.odom = odometryAt(f.t);
+    s.initialized = true;
+    s.next_frame = keep.next_frame;
+  }
+
+  std::vector<MclBearing> injectFrom;  // matched observations, for sensor resetting
+  if (cameraMode())
+    observeImage(k, res);
+  else
+    observeBearings(f, res, injectFrom);
   auto t0 = Clock::now();
   propagateTo(f.t);
   res.timing.predict_ms += msSince(t0);
@@ -308,10 +375,25 @@ MclFrameResult MclLocalizer::step() {
     res.weights_after = filter_.normalizedWeights();
   }
   res.t = s.t;
-  for (auto& p : res.pairs) p.predicted = sensor_.bearing(res.estimate.mean,
-                                                          map_.find(p.landmark_id)->position.head<2>());
   res.ground_truth = trackAt(data_.groundTruthTrack(), res.t);
   if (!res.ground_truth && std::fabs(res.t - f.t) < 1e-9) res.ground_truth = f.ground_truth;
+  for (auto& p : res.pairs) {
+    const Landmark& l = *map_.find(p.landmark_id);
+    if (!cameraMode()) {
+      p.predicted = sensor_.bearing(res.estimate.mean, l.position.head<2>());
+      continue;
+    }
+    // Camera pairs: u predicted from the estimate; correct when the landmark projects from the
+    // ground truth within kMclTruePairPx of the feature.
+    const Eigen::Vector2d zuv(res.keypoints[static_cast<std::size_t>(p.observation)].pt.x,
+                              res.keypoints[static_cast<std::size_t>(p.observation)].pt.y);
+    Eigen::Vector2d uv;
+    if (projectWorldPoint(camera_, mount_, res.estimate.mean, l.position, &uv))
+      p.predicted = uv.x();
+    if (res.ground_truth && projectWorldPoint(camera_, mount_, *res.ground_truth, l.position, &uv) &&
+        (uv - zuv).norm() <= kMclTruePairPx)
+      p.true_landmark_id = p.landmark_id;
+  }
   s.next_frame = k + 1;
   res.timing.total_ms = msSince(tStart);
   return res;

@@ -34,6 +34,7 @@ SimulatorOptions SimulatorOptions::fromParams(const ParamSet& p_) {
   SimulatorOptions o_;
   MONOSCOPE_READ_PARAMS(MONOSCOPE_SIMULATOR_PARAMS)
   o_.motion = MotionOptions::fromParams(p_);
+  o_.surf = SurfOptions::fromParams(p_);
   o_.seed = p_.seed();
   return o_;
 }
@@ -42,6 +43,19 @@ bool SimulatorOptions::IsValid(std::string* why_) const {
   const SimulatorOptions& o_ = *this;
   MONOSCOPE_VALIDATE_FIELDS(MONOSCOPE_SIMULATOR_PARAMS)
   if (!motion.IsValid(why_)) return false;
+  if (!surf.IsValid(why_)) return false;
+  if (sim_kidnap_frame >= sim_frames) {
+    if (why_)
+      *why_ = "parameter 'sim_kidnap_frame' = " + std::to_string(sim_kidnap_frame) +
+              ": must be below sim_frames (" + std::to_string(sim_frames) + "), or -1 for none";
+    return false;
+  }
+  if (sim_surf_map && sim_bearings) {
+    if (why_)
+      *why_ = "parameter 'sim_surf_map' = true: needs sim_bearings = false (landmarks.txt then "
+              "holds the SURF map, and bearings.txt would refer to the texture corners' ids)";
+    return false;
+  }
   if (sim_camera_height_m >= sim_wall_height_m) {
     if (why_)
       *why_ = "parameter 'sim_camera_height_m' = " + std::to_string(sim_camera_height_m) +
@@ -72,6 +86,12 @@ std::string SimulatorOptions::canonical() const {
     << "\nrfr_alpha4=" << motion.rfr_alpha4 << "\nseed=" << seed
     << "\ntexture_dir=" << texture_dir
     << "\nallow_procedural_textures=" << (allow_procedural_textures ? 1 : 0) << "\n";
+  if (sim_surf_map)
+    s << "surf_hessian_threshold=" << surf.surf_hessian_threshold
+      << "\nsurf_octaves=" << surf.surf_octaves << "\nsurf_intervals=" << surf.surf_intervals
+      << "\nsurf_init_step=" << surf.surf_init_step
+      << "\nsurf_extended=" << (surf.surf_extended ? 1 : 0)
+      << "\nsurf_max_keypoints=" << surf.surf_max_keypoints << "\n";
   return s.str();
 }
 
@@ -289,6 +309,76 @@ std::vector<Pose2> makeOdometry(const SimulatorOptions& o, const std::vector<Pos
   return odo;
 }
 
+std::vector<Pose2> kidnapTrajectory(const SimulatorOptions& o, const std::vector<Pose2>& planned) {
+  std::vector<Pose2> out = planned;
+  if (o.sim_kidnap_frame < 0) return out;
+  const double c = std::cos(o.sim_kidnap_dbeta_rad), s = std::sin(o.sim_kidnap_dbeta_rad);
+  for (std::size_t k = static_cast<std::size_t>(o.sim_kidnap_frame); k < out.size(); ++k) {
+    const Pose2& p = planned[k];
+    out[k] = Pose2(c * p.x - s * p.y + o.sim_kidnap_dx_m, s * p.x + c * p.y + o.sim_kidnap_dy_m,
+                   wrapTwoPi(p.beta + o.sim_kidnap_dbeta_rad));
+  }
+  return out;
+}
+
+namespace {
+
+// Intersection of the 2-D ray o + lam d with the wall's floor segment: lam (> 0), or +inf.
+double segmentHit(const Wall& w, const Eigen::Vector2d& o, const Eigen::Vector2d& d) {
+  const double ex = w.b.x() - w.a.x(), ey = w.b.y() - w.a.y();
+  const double den = d.x() * ey - d.y() * ex;
+  if (std::fabs(den) < 1e-12) return std::numeric_limits<double>::infinity();
+  const double ax = w.a.x() - o.x(), ay = w.a.y() - o.y();
+  const double lam = (ax * ey - ay * ex) / den;
+  const double mu = (ax * d.y() - ay * d.x()) / den;
+  return lam > 1e-9 && mu >= 0 && mu <= 1 ? lam : std::numeric_limits<double>::infinity();
+}
+
+double segmentDistance(const Wall& w, const Eigen::Vector2d& p) {
+  const Eigen::Vector2d e = w.b - w.a;
+  const double u = std::clamp((p - w.a).dot(e) / std::max(1e-18, e.squaredNorm()), 0.0, 1.0);
+  return (w.a + u * e - p).norm();
+}
+
+}  // namespace
+
+long firstPoseOutsideFreeSpace(const SimWorld& w, const std::vector<Pose2>& path,
+                               double clearance_m) {
+  // Free space = inside the outer walls and outside every pillar: a ray from the point crosses
+  // the walls an odd number of times (1 for the outer box, an even number per pillar). The
+  // direction is an odd angle so that it does not run through panel joints.
+  const Eigen::Vector2d dir(std::cos(0.3719), std::sin(0.3719));
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    const Eigen::Vector2d p(path[k].x, path[k].y);
+    int crossings = 0;
+    bool near = false;
+    for (const Wall& wall : w.walls) {
+      if (std::isfinite(segmentHit(wall, p, dir))) ++crossings;
+      if (segmentDistance(wall, p) < clearance_m) near = true;
+    }
+    if (near || crossings % 2 == 0) return static_cast<long>(k);
+  }
+  return -1;
+}
+
+bool castRayToWalls(const SimWorld& w, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                    Eigen::Vector3d* hit) {
+  const Eigen::Vector2d d2 = dir.head<2>();
+  if (d2.squaredNorm() < 1e-18) return false;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Wall& wall : w.walls) {
+    const double lam = segmentHit(wall, origin.head<2>(), d2);
+    if (!(lam < best)) continue;
+    const double z = origin.z() + lam * dir.z();
+    if (z < 0.0 || z > wall.height_m) continue;
+    best = lam;
+  }
+  if (!std::isfinite(best)) return false;
+  if (dir.z() < 0.0 && -origin.z() / dir.z() < best) return false;  // the floor first
+  if (hit) *hit = origin + best * dir;
+  return true;
+}
+
 PinholeCamera simulatorCamera(const SimulatorOptions& o) {
   PinholeCamera c = PinholeCamera::fromFov(o.sim_width, o.sim_height, o.sim_hfov_rad);
   c.k1 = o.sim_k1;
@@ -438,15 +528,7 @@ inline int mipLevel(double footprint_m, double texel_m, int levels) {
 
 double SimRenderer::wallDistance2d(const Eigen::Vector2d& o, const Eigen::Vector2d& d) const {
   double best = std::numeric_limits<double>::infinity();
-  for (const Wall& w : world_.walls) {
-    const double ex = w.b.x() - w.a.x(), ey = w.b.y() - w.a.y();
-    const double den = d.x() * ey - d.y() * ex;
-    if (std::fabs(den) < 1e-12) continue;
-    const double ax = w.a.x() - o.x(), ay = w.a.y() - o.y();
-    const double lam = (ax * ey - ay * ex) / den;
-    const double mu = (ax * d.y() - ay * d.x()) / den;
-    if (lam > 1e-9 && mu >= 0 && mu <= 1 && lam < best) best = lam;
-  }
+  for (const Wall& w : world_.walls) best = std::min(best, segmentHit(w, o, d));
   return best;
 }
 
@@ -642,9 +724,21 @@ SimulatedLog simulateLog(const SimulatorOptions& o, const std::string& outDir,
   const SimWorld world = makeWorld(o);
   const PinholeCamera cam = simulatorCamera(o);
   const CameraMount mount = simulatorMount(o);
-  const std::vector<Pose2> truth = makeTrajectory(o);
-  const std::vector<Pose2> odo = makeOdometry(o, truth);
-  const LandmarkMap map = makeLandmarks(o, world);
+  // The odometry follows the planned path; the truth is kidnapped (see the top).
+  const std::vector<Pose2> planned = makeTrajectory(o);
+  const std::vector<Pose2> odo = makeOdometry(o, planned);
+  const std::vector<Pose2> truth = kidnapTrajectory(o, planned);
+  if (o.sim_kidnap_frame >= 0) {
+    const long bad = firstPoseOutsideFreeSpace(world, truth, 0.15);
+    if (bad >= 0)
+      throw Error("parameters 'sim_kidnap_dx_m', 'sim_kidnap_dy_m', 'sim_kidnap_dbeta_rad': the "
+                  "kidnapped path leaves the free space (or comes within 0.15 m of a wall) at "
+                  "frame " + std::to_string(bad) + " (x " + std::to_string(truth[static_cast<std::size_t>(bad)].x) +
+                  ", y " + std::to_string(truth[static_cast<std::size_t>(bad)].y) + ")");
+  }
+  SurfMapStats surfStats;
+  const LandmarkMap map = o.sim_surf_map ? makeSurfLandmarkMap(o, world, truth, &surfStats)
+                                         : makeLandmarks(o, world);
   const SimRenderer renderer(world, cam, mount);
 
   std::error_code ec;
@@ -746,6 +840,11 @@ SimulatedLog simulateLog(const SimulatorOptions& o, const std::string& outDir,
   }
   out.frames = n;
   out.landmarks = map.size();
+  if (o.sim_surf_map)
+    out.notes.push_back("SURF landmark map: " + std::to_string(surfStats.landmarks) +
+                        " landmarks from " + std::to_string(surfStats.views) + " views (" +
+                        std::to_string(surfStats.keypoints) + " keypoints, " +
+                        std::to_string(surfStats.wall_hits) + " on walls)");
   out.texture_source = world.texture_source;
   if (world.texture_source == "procedural")
     out.notes.push_back("no photographs in " + o.texture_dir +
