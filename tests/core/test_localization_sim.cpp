@@ -68,7 +68,6 @@ ParamSet cameraMclParams() {
   ParamSet p;
   p.setOrThrow("mcl_particles", 1000.0);
   p.setOrThrow("mcl_kld_min_particles", 500.0);
-  p.setOrThrow("surf_max_keypoints", 300.0);
   return p;
 }
 

@@ -58,7 +58,7 @@
 //   the frame's features. MclLocalizer runs a log in camera mode when it has no bearings but a
 //   camera, images and a map with descriptors: per frame it extracts the features the map's
 //   descriptor_type names ("usurf64"/"usurf128": U-SURF, "surf64"/"surf128": SURF, with the
-//   surf_* parameters), associates them (associateFeatures with the match_* parameters) and
+//   surf_* parameters, at most mcl_camera_features keypoints), associates them (associateFeatures with the match_* parameters) and
 //   updates with updatePixels. Random-particle injection is not done in camera mode (the
 //   injected particles come from bearings).
 //
@@ -143,7 +143,10 @@
        "MCL: random-walk position noise per square root of a second, on top of the motion "    \
        "model")                                                                                \
   REAL(mcl_time_sigma_beta, 0.0, 0.0, 10.0, "rad/sqrt(s)",                                     \
-       "MCL: random-walk heading noise per square root of a second")
+       "MCL: random-walk heading noise per square root of a second")                           \
+  INT(mcl_camera_features, 300, 0, 1000000, "",                                                 \
+      "MCL camera logs: the strongest this many SURF keypoints per frame are matched (0 = all; " \
+      "a smaller surf_max_keypoints wins)")
 
 namespace monoscope {
 

@@ -137,6 +137,9 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
     ParamSet q = p;
     const bool extended = type.size() >= 3 && type.compare(type.size() - 3, 3, "128") == 0;
     q.setOrThrow("surf_extended", extended ? "true" : "false");
+    const int cap = o_.mcl_camera_features, surfCap = q.integer("surf_max_keypoints");
+    if (cap > 0 && (surfCap == 0 || surfCap > cap))
+      q.setOrThrow("surf_max_keypoints", static_cast<double>(cap));
     extractor_ = makeFeatureExtractor(upright ? "usurf" : "surf", q);
     camera_ = *d.camera();
     mount_ = d.mount();
