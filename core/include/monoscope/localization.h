@@ -59,8 +59,8 @@
 //   camera, images and a map with descriptors: per frame it extracts the features the map's
 //   descriptor_type names ("usurf64"/"usurf128": U-SURF, "surf64"/"surf128": SURF, with the
 //   surf_* parameters, at most mcl_camera_features keypoints), associates them (associateFeatures with the match_* parameters) and
-//   updates with updatePixels. Random-particle injection is not done in camera mode (the
-//   injected particles come from bearings).
+//   updates with updatePixels. Augmented MCL's random particles are uniform over the map
+//   bounds in camera mode (observation injection needs bearings).
 //
 // MAP: LandmarkMap (dataset.h; file format documented there and in docs/log-format.md):
 // 3-D position, descriptor, id. readMrclam fills it from Landmark_Groundtruth.dat.
