@@ -12,7 +12,10 @@ monoscope_warnings(monoscope_gui_test_support)
 # The demo log (test_gui_demo) is generated once per build folder into its own cache, not the
 # user's: CI stays self-contained. The fixture generates it before any GUI test runs.
 set(MONOSCOPE_TEST_CACHE "${CMAKE_BINARY_DIR}/test-cache")
-add_test(NAME gui_demo_log COMMAND monoscope-cli simulate --demo)
+# It also writes a short camera log (images, no bearings, a SURF landmark map) for
+# test_gui_camera: MCL's camera mode with SURF matching and the Hungarian assignment.
+add_test(NAME gui_demo_log COMMAND sh -c "\"$1\" simulate --demo && \"$1\" simulate --out \"$2\" --set sim_frames=30 --set sim_surf_map=true --set sim_bearings=false"
+         sh $<TARGET_FILE:monoscope-cli> ${MONOSCOPE_TEST_CACHE}/camera-log)
 set_tests_properties(gui_demo_log PROPERTIES LABELS gui TIMEOUT 600 FIXTURES_SETUP monoscope_demo_log
                      ENVIRONMENT "XDG_CACHE_HOME=${MONOSCOPE_TEST_CACHE}")
 

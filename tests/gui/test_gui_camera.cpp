@@ -1,0 +1,65 @@
+// The tool on a simulator CAMERA log (images, no bearings, a SURF landmark map: generated once
+// into the test cache by the gui_demo_log fixture, tests/gui/CMakeLists.txt), with MCL's camera
+// mode: per frame the project's SURF keypoints, their Hungarian assignment against the map's
+// predicted landmarks (descriptor + spatial cost) and its cost matrix reach the image and
+// assignment views. Baselines at a fixed frame; regenerate with MONOSCOPE_UPDATE_BASELINES=1.
+#include <QApplication>
+#include <cstdlib>
+#include <gtest/gtest.h>
+
+#include "image_compare.h"
+#include "main_window.h"
+#include "monoscope/estimators.h"
+#include "monoscope_widgets/assignment_view.h"
+#include "monoscope_widgets/image_view.h"
+#include "test_support.h"
+
+using namespace monoscope;
+using monoscope::gui::MainWindow;
+
+TEST(GuiCamera, SurfMatchesAndHungarianAssignmentOverTheImage) {
+  const char* cache = std::getenv("XDG_CACHE_HOME");
+  ASSERT_NE(cache, nullptr) << "the GUI tests run with XDG_CACHE_HOME set (tests/gui/CMakeLists.txt)";
+  const QString log = QString(cache) + "/camera-log";
+  ParamSet p;
+  p.setOrThrow("session_estimator", std::string("mcl"));
+  p.setOrThrow("mcl_particles", 1000.0);
+  auto w = std::make_unique<MainWindow>(p);
+  w->setHeadless(true);
+  w->resize(1280, 860);
+  w->setAttribute(Qt::WA_DontShowOnScreen);
+  w->show();
+  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  w->openPath(log);
+  w->waitIdle();
+  ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
+  constexpr long kFrame = 12;
+  w->seek(kFrame);
+  w->waitIdle();
+  ASSERT_TRUE(w->result());
+  const auto* r = dynamic_cast<const MclSessionResult*>(w->result().get());
+  ASSERT_NE(r, nullptr);
+  // The camera path ran: keypoints, candidate landmarks, a cost matrix and matches.
+  EXPECT_GT(r->mcl.keypoints.size(), 100u);
+  EXPECT_GT(r->mcl.match.landmarks, 20);
+  EXPECT_GT(r->mcl.match.matches.size(), 20u);
+  // ... and reached the views: one feature per keypoint, matched ones drawn to a prediction,
+  // the heat map with the matcher's rows and columns and its chosen pairs.
+  const widgets::ImageViewModel& im = w->imageView()->model();
+  EXPECT_EQ(im.features.size(), r->mcl.keypoints.size());
+  EXPECT_EQ(im.predictions.size(), static_cast<std::size_t>(r->mcl.match.landmarks));
+  std::size_t matched = 0;
+  for (std::size_t j = 0; j < im.outcome.size(); ++j)
+    if (im.outcome[j] == widgets::FeatureOutcome::Matched) ++matched;
+  EXPECT_EQ(matched, r->mcl.match.matches.size());
+  const widgets::AssignmentViewModel& am = w->assignmentView()->model();
+  ASSERT_EQ(am.cost.size(), static_cast<std::size_t>(r->mcl.match.landmarks));
+  EXPECT_EQ(am.cost[0].size(), static_cast<std::size_t>(r->mcl.match.features));
+  std::size_t chosen = 0;
+  for (int c : am.row_to_col) chosen += c >= 0 ? 1u : 0u;
+  EXPECT_EQ(chosen, r->mcl.match.matches.size());
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("image"), "camera_image", 0.0005, &msg)) << msg.toStdString();
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("assignment"), "camera_assignment", 0.0005, &msg))
+      << msg.toStdString();
+}
