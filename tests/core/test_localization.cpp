@@ -57,7 +57,7 @@ double deadReckoningRmse(const Dataset& d) {
 
 TEST(MclParams, RegisteredValidAndChecked) {
   ParamSet p;
-  EXPECT_EQ(p.integer("mcl_particles"), 5000);
+  EXPECT_EQ(p.integer("mcl_particles"), 2000);
   std::string why;
   EXPECT_TRUE(p.validate(&why)) << why;
   EXPECT_TRUE(MclOptions::fromParams(p).IsValid(&why)) << why;

@@ -90,7 +90,7 @@
 #include "monoscope/rng.h"
 
 #define MONOSCOPE_MCL_PARAMS(REAL, INT, BOOL, CHOICE)                                          \
-  INT(mcl_particles, 5000, 1, 2000000, "",                                                    \
+  INT(mcl_particles, 2000, 1, 2000000, "",                                                    \
       "MCL: number of particles (the maximum when KLD-sampling is on)")                       \
   INT(mcl_threads, 1, 1, 64, "",                                                           \
       "MCL: worker threads for the motion and observation updates (results do not depend on it)") \
