@@ -9,12 +9,14 @@
 #include <QDragEnterEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QHBoxLayout>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
 #include <QSettings>
+#include <QSignalBlocker>
 #include <QSplitter>
 #include <QStatusBar>
 #include <QTabWidget>
@@ -100,7 +102,21 @@ void MainWindow::buildUi() {
   views_->setObjectName("views");
   mapView_ = new widgets::MapView(views_);
   particleView_ = new widgets::ParticleHistogramView(views_);
-  depthView_ = new widgets::DepthHistogramView(views_);
+  depthPage_ = new QWidget(views_);
+  {
+    auto* col = new QVBoxLayout(depthPage_);
+    col->setContentsMargins(0, 0, 0, 0);
+    auto* row = new QHBoxLayout;
+    row->addWidget(new QLabel("Candidate:", depthPage_));
+    candidateBox_ = new QComboBox(depthPage_);
+    candidateBox_->setObjectName("candidateBox");
+    row->addWidget(candidateBox_, 1);
+    col->addLayout(row);
+    depthView_ = new widgets::DepthHistogramView(depthPage_);
+    col->addWidget(depthView_, 1);
+    connect(candidateBox_, QOverload<int>::of(&QComboBox::activated), this,
+            [this](int i) { selectCandidate(candidateBox_->itemData(i).toInt()); });
+  }
   assignmentView_ = new widgets::AssignmentView(views_);
   correctionView_ = new widgets::SeriesView(views_);
   correctionView_->setObjectName("correctionView");
@@ -110,7 +126,7 @@ void MainWindow::buildUi() {
   views_->addTab(preview_, "Motion preview");
   views_->addTab(mapView_, "Map");
   views_->addTab(particleView_, "Particles");
-  views_->addTab(depthView_, "Landmark histogram");
+  views_->addTab(depthPage_, "Landmark histogram");
   views_->addTab(assignmentView_, "Assignment");
   views_->addTab(correctionView_, "Odometry correction");
   split->addWidget(left);
@@ -225,7 +241,7 @@ void MainWindow::buildMenus() {
     QString name = "window";
     if (cur == mapView_) name = "map";
     else if (cur == particleView_) name = "particles";
-    else if (cur == depthView_) name = "landmark-histogram";
+    else if (cur == depthPage_) name = "landmark-histogram";
     else if (cur == assignmentView_) name = "assignment";
     else if (cur == correctionView_) name = "correction";
     else if (cur == preview_) name = "preview";
@@ -344,7 +360,8 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   bearingStrip_->setModel(bearingModel(*dataset_, *r));
   mapView_->setModel(mapModel(*dataset_, *r, *track_));
   particleView_->setModel(particleModel(*dataset_, *r, *track_));
-  depthView_->setModel(depthModel(*r));
+  depthView_->setModel(depthModel(*r, selectedCandidate_));
+  fillCandidateBox();
   assignmentView_->setModel(assignmentModel(*r));
   correctionView_->setModel(correctionModel(*track_, static_cast<long>(r->frame)));
   timeline_->setCurrent(static_cast<long>(r->frame));
@@ -483,13 +500,29 @@ void MainWindow::dropEvent(QDropEvent* e) {
     }
 }
 
+void MainWindow::selectCandidate(int id) {
+  selectedCandidate_ = id;
+  if (result_) depthView_->setModel(depthModel(*result_, selectedCandidate_));
+  fillCandidateBox();
+}
+
+void MainWindow::fillCandidateBox() {
+  const QSignalBlocker block(candidateBox_);
+  candidateBox_->clear();
+  if (!result_) return;
+  for (const auto& [id, text] : candidateChoices(*result_, selectedCandidate_)) {
+    candidateBox_->addItem(QString::fromStdString(text), id);
+    if (id == selectedCandidate_) candidateBox_->setCurrentIndex(candidateBox_->count() - 1);
+  }
+}
+
 QImage MainWindow::grabView(const QString& view) {
   waitIdle();
   previewUpdate_.flush();
   for (auto* v : findChildren<widgets::VtkView*>()) v->flushRender();
   QApplication::processEvents();
   auto grabTab = [&](QWidget* w) -> QImage {
-    views_->setCurrentWidget(w);
+    views_->setCurrentWidget(w == depthView_ ? depthPage_ : w);
     QApplication::processEvents();
     if (auto* v = qobject_cast<widgets::VtkView*>(w)) return v->grabView();
     return w->grab().toImage();

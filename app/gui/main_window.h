@@ -56,6 +56,10 @@ class MainWindow : public QMainWindow {
   widgets::ParticleHistogramView* particleView() const { return particleView_; }
   widgets::AssignmentView* assignmentView() const { return assignmentView_; }
   widgets::DepthHistogramView* depthView() const { return depthView_; }
+  QComboBox* candidateBox() const { return candidateBox_; }
+  // The landmark candidate whose depth histogram is shown (-1: automatic); kept across frames
+  // until the user picks another, also after it converts (the view then says so).
+  void selectCandidate(int id);
   widgets::SeriesView* correctionView() const { return correctionView_; }
   widgets::Timeline* timeline() const { return timeline_; }
   const ParamSet& params() const;
@@ -121,6 +125,10 @@ class MainWindow : public QMainWindow {
   widgets::MapView* mapView_ = nullptr;
   widgets::ParticleHistogramView* particleView_ = nullptr;
   widgets::DepthHistogramView* depthView_ = nullptr;
+  QWidget* depthPage_ = nullptr;  // the tab: candidate box above the histogram
+  QComboBox* candidateBox_ = nullptr;
+  int selectedCandidate_ = -1;
+  void fillCandidateBox();
   widgets::AssignmentView* assignmentView_ = nullptr;
   widgets::SeriesView* correctionView_ = nullptr;
   widgets::Timeline* timeline_ = nullptr;

@@ -234,12 +234,21 @@ std::vector<double> datasetBounds(const Dataset& d) {
 widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate) {
   widgets::DepthHistogramModel m;
   const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
-  if (!sr || sr->candidates.empty()) return m;
+  if (!sr || (sr->candidates.empty() && candidate < 0)) return m;
   const SlamCandidate* c = nullptr;
   for (const auto& cc : sr->candidates) {
     if (cc.id == candidate) c = &cc;
     // By default the live candidate observed most often (ties: the newest): a new one is flat.
     if (candidate < 0 && cc.alive > 0 && (!c || cc.frames >= c->frames)) c = &cc;
+  }
+  if (!c && candidate >= 0) {
+    const bool conv = std::find(sr->converged_ids.begin(), sr->converged_ids.end(), candidate) !=
+                      sr->converged_ids.end();
+    m.title = "candidate " + std::to_string(candidate) +
+              (conv ? ": converted into a landmark at this frame"
+                    : ": no longer a candidate (converted or dropped earlier)");
+    m.converted = conv;
+    return m;
   }
   if (!c) c = &sr->candidates.back();
   m.title = "candidate " + std::to_string(c->id) + " (" + std::to_string(c->alive) +
@@ -251,6 +260,21 @@ widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate) {
   m.sigma_m = c->sigma_depth_m;
   m.converted = std::find(sr->converged_ids.begin(), sr->converged_ids.end(), c->id) != sr->converged_ids.end();
   return m;
+}
+
+std::vector<std::pair<int, std::string>> candidateChoices(const FrameResult& r, int selected) {
+  std::vector<std::pair<int, std::string>> out;
+  const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
+  if (!sr) return out;
+  out.emplace_back(-1, "automatic: the live candidate observed most often");
+  bool found = false;
+  for (const auto& c : sr->candidates) {
+    out.emplace_back(c.id, std::to_string(c.id) + ": " + std::to_string(c.frames) +
+                               " observations, " + std::to_string(c.alive) + " hypotheses alive");
+    found = found || c.id == selected;
+  }
+  if (selected >= 0 && !found) out.emplace_back(selected, std::to_string(selected) + ": no longer a candidate");
+  return out;
 }
 
 widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,

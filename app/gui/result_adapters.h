@@ -60,7 +60,13 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
                            const std::vector<FrameSummary>& track);
 // The depth histogram of a SLAM candidate: `candidate` = its id, or -1 for the live candidate
 // observed most often (ties: the newest).
+// A `candidate` that is no longer one (converted into a landmark, or dropped) gives an empty
+// histogram whose title says which.
 widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate = -1);
+// The choices of the landmark-histogram view's candidate box for a SLAM result: (-1,
+// "automatic: ..."), then every live candidate (id, "id: observations, hypotheses alive"), then
+// `selected` when it is no longer a candidate. Empty for other results.
+std::vector<std::pair<int, std::string>> candidateChoices(const FrameResult& r, int selected);
 widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,
                                               const std::vector<FrameSummary>& track);
 // Fixed map bounds for a dataset (odometry, ground truth, landmarks), so the view holds still.

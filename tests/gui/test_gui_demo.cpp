@@ -8,6 +8,7 @@
 //    and setting it back (or loading the saved parameters) restores it exactly.
 // Regenerate the baselines with MONOSCOPE_UPDATE_BASELINES=1 (docs/headless.md).
 #include <QApplication>
+#include <QComboBox>
 #include <QLabel>
 #include <QTest>
 #include <gtest/gtest.h>
@@ -93,6 +94,43 @@ TEST(GuiDemo, LandmarkHistogramWithSlamMatchesBaseline) {
   QString msg;
   EXPECT_TRUE(test::matchesBaseline(w->grabView("landmark-histogram"), "demo_landmark-histogram", kTolerance, &msg))
       << msg.toStdString();
+}
+
+// The landmark-histogram view shows the candidate picked in its box, frame after frame, and
+// says so when that candidate is no longer one.
+TEST(GuiDemo, SelectedCandidateIsFollowedAcrossFrames) {
+  auto w = demoWindow(demoParams("slam"));
+  ASSERT_TRUE(w->dataset());
+  w->seek(kFrame);
+  w->waitIdle();
+  QComboBox* box = w->candidateBox();
+  ASSERT_GE(box->count(), 2) << "no live candidate at frame " << kFrame;
+  EXPECT_EQ(box->itemData(0).toInt(), -1);  // automatic
+  // Pick the last-listed live candidate through the box, as a user would.
+  const int id = box->itemData(box->count() - 1).toInt();
+  box->setCurrentIndex(box->count() - 1);
+  emit box->activated(box->count() - 1);
+  const std::string want = "candidate " + std::to_string(id);
+  EXPECT_EQ(w->depthView()->model().title.rfind(want, 0), 0u) << w->depthView()->model().title;
+  // It stays selected while stepping on, until it converts or is dropped (the title says so).
+  bool gone = false;
+  for (long k = kFrame + 1; k < kFrame + 40 && !gone; ++k) {
+    w->seek(k);
+    w->waitIdle();
+    const auto& m = w->depthView()->model();
+    ASSERT_EQ(m.title.rfind(want, 0), 0u) << "frame " << k << ": " << m.title;
+    EXPECT_EQ(box->currentData().toInt(), id);
+    gone = m.depths_m.empty();
+    if (gone) {
+      EXPECT_NE(m.title.find(m.converted ? "converted into a landmark" : "no longer a candidate"),
+                std::string::npos) << m.title;
+    }
+  }
+  std::cerr << "candidate " << id << (gone ? " left the candidate list" : " still a candidate")
+            << " within 40 frames\n";
+  // Back to automatic.
+  w->selectCandidate(-1);
+  EXPECT_EQ(box->currentData().toInt(), -1);
 }
 
 TEST(GuiDemo, HeadlessCommandGivesTheSameWindow) {
