@@ -238,6 +238,13 @@ class OdometryCorrector {
 Pose2 interpolateOdometry(const std::vector<double>& times, const std::vector<Pose2>& odom,
                           double tq);
 
+// What a filter's motion model is fed for the odometry step from odomPrev to odomCur (MCL and
+// SLAM): the step's FSR components, through `applied` when the correction is on (its estimate
+// then replaces the fixed rotation factor), times the fixed factors scale_for (forward and
+// side) and scale_rot, composed onto odomPrev. applied = nullptr: correction off.
+Pose2 odometryTarget(const Pose2& odomPrev, const Pose2& odomCur, const OdometryErrorModel* applied,
+                     double scale_for, double scale_rot);
+
 // The corrector alone over a bearing log (no filter): per frame, its sightings with the
 // odometry at each observation's time minus odom_delay_s, then endFrame at the frame's time.
 // One result per frame (the estimate after that frame), with its time. Observations without a

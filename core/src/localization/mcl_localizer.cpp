@@ -156,14 +156,7 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
 }
 
 Pose2 MclLocalizer::odometryAt(double t) const {
-  const double tq = t - o_.mcl_odom_delay_s;
-  if (tq <= frameT_.front()) return frameOdom_.front();
-  if (tq >= frameT_.back()) return frameOdom_.back();
-  const auto it = std::upper_bound(frameT_.begin(), frameT_.end(), tq);
-  const auto k = static_cast<std::size_t>(it - frameT_.begin());  // frameT_[k-1] <= tq < [k]
-  const double t0 = frameT_[k - 1], t1 = frameT_[k];
-  const double u = t1 > t0 ? (tq - t0) / (t1 - t0) : 0.0;
-  return lerpPose(frameOdom_[k - 1], frameOdom_[k], u);
+  return interpolateOdometry(frameT_, frameOdom_, t - o_.mcl_odom_delay_s);
 }
 
 void MclLocalizer::propagateTo(double t) {
@@ -171,15 +164,9 @@ void MclLocalizer::propagateTo(double t) {
   while (s.t < t) {
     const double t1 = std::min(t, s.t + o_.mcl_step_max_s);
     const Pose2 o1 = odometryAt(t1);
-    FsrStep st = decomposeFsr(s.odom, o1);
-    double rotScale = o_.mcl_odom_scale_rot;
-    if (corrector_.enabled()) {  // the estimate replaces the fixed rotation factor
-      st = s.odo.applied.correct(st);
-      rotScale = 1.0;
-    }
-    const Pose2 scaled = s.odom.compose(st.side_m * o_.mcl_odom_scale_for,
-                                        st.forward_m * o_.mcl_odom_scale_for,
-                                        st.rot_rad * rotScale);
+    const Pose2 scaled =
+        odometryTarget(s.odom, o1, corrector_.enabled() ? &s.odo.applied : nullptr,
+                       o_.mcl_odom_scale_for, o_.mcl_odom_scale_rot);
     filter_.predict(s.odom, scaled, t1 - s.t);
     s.odom = o1;
     s.t = t1;

@@ -353,6 +353,17 @@ Pose2 interpolateOdometry(const std::vector<double>& times, const std::vector<Po
           wrapTwoPi(a.beta + u * wrapPi(b.beta - a.beta))};
 }
 
+Pose2 odometryTarget(const Pose2& odomPrev, const Pose2& odomCur, const OdometryErrorModel* applied,
+                     double scale_for, double scale_rot) {
+  FsrStep st = decomposeFsr(odomPrev, odomCur);
+  double rotScale = scale_rot;
+  if (applied) {
+    st = applied->correct(st);
+    rotScale = 1.0;
+  }
+  return odomPrev.compose(st.side_m * scale_for, st.forward_m * scale_for, st.rot_rad * rotScale);
+}
+
 void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run) {
   std::ofstream f(path);
   if (!f) throw Error(path + ": cannot open for writing");

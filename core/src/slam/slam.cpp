@@ -21,11 +21,6 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-Pose2 lerpPose2(const Pose2& a, const Pose2& b, double u) {
-  return {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y),
-          wrapTwoPi(a.beta + u * wrapPi(b.beta - a.beta))};
-}
-
 Eigen::Matrix2d rot2(double a) {
   const double c = std::cos(a), s = std::sin(a);
   Eigen::Matrix2d R;
@@ -744,14 +739,7 @@ std::shared_ptr<const FrameResult> SlamRunner::step(std::size_t k) {
 }
 
 Pose2 SlamRunner::odometryAt(double t) const {
-  const double tq = t - o_.slam_odom_delay_s;
-  if (tq <= frameT_.front()) return frameOdom_.front();
-  if (tq >= frameT_.back()) return frameOdom_.back();
-  const auto it = std::upper_bound(frameT_.begin(), frameT_.end(), tq);
-  const auto k = static_cast<std::size_t>(it - frameT_.begin());
-  const double t0 = frameT_[k - 1], t1 = frameT_[k];
-  const double u = t1 > t0 ? (tq - t0) / (t1 - t0) : 0.0;
-  return lerpPose2(frameOdom_[k - 1], frameOdom_[k], u);
+  return interpolateOdometry(frameT_, frameOdom_, t - o_.slam_odom_delay_s);
 }
 
 void SlamRunner::propagateTo(double t) {
@@ -759,15 +747,9 @@ void SlamRunner::propagateTo(double t) {
   while (s.t < t) {
     const double t1 = std::min(t, s.t + o_.slam_step_max_s);
     const Pose2 o1 = odometryAt(t1);
-    FsrStep st = decomposeFsr(s.odom, o1);
-    double rotScale = o_.slam_odom_scale_rot;
-    if (corrector_.enabled()) {  // the estimate replaces the fixed rotation factor
-      st = s.odo.applied.correct(st);
-      rotScale = 1.0;
-    }
-    const Pose2 scaled = s.odom.compose(st.side_m * o_.slam_odom_scale_for,
-                                        st.forward_m * o_.slam_odom_scale_for,
-                                        st.rot_rad * rotScale);
+    const Pose2 scaled =
+        odometryTarget(s.odom, o1, corrector_.enabled() ? &s.odo.applied : nullptr,
+                       o_.slam_odom_scale_for, o_.slam_odom_scale_rot);
     filter_.predict(s.odom, scaled, t1 - s.t);
     s.odom = o1;
     s.t = t1;
