@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "monoscope/error.h"
+#include "monoscope/localization.h"
 
 namespace monoscope::cli {
 
@@ -115,6 +116,29 @@ ParamSet paramsFromArgs(const Args& a) {
   std::string why;
   if (!p.validate(&why)) throw UsageError(why);
   return p;
+}
+
+std::unique_ptr<Dataset> openCommandLog(const Args& a, ParamSet* p, bool allowDemo) {
+  if (!allowDemo && !a.has("dataset")) throw UsageError("--dataset PATH is required");
+  if (allowDemo && a.has("dataset") == a.has("demo"))
+    throw UsageError("give exactly one of --dataset, --demo");
+  if (a.has("robot")) {
+    std::string why;
+    if (!p->set("data_robot", static_cast<double>(a.integer("robot")), &why))
+      throw UsageError("--robot: " + why);
+  }
+  std::string why;
+  if (!p->validate(&why)) throw Error(why);
+  std::unique_ptr<Dataset> d;
+  if (a.has("dataset")) {
+    d = openDataset(a.value("dataset"), DatasetOptions::fromParams(*p));
+  } else {
+    SyntheticLogOptions so;
+    so.seed = p->seed();
+    d = makeSyntheticBearingLog(so);
+  }
+  for (const auto& w : d->warnings()) std::cerr << "warning: " << w << "\n";
+  return d;
 }
 
 void printHelp(const Command& c, std::ostream& os) {

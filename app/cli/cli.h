@@ -3,11 +3,13 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <ostream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "monoscope/dataset.h"
 #include "monoscope/params.h"
 
 namespace monoscope::cli {
@@ -68,6 +70,11 @@ Args parseArgs(const std::vector<OptionSpec>& specs, const std::vector<std::stri
 std::vector<OptionSpec> paramOptions();
 // Defaults, then --params FILE, then each --set in order. Throws Error / UsageError.
 ParamSet paramsFromArgs(const Args& a);
+
+// The log an estimator command runs on: --dataset PATH (--robot N sets data_robot in *p), or,
+// with allowDemo, --demo (the synthetic bearing log, seeded from p); exactly one of them.
+// Validates *p, opens the log and prints its warnings to stderr. Throws UsageError / Error.
+std::unique_ptr<Dataset> openCommandLog(const Args& a, ParamSet* p, bool allowDemo);
 
 void printHelp(const Command& c, std::ostream& os);
 

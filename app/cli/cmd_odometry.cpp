@@ -15,16 +15,7 @@ namespace {
 
 int runOdometry(const Args& a) {
   ParamSet p = paramsFromArgs(a);
-  if (!a.has("dataset")) throw UsageError("--dataset PATH is required");
-  if (a.has("robot")) {
-    std::string why;
-    if (!p.set("data_robot", static_cast<double>(a.integer("robot")), &why))
-      throw UsageError("--robot: " + why);
-  }
-  std::string why;
-  if (!p.validate(&why)) throw Error(why);
-  const auto d = openDataset(a.value("dataset"), DatasetOptions::fromParams(p));
-  for (const auto& w : d->warnings()) std::cerr << "warning: " << w << "\n";
+  const std::unique_ptr<Dataset> d = openCommandLog(a, &p, false);
   const double delay = MclOptions::fromParams(p).mcl_odom_delay_s;
   const double fitWindow = a.has("fit-window") ? a.number("fit-window") : 2.0;
   if (!(fitWindow > 0.0)) throw UsageError("--fit-window must be > 0 s");

@@ -35,23 +35,8 @@ int runSlamCommand(const Args& a) {
   ParamSet p = paramsFromArgs(a);
   if (a.has("dataset") == a.has("demo")) throw UsageError("give exactly one of --dataset, --demo");
   if (!a.has("out")) throw UsageError("--out DIR is required");
-  if (a.has("robot")) {
-    std::string why;
-    if (!p.set("data_robot", static_cast<double>(a.integer("robot")), &why))
-      throw UsageError("--robot: " + why);
-  }
-  std::string why;
-  if (!p.validate(&why)) throw Error(why);
-  std::unique_ptr<Dataset> owned;
-  if (a.has("dataset")) {
-    owned = openDataset(a.value("dataset"), DatasetOptions::fromParams(p));
-  } else {
-    SyntheticLogOptions so;
-    so.seed = p.seed();
-    owned = makeSyntheticBearingLog(so);
-  }
+  const std::unique_ptr<Dataset> owned = openCommandLog(a, &p, true);
   const Dataset& d = *owned;
-  for (const auto& w : d.warnings()) std::cerr << "warning: " << w << "\n";
   SlamRunner runner(d, p);
 
   const std::filesystem::path out(a.value("out"));
