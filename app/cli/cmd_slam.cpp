@@ -12,6 +12,7 @@
 #include "monoscope/evaluation.h"
 #include "monoscope/localization.h"
 #include "monoscope/odometry_correction.h"
+#include "monoscope/simulator.h"
 #include "monoscope/slam.h"
 
 namespace monoscope::cli {
@@ -47,7 +48,9 @@ int runSlamCommand(const Args& a) {
   const std::size_t n = d.size();
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
+  SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
   const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
+    if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
     if (r.odometry_correction.enabled) {
       odo.t.push_back(r.time_s);
       odo.results.push_back(r.odometry_correction);
@@ -88,7 +91,49 @@ int runSlamCommand(const Args& a) {
     const EvaluationResult em = evaluateTrajectory(d.groundTruthTrack(), sum.mean_track, eo);
     std::fprintf(stdout, "  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
                  em.ate_aligned_m.rmse);
-    if (d.landmarks()) {
+    if (runner.cameraMode() && d.camera()) {
+      // The log's landmark map (if any) has its own ids: the references are the filter's own
+      // feature tracks triangulated from the true poses.
+      // A simulated log: each feature ray from the true pose cast into the known scene;
+      // otherwise triangulated from the true poses.
+      std::optional<SimulatorOptions> so;
+      if (a.has("dataset")) so = readSimulatorOptions(a.value("dataset"));
+      std::vector<SlamLandmark> ref;
+      if (so) {
+        const SimWorld w = makeWorld(*so);
+        ref = tracks.castToScene(*d.camera(), d.mount(),
+                                 [&w](const Eigen::Vector3d& o, const Eigen::Vector3d& dir,
+                                      Eigen::Vector3d* hit) { return castRayToScene(w, o, dir, hit); });
+      } else {
+        ref = tracks.triangulate(*d.camera(), d.mount());
+      }
+      const auto e = landmarkErrors3d(sum.map, ref, eb.align_rotation_rad, eb.align_translation_m);
+      double len = 0.0;
+      const auto& gt = d.groundTruthTrack();
+      for (std::size_t i = 1; i < gt.size(); ++i)
+        len += std::hypot(gt[i].pose.x - gt[i - 1].pose.x, gt[i].pose.y - gt[i - 1].pose.y);
+      std::fprintf(stdout,
+                   "  path %.2f m (ATE %.2f%% of it)  landmark error median %.4f m (%zu landmarks, "
+                   "reference: %s)",
+                   len, len > 0 ? 100.0 * eb.ate_aligned_m.rmse / len : 0.0, median(e), e.size(),
+                   so ? "feature rays from the true poses cast into the simulated scene"
+                      : "triangulated from the true poses");
+      std::ofstream le = openOut(out / "landmark_errors.csv");
+      le << "id,observations,x,y,z,ref_x,ref_y,ref_z,error_m\n";
+      std::vector<const SlamLandmark*> refById;
+      for (const auto& l : ref) {
+        if (refById.size() <= static_cast<std::size_t>(l.id)) refById.resize(l.id + 1u);
+        refById[static_cast<std::size_t>(l.id)] = &l;
+      }
+      for (const auto& l : sum.map) {
+        if (static_cast<std::size_t>(l.id) >= refById.size() || !refById[l.id]) continue;
+        const SlamLandmark& r = *refById[static_cast<std::size_t>(l.id)];
+        const auto one = landmarkErrors3d({l}, {r}, eb.align_rotation_rad, eb.align_translation_m);
+        le << l.id << ',' << l.observations << ',' << l.mean.x() << ',' << l.mean.y() << ','
+           << l.mean.z() << ',' << r.mean.x() << ',' << r.mean.y() << ',' << r.mean.z() << ','
+           << (one.empty() ? std::nan("") : one[0]) << '\n';
+      }
+    } else if (d.landmarks()) {
       const bool noIds = p.choice("slam_association") == "hungarian";
       const auto e = noIds ? landmarkErrorsNearest(sum.map, *d.landmarks(), eb.align_rotation_rad,
                                                    eb.align_translation_m)

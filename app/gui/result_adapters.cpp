@@ -336,6 +336,9 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
   if (const auto preds = predictionsOf(d, r))
     for (const auto& p : *preds)
       if (p.visible && d.camera()) seen.push_back(p.landmark_id);
+  if (sr)  // camera logs: the landmarks matched this frame
+    for (const auto& q : sr->pairs)
+      if (q.kind == SlamPair::Landmark) seen.push_back(q.landmark_id);
   if (sr) {
     // SLAM: the best particle's map with its covariances (the true map stays hidden), and the
     // candidates' histogram means along their rays.
@@ -348,9 +351,7 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
       m.landmarks.push_back(ml);
     }
     for (const auto& c : sr->candidates)
-      if (c.alive > 0)
-        m.candidates.emplace_back(c.origin.x() + c.mean_depth_m * std::cos(c.direction_rad),
-                                  c.origin.y() + c.mean_depth_m * std::sin(c.direction_rad), 0.0);
+      if (c.alive > 0) m.candidates.push_back(c.point(c.mean_depth_m));
   } else if (d.landmarks())
     for (const auto& l : d.landmarks()->landmarks) {
       widgets::MapLandmark ml;

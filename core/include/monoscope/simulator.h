@@ -66,6 +66,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -249,6 +250,14 @@ using ProgressFn = std::function<bool(std::size_t done, std::size_t total)>;
 // native files (odometry, ground truth, images, landmarks, bearings, manifest with the camera).
 SimulatedLog simulateLog(const SimulatorOptions& o, const std::string& outDir,
                          const ProgressFn& progress = {});
+
+// The options a simulated log was made with, read back from its simulator.txt (logDir is the
+// log's folder); nullopt when the folder has none. Throws Error naming the file and line of a
+// malformed entry.
+std::optional<SimulatorOptions> readSimulatorOptions(const std::string& logDir);
+// castRayToWalls, and the floor (z = 0) when the ray meets it first: the scene point a ray sees.
+bool castRayToScene(const SimWorld& w, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                    Eigen::Vector3d* hit);
 
 // The demo cache folder: $XDG_CACHE_HOME/monoscope, else $HOME/.cache/monoscope.
 std::string demoCacheRoot();

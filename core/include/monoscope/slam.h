@@ -79,8 +79,36 @@
 // corrected by the online turn-scale / drift estimate (fed with the observations' ids) before
 // the motion model; the estimate then replaces slam_odom_scale_rot.
 //
-// DATA ASSOCIATION: known ids (the observation's landmark_id); observations without an id
-// (other robots) are ignored. Association without ids is not implemented.
+// DATA ASSOCIATION (bearing-only logs): known ids (the observation's landmark_id; observations
+// without an id, e.g. other robots, are ignored), or ids dropped (slam_association = hungarian,
+// above).
+//
+// CAMERA LOGS (no bearings; a camera with images, e.g. `simulate --set sim_bearings=false`).
+// Per frame: U-SURF (surf_* parameters, at most slam_camera_features keypoints), then ONE
+// association for the whole cloud: rows = the best particle's landmarks that project into the
+// image (10% margin) from the weighted-mean pose, then the candidates whose mean-depth point
+// does; columns = the features; matchFeatures (matching.h: descriptor + spatial cost, match_*
+// parameters, Hungarian). A landmark row predicts its projection with the innovation covariance
+// J_pose Sigma J_pose^T + J_point P J_point^T + slam_pixel_sigma^2 I (Sigma: the cloud's pose
+// covariance); a candidate row predicts the projection of its mean-depth point with
+// J_point (sigma_depth^2 d d^T) J_point^T + J_pose Sigma J_pose^T + slam_pixel_sigma^2 I: the
+// Gaussian that covers the histogram's segment of the epipolar line. Descriptor distances are
+// computed once per frame and so is the spatial term: the tracked cloud is one cluster (its
+// spread is in Sigma). Cost per frame: one rows x features descriptor matrix (64 floats a pair)
+// and one sparse Hungarian, independent of N; per particle only the EKF updates and weights,
+// O(N * matches * log M). Then, per particle, each matched landmark: its 3-D EKF updates from
+// the pixel (2-D innovation e, S = J_point P J_point^T + slam_pixel_sigma^2 I, J_point from
+// projectWorldPoint at the particle's pose; no update beyond slam_gate_chi2) and the weight
+// gains log((1 - w) N(e; 0, S) + w / image area), w = slam_outlier_weight; a landmark behind the
+// particle's camera or outside its image scores w / area. Each matched candidate reweights its
+// hypotheses (points along its 3-D ray) by N(e; 0, S) seen from the mean pose, S =
+// slam_pixel_sigma^2 I + J_pose Sigma J_pose^T; it converts as above (lateral spread = depth *
+// slam_pixel_sigma / fx), into every particle's map in its own frame, with its appearance (the
+// first sighting's descriptor and sign, SlamState::appearance, shared). A candidate unmatched in
+// slam_cand_max_missed consecutive frames, or observed slam_cand_max_frames times without
+// converging, is dropped. The strongest slam_camera_new_max unmatched features start new
+// candidates (rays from the mean pose's camera through the undistorted pixel). The proposal is
+// FastSLAM 1.0 (fastslam2 and slam_association do not apply to camera logs).
 //
 // DETERMINISM. Every draw comes from the state's Rng (seeded from `seed`), in particle order.
 // Single-threaded. Same seed, same bits.
@@ -91,6 +119,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -103,7 +132,9 @@
 
 #include "monoscope/camera.h"
 #include "monoscope/dataset.h"
+#include "monoscope/features.h"
 #include "monoscope/geometry.h"
+#include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/odometry_correction.h"
 #include "monoscope/params.h"
@@ -159,7 +190,20 @@
        "unmatched (clutter or a new landmark)")                                                   \
   CHOICE(slam_proposal, "fastslam1", "fastslam1|fastslam2",                                      \
          "SLAM: the pose proposal: fastslam1 = the motion model, fastslam2 = measurement-informed " \
-         "(each particle's pose re-drawn given the instant's observations of mapped landmarks)")
+         "(each particle's pose re-drawn given the instant's observations of mapped landmarks)")    \
+  REAL(slam_pixel_sigma, 4.0, 0.01, 1000.0, "px",                                                \
+       "SLAM camera logs: standard deviation of an image-position error per axis")              \
+  REAL(slam_weight_pixel_sigma, 0.0, 0.0, 1000.0, "px",                                          \
+       "SLAM camera logs: the image-position standard deviation of the particle weights (0 = "   \
+       "slam_pixel_sigma); larger flattens the weights of ~100 matches a frame, so the cloud "    \
+       "does not collapse onto one particle, while the landmark EKFs keep slam_pixel_sigma")      \
+  INT(slam_camera_features, 300, 0, 1000000, "",                                                 \
+      "SLAM camera logs: the strongest this many U-SURF keypoints per frame are used (0 = all)") \
+  INT(slam_camera_new_max, 20, 0, 100000, "",                                                    \
+      "SLAM camera logs: at most this many unmatched features (the strongest) start new "       \
+      "candidates per frame")                                                                    \
+  INT(slam_cand_max_missed, 5, 1, 100000, "",                                                    \
+      "SLAM camera logs: a candidate not matched in this many consecutive frames is dropped")
 
 namespace monoscope {
 
@@ -235,6 +279,25 @@ struct SlamCandidate {
   int frames = 0;                                    // observations since creation
   double mean_depth_m = 0.0, sigma_depth_m = 0.0;
   int alive = 0;
+  // Camera logs: the ray is 3-D (origin3 = the camera centre, dir3 a unit vector, world);
+  // origin and direction_rad are then its floor-plane projection. missed = consecutive frames
+  // without a match.
+  bool ray3d = false;
+  Eigen::Vector3d origin3 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dir3 = Eigen::Vector3d::UnitX();
+  int missed = 0;
+  // The world point at depth d along the ray (z = 0 for bearing-only candidates).
+  Eigen::Vector3d point(double d) const {
+    if (ray3d) return origin3 + d * dir3;
+    return {origin.x() + d * std::cos(direction_rad), origin.y() + d * std::sin(direction_rad), 0.0};
+  }
+};
+
+// Camera logs: a landmark's (or candidate's) appearance, shared by every particle (the
+// descriptor of the feature that started it; the Laplacian sign, 0 = unknown).
+struct SlamAppearance {
+  std::vector<float> descriptor;
+  int sign = 0;
 };
 
 struct SlamState {
@@ -245,7 +308,9 @@ struct SlamState {
   std::vector<SlamCandidate> candidates;
   // FastSLAM 2.0: each particle's pose at its last observation update (same order as poses).
   std::vector<Pose2> anchor;
-  int next_id = 0;  // ids dropped: the next id given to a new candidate
+  int next_id = 0;  // ids dropped and camera logs: the next id given to a new candidate
+  // Camera logs: appearance by id (nullptr once a candidate is dropped); shared, immutable.
+  std::vector<std::shared_ptr<const SlamAppearance>> appearance;
   Rng rng{42};
   std::uint64_t steps = 0;
   // Runner bookkeeping.
@@ -266,13 +331,35 @@ struct SlamPair {
   int observation = -1;    // index in the frame's bearing list
   int landmark_id = -1;
   int true_landmark_id = -1;  // the log's id (ids dropped: for evaluation only)
-  double measured = 0.0;   // rad
+  double measured = 0.0;   // rad (camera logs: the feature's u, px)
   double predicted = 0.0;  // rad, from the best particle (landmarks) or the mean (candidates)
+  // Camera logs: the feature's position and the prediction from the weighted-mean pose (px).
+  Eigen::Vector2d measured_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d predicted_px = Eigen::Vector2d::Zero();
   enum Kind { Landmark, Candidate, NewCandidate } kind = Landmark;
 };
 
 struct SlamTiming {
   double predict_ms = 0, update_ms = 0, init_ms = 0, resample_ms = 0, total_ms = 0;
+  double extract_ms = 0;    // camera logs: feature extraction (inside total, not in the others)
+  double associate_ms = 0;  // camera logs: prediction and the Hungarian assignment
+};
+
+// Camera logs: one frame's features, the input of SlamFilter::observeFeatures.
+struct SlamFeatures {
+  std::vector<Eigen::Vector2d> uv;  // px
+  cv::Mat descriptors;              // one row per feature, CV_32F
+  std::vector<int> signs;           // Laplacian signs (+1, -1, 0), empty = unknown
+  std::vector<float> response;      // detector response (strongest first for new candidates)
+};
+
+// Camera logs: what the frame's association computed (for the GUI and the tests). Rows of the
+// match are the mapped landmarks in view (first) and then the candidates in view.
+struct SlamMatchDetail {
+  MatchInput input;                    // without descriptors
+  MatchResult match;
+  std::vector<int> row_ids;            // landmark or candidate id per row
+  std::vector<std::uint8_t> row_is_candidate;
 };
 
 // Per-frame result for the GUI and the CLI.
@@ -294,6 +381,9 @@ struct SlamFrameResult : FrameResult {
   int observations = 0;
   std::optional<Pose2> ground_truth;
   SlamTiming timing;
+  // Camera logs only (empty otherwise): the frame's keypoints and the association's detail.
+  std::vector<cv::KeyPoint> keypoints;
+  SlamMatchDetail match;
   // The odometry correction's estimate after this frame (enabled = odometry_correction on);
   // also in metrics as odo_turn_scale, odo_drift_rad_per_m, odo_objective when on.
   OdometryCorrectionResult odometry_correction;
@@ -314,6 +404,13 @@ class SlamFilter {
   // = index into z) and appends the ids of converged candidates.
   std::vector<SlamPair> observe(const std::vector<std::pair<double, int>>& z,
                                 const BearingSensor& s, std::vector<int>* converged);
+  // Camera logs: associates the frame's features with the mapped landmarks and the candidates
+  // in view (one assignment for the whole cloud, from the weighted-mean pose), updates every
+  // particle's matched landmarks and weights (pixel likelihood), the matched candidates'
+  // histograms, and starts candidates from unmatched features. See "CAMERA LOGS" above.
+  std::vector<SlamPair> observeFeatures(const SlamFeatures& z, const PinholeCamera& cam,
+                                        const CameraMount& mount, const MatchOptions& mo,
+                                        std::vector<int>* converged, SlamMatchDetail* detail);
   // Appends each particle's pose at time t to its path.
   void recordPaths(double t);
   double nEff() const;
@@ -342,6 +439,18 @@ class SlamFilter {
   void updateCandidate(SlamCandidate& c, double z, const BearingSensor& s, const SlamEstimate& e,
                        std::vector<int>* converged);
   void convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e);
+  // Camera logs (slam_camera.cpp).
+  SlamCandidate makeCandidateRay(int id, const Eigen::Vector3d& origin,
+                                 const Eigen::Vector3d& dir) const;
+  // Reweights c's hypotheses by the pixel likelihood; returns whether it converged.
+  bool updateCandidatePixel(SlamCandidate& c, const Eigen::Vector2d& uv, const PinholeCamera& cam,
+                            const CameraMount& mount, const SlamEstimate& e) const;
+  void convertRay(const SlamCandidate& c, const PinholeCamera& cam, const CameraMount& mount,
+                  const SlamEstimate& e);
+  void setDepthHypotheses(SlamCandidate* c) const;
+  // Multiplies c's alive hypotheses by exp(lw) (log-likelihoods, -inf = impossible), prunes,
+  // renormalises and updates its statistics; returns whether it meets the conversion rule.
+  bool reweight(SlamCandidate& c, const std::vector<double>& lw) const;
 
   SlamOptions o_;
   std::unique_ptr<MotionModel> motion_;
@@ -365,6 +474,8 @@ class SlamRunner final : public SteppableFilter {
   void restore(const FilterState& s) override;
 
   bool done() const { return filter_.state().next_frame >= data_.size(); }
+  // Camera mode: the log has no bearings but a camera with images (see CAMERA LOGS above).
+  bool cameraMode() const { return static_cast<bool>(extractor_); }
   // Processes the next frame.
   SlamFrameResult stepNext();
   const SlamFilter& filter() const { return filter_; }
@@ -372,6 +483,7 @@ class SlamRunner final : public SteppableFilter {
  private:
   Pose2 odometryAt(double t) const;
   void propagateTo(double t);
+  void observeImage(std::size_t k, SlamFrameResult& res);
 
   const Dataset& data_;
   SlamOptions o_;
@@ -380,6 +492,11 @@ class SlamRunner final : public SteppableFilter {
   std::vector<double> frameT_;
   std::vector<Pose2> frameOdom_;
   OdometryCorrector corrector_;
+  // Camera mode.
+  std::shared_ptr<const FeatureExtractor> extractor_;
+  PinholeCamera camera_;
+  CameraMount mount_;
+  MatchOptions match_;
 };
 
 // A whole run, for the CLI, tests and docs.
@@ -399,5 +516,40 @@ std::vector<double> landmarkErrors(const std::vector<SlamLandmark>& est, const L
 std::vector<double> landmarkErrorsNearest(const std::vector<SlamLandmark>& est,
                                           const LandmarkMap& truth, double rotation_rad,
                                           const Eigen::Vector2d& translation_m);
+
+// Camera logs: the reference position of each landmark, triangulated from the features it was
+// matched with (every SlamPair of the run, the first sighting included) seen from the GROUND-
+// TRUTH poses: the least-squares intersection of the rays (undistorted, through the mount);
+// observations reprojecting more than max_reproj_px from that point are dropped and it is
+// triangulated again. Kept when at least min_obs observations remain and their rays span at
+// least min_parallax_rad. What the filter should have found given its own associations.
+class SlamFeatureTracks {
+ public:
+  // Adds the pairs of one frame seen from the true pose.
+  void add(const Pose2& truth, const std::vector<SlamPair>& pairs);
+  std::vector<SlamLandmark> triangulate(const PinholeCamera& cam, const CameraMount& mount,
+                                        int min_obs = 3, double min_parallax_rad = 0.05,
+                                        double max_reproj_px = 3.0) const;
+  // With the scene known (the simulator): each observation's ray from the true pose is cast
+  // into it (cast returns false when it hits nothing); the reference is the per-axis median of
+  // the hits of a track with at least min_hits of them. Exact up to the feature's image noise.
+  using CastFn = std::function<bool(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                                    Eigen::Vector3d* hit)>;
+  std::vector<SlamLandmark> castToScene(const PinholeCamera& cam, const CameraMount& mount,
+                                        const CastFn& cast, int min_hits = 2) const;
+
+ private:
+  struct Obs {
+    Pose2 pose;
+    Eigen::Vector2d uv;
+  };
+  std::vector<std::vector<Obs>> byId_;
+};
+
+// 3-D landmark errors against references (ids matched) after the SE(2) transform est -> truth
+// (rotation about z, translation in x and y; z unchanged).
+std::vector<double> landmarkErrors3d(const std::vector<SlamLandmark>& est,
+                                     const std::vector<SlamLandmark>& reference,
+                                     double rotation_rad, const Eigen::Vector2d& translation_m);
 
 }  // namespace monoscope

@@ -379,6 +379,56 @@ bool castRayToWalls(const SimWorld& w, const Eigen::Vector3d& origin, const Eige
   return true;
 }
 
+bool castRayToScene(const SimWorld& w, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                    Eigen::Vector3d* hit) {
+  if (castRayToWalls(w, origin, dir, hit)) return true;
+  if (!(dir.z() < 0.0) || origin.z() <= 0.0) return false;
+  const double lam = -origin.z() / dir.z();
+  const Eigen::Vector2d p = origin.head<2>() + lam * dir.head<2>();
+  // On the floor only inside the walls' bounding box (the room).
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const Wall& wall : w.walls)
+    for (const Eigen::Vector2d& q : {wall.a, wall.b}) {
+      x0 = std::min(x0, q.x());
+      x1 = std::max(x1, q.x());
+      y0 = std::min(y0, q.y());
+      y1 = std::max(y1, q.y());
+    }
+  if (p.x() < x0 || p.x() > x1 || p.y() < y0 || p.y() > y1) return false;
+  if (hit) *hit = origin + lam * dir;
+  return true;
+}
+
+std::optional<SimulatorOptions> readSimulatorOptions(const std::string& logDir) {
+  const fs::path path = fs::path(logDir) / "simulator.txt";
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  ParamSet p;
+  std::string texDir = kDefaultTextureDir;
+  std::string line;
+  int no = 0;
+  while (std::getline(in, line)) {
+    ++no;
+    if (line.empty() || line[0] == '#') continue;
+    const auto eq = line.find('=');
+    if (eq == std::string::npos)
+      throw Error(path.string() + ":" + std::to_string(no) + ": expected name=value");
+    const std::string name = line.substr(0, eq), value = line.substr(eq + 1);
+    if (name == "texture_dir") {
+      texDir = value;
+      continue;
+    }
+    if (name == "texture_source" || name == "allow_procedural_textures") continue;
+    if (!p.table().find(name)) continue;  // an option of another version
+    std::string why;
+    if (!p.setText(name, value, &why))
+      throw Error(path.string() + ":" + std::to_string(no) + ": " + why);
+  }
+  SimulatorOptions o = SimulatorOptions::fromParams(p);
+  o.texture_dir = texDir;
+  return o;
+}
+
 PinholeCamera simulatorCamera(const SimulatorOptions& o) {
   PinholeCamera c = PinholeCamera::fromFov(o.sim_width, o.sim_height, o.sim_hfov_rad);
   c.k1 = o.sim_k1;

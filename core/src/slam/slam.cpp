@@ -364,25 +364,7 @@ SlamCandidate SlamFilter::makeCandidate(int id, double b, const BearingSensor& s
   c.id = id;
   c.origin = s.position(est.mean);
   c.direction_rad = wrapPi(est.mean.beta + s.yaw_rad + b + 0.5 * kPi);
-  const int H = o_.slam_hyp_count;
-  c.depth_m.resize(static_cast<std::size_t>(H));
-  const double lo = o_.slam_hyp_min_depth, hi = o_.slam_hyp_max_depth;
-  for (int k = 0; k < H; ++k) {
-    const double u = static_cast<double>(k) / static_cast<double>(H - 1);
-    c.depth_m[static_cast<std::size_t>(k)] =
-        o_.slam_hyp_spacing == "inverse" ? 1.0 / (1.0 / lo + u * (1.0 / hi - 1.0 / lo))
-                                         : lo + u * (hi - lo);
-  }
-  c.weight.assign(static_cast<std::size_t>(H), 1.0 / H);
-  c.pruned.assign(static_cast<std::size_t>(H), 0);
-  c.alive = H;
-  double m = 0, m2 = 0;
-  for (double d : c.depth_m) {
-    m += d / H;
-    m2 += d * d / H;
-  }
-  c.mean_depth_m = m;
-  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+  setDepthHypotheses(&c);
   return c;
 }
 
@@ -577,7 +559,6 @@ void SlamFilter::updateCandidate(SlamCandidate& c, double z, const BearingSensor
   const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
   const std::size_t H = c.depth_m.size();
   std::vector<double> lw(H, -std::numeric_limits<double>::infinity());
-  double mx = -std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < H; ++k) {
     if (c.pruned[k]) continue;
     const Eigen::Vector2d pt = c.origin + c.depth_m[k] * u;
@@ -586,33 +567,9 @@ void SlamFilter::updateCandidate(SlamCandidate& c, double z, const BearingSensor
     const double S = sig2 + (J * e.cov * J.transpose())(0, 0);
     const double d = wrapPi(z - pred);
     lw[k] = std::log(c.weight[k]) - 0.5 * (d * d / S + std::log(S));
-    mx = std::max(mx, lw[k]);
   }
-  double sum = 0.0;
-  for (std::size_t k = 0; k < H; ++k) {
-    if (c.pruned[k]) continue;
-    c.weight[k] = std::exp(lw[k] - mx);  // the largest is 1
-    if (c.weight[k] < o_.slam_hyp_prune) {
-      c.pruned[k] = 1;
-      c.weight[k] = 0.0;
-    } else {
-      sum += c.weight[k];
-    }
-  }
-  double m = 0, m2 = 0;
-  c.alive = 0;
-  for (std::size_t k = 0; k < H; ++k) {
-    if (c.pruned[k]) continue;
-    c.weight[k] /= sum;
-    m += c.weight[k] * c.depth_m[k];
-    m2 += c.weight[k] * c.depth_m[k] * c.depth_m[k];
-    ++c.alive;
-  }
-  c.mean_depth_m = m;
-  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
   ++c.frames;
-  const bool ok = c.alive >= o_.slam_init_min_hyps && c.mean_depth_m > 0.0 &&
-                  c.sigma_depth_m / c.mean_depth_m < o_.slam_init_ratio;
+  const bool ok = reweight(c, lw);
   const int id = c.id;
   if (ok) {
     convert(c, s, e);
@@ -690,15 +647,48 @@ struct SlamFilterState final : FilterState {
 };
 }  // namespace
 
+namespace {
+// The sensor the odometry corrector sees: the log's bearing sensor, or (camera logs) the
+// camera's horizontal field of view on its mount (features become bearings by pixelBearing).
+BearingSensor correctorSensor(const Dataset& d) {
+  if (d.bearingSensor()) return *d.bearingSensor();
+  BearingSensor b;
+  if (d.camera()) {
+    const PinholeCamera& c = *d.camera();
+    b.fov_half_rad = std::atan2(0.5 * c.width, c.fx);
+    b.forward_m = d.mount().forward_m;
+    b.yaw_rad = d.mount().yaw_rad;
+  }
+  return b;
+}
+
+std::shared_ptr<const FeatureExtractor> slamExtractor(const ParamSet& p, const SlamOptions& o) {
+  ParamSet q = p;
+  const int cap = o.slam_camera_features, surfCap = q.integer("surf_max_keypoints");
+  if (cap > 0 && (surfCap == 0 || surfCap > cap))
+    q.setOrThrow("surf_max_keypoints", static_cast<double>(cap));
+  return makeFeatureExtractor("usurf", q);
+}
+}  // namespace
+
 SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
     : data_(d), o_(SlamOptions::fromParams(p)),
       filter_(o_, MotionOptions::fromParams(p), p.seed()),
-      corrector_(OdometryCorrectionOptions::fromParams(p),
-                 d.bearingSensor() ? *d.bearingSensor() : BearingSensor{}) {
+      corrector_(OdometryCorrectionOptions::fromParams(p), correctorSensor(d)),
+      match_(MatchOptions::fromParams(p)) {
   if (d.empty()) throw Error(d.name() + ": the log has no frames");
-  if (!d.bearingSensor())
-    throw Error(d.name() + ": SLAM needs bearing observations; this log has none");
-  sensor_ = *d.bearingSensor();
+  if (d.bearingSensor()) {
+    sensor_ = *d.bearingSensor();
+  } else {
+    if (!d.camera() || !d.info().has_images)
+      throw Error(d.name() +
+                  ": SLAM needs bearing observations or a camera with images; this log has "
+                  "neither");
+    extractor_ = slamExtractor(p, o_);
+    camera_ = *d.camera();
+    mount_ = d.mount();
+    sensor_ = correctorSensor(d);
+  }
   frameT_.reserve(d.size());
   frameOdom_.reserve(d.size());
   for (std::size_t k = 0; k < d.size(); ++k) {
@@ -711,12 +701,16 @@ void SlamRunner::reset(const ParamSet& p) {
   o_ = SlamOptions::fromParams(p);
   filter_ = SlamFilter(o_, MotionOptions::fromParams(p), p.seed());
   corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
+  match_ = MatchOptions::fromParams(p);
+  if (cameraMode()) extractor_ = slamExtractor(p, o_);
 }
 
 void SlamRunner::setParams(const ParamSet& p) {
   o_ = SlamOptions::fromParams(p);
   filter_.setOptions(o_, MotionOptions::fromParams(p));
   corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
+  match_ = MatchOptions::fromParams(p);
+  if (cameraMode()) extractor_ = slamExtractor(p, o_);
 }
 
 std::shared_ptr<const FilterState> SlamRunner::snapshot() const {
@@ -736,6 +730,38 @@ std::shared_ptr<const FrameResult> SlamRunner::step(std::size_t k) {
     throw Error("slam: step(" + std::to_string(k) + ") but the next frame is " +
                 std::to_string(filter_.state().next_frame));
   return std::make_shared<const SlamFrameResult>(stepNext());
+}
+
+void SlamRunner::observeImage(std::size_t k, SlamFrameResult& res) {
+  SlamState& s = filter_.state();
+  const Frame& f = data_.frame(k);
+  auto t0 = Clock::now();
+  propagateTo(f.t);
+  res.timing.predict_ms += msSince(t0);
+  if (!f.hasImage()) return;
+  const cv::Mat img = data_.image(k);
+  t0 = Clock::now();
+  FeatureSet fs = extractor_->extract(img);
+  res.timing.extract_ms = msSince(t0);
+  res.observations = static_cast<int>(fs.keypoints.size());
+  SlamFeatures z;
+  z.descriptors = fs.descriptors;
+  for (const cv::KeyPoint& kp : fs.keypoints) {
+    z.uv.emplace_back(kp.pt.x, kp.pt.y);
+    z.signs.push_back(kp.class_id);
+    z.response.push_back(kp.response);
+  }
+  t0 = Clock::now();
+  res.pairs = filter_.observeFeatures(z, camera_, mount_, match_, &res.converged_ids, &res.match);
+  res.timing.update_ms += msSince(t0);
+  if (corrector_.enabled()) {
+    std::vector<OdometrySighting> seen;
+    for (const SlamPair& pr : res.pairs)
+      if (pr.kind != SlamPair::NewCandidate)
+        seen.push_back({pr.landmark_id, pixelBearing(camera_, mount_, pr.measured_px)});
+    corrector_.add(s.odo, f.t, odometryAt(f.t), seen);
+  }
+  res.keypoints = std::move(fs.keypoints);
 }
 
 Pose2 SlamRunner::odometryAt(double t) const {
@@ -775,8 +801,9 @@ SlamFrameResult SlamRunner::stepNext() {
   }
   const auto& obs = f.bearings;
   res.observations = static_cast<int>(obs.size());
+  if (cameraMode()) observeImage(k, res);
   std::size_t g = 0;
-  while (g < obs.size()) {
+  while (!cameraMode() && g < obs.size()) {
     std::size_t h = g + 1;
     while (h < obs.size() && obs[h].t - obs[g].t <= 1e-9) ++h;
     auto t0 = Clock::now();
@@ -829,6 +856,7 @@ SlamFrameResult SlamRunner::stepNext() {
   res.timings_ms = {{"predict", res.timing.predict_ms},
                     {"update", res.timing.update_ms},
                     {"resample", res.timing.resample_ms}};
+  if (cameraMode()) res.timings_ms.push_back({"extract", res.timing.extract_ms});
   res.metrics = {{"neff_ratio", res.n_eff_ratio},
                  {"landmarks", static_cast<double>(res.landmark_count)},
                  {"candidates", static_cast<double>(res.candidate_count)}};

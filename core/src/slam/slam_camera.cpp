@@ -1,0 +1,515 @@
+// FastSLAM on camera logs: feature association, pixel updates, 3-D candidate rays (slam.h,
+// "CAMERA LOGS").
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "monoscope/error.h"
+#include "monoscope/evaluation.h"
+#include "monoscope/slam.h"
+
+namespace monoscope {
+
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093453;
+
+// log N(e; 0, S) for a 2-D innovation; S symmetric positive definite (else -inf).
+double logGauss2(const Eigen::Vector2d& e, const Eigen::Matrix2d& S, double* chi2) {
+  const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
+  if (!(det > 0.0)) {
+    if (chi2) *chi2 = std::numeric_limits<double>::infinity();
+    return -std::numeric_limits<double>::infinity();
+  }
+  const Eigen::Matrix2d Si = (Eigen::Matrix2d() << S(1, 1), -S(0, 1), -S(1, 0), S(0, 0)).finished() / det;
+  const double c = e.dot(Si * e);
+  if (chi2) *chi2 = c;
+  return -0.5 * (c + 2.0 * kLog2Pi + std::log(det));
+}
+
+Eigen::Matrix3d rotZ(double a) {
+  const double c = std::cos(a), s = std::sin(a);
+  Eigen::Matrix3d R;
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  return R;
+}
+
+bool nearImage(const PinholeCamera& cam, const Eigen::Vector2d& uv) {
+  const double mu = 0.1 * cam.width, mv = 0.1 * cam.height;
+  return uv.x() >= -mu && uv.y() >= -mv && uv.x() <= cam.width + mu && uv.y() <= cam.height + mv;
+}
+
+}  // namespace
+
+void SlamFilter::setDepthHypotheses(SlamCandidate* c) const {
+  const int H = o_.slam_hyp_count;
+  c->depth_m.resize(static_cast<std::size_t>(H));
+  const double lo = o_.slam_hyp_min_depth, hi = o_.slam_hyp_max_depth;
+  for (int k = 0; k < H; ++k) {
+    const double u = static_cast<double>(k) / static_cast<double>(H - 1);
+    c->depth_m[static_cast<std::size_t>(k)] =
+        o_.slam_hyp_spacing == "inverse" ? 1.0 / (1.0 / lo + u * (1.0 / hi - 1.0 / lo))
+                                         : lo + u * (hi - lo);
+  }
+  c->weight.assign(static_cast<std::size_t>(H), 1.0 / H);
+  c->pruned.assign(static_cast<std::size_t>(H), 0);
+  c->alive = H;
+  double m = 0, m2 = 0;
+  for (double d : c->depth_m) {
+    m += d / H;
+    m2 += d * d / H;
+  }
+  c->mean_depth_m = m;
+  c->sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+}
+
+SlamCandidate SlamFilter::makeCandidateRay(int id, const Eigen::Vector3d& origin,
+                                           const Eigen::Vector3d& dir) const {
+  SlamCandidate c;
+  c.id = id;
+  c.ray3d = true;
+  c.origin3 = origin;
+  c.dir3 = dir.normalized();
+  c.origin = origin.head<2>();
+  c.direction_rad = std::atan2(c.dir3.y(), c.dir3.x());
+  setDepthHypotheses(&c);
+  return c;
+}
+
+bool SlamFilter::updateCandidatePixel(SlamCandidate& c, const Eigen::Vector2d& z,
+                                      const PinholeCamera& cam, const CameraMount& mount,
+                                      const SlamEstimate& e) const {
+  const double sig2 = o_.slam_pixel_sigma * o_.slam_pixel_sigma;
+  const std::size_t H = c.depth_m.size();
+  std::vector<double> lw(H, -std::numeric_limits<double>::infinity());
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    Eigen::Vector2d uv;
+    Eigen::Matrix<double, 2, 3> J;
+    if (!projectWorldPoint(cam, mount, e.mean, c.point(c.depth_m[k]), &uv, &J)) continue;
+    const Eigen::Matrix2d S = J * e.cov * J.transpose() + sig2 * Eigen::Matrix2d::Identity();
+    lw[k] = std::log(c.weight[k]) + logGauss2(z - uv, S, nullptr);
+  }
+  ++c.frames;
+  c.missed = 0;
+  return reweight(c, lw);
+}
+
+bool SlamFilter::reweight(SlamCandidate& c, const std::vector<double>& lw) const {
+  const std::size_t H = c.depth_m.size();
+  double mx = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < H; ++k)
+    if (!c.pruned[k]) mx = std::max(mx, lw[k]);
+  if (!std::isfinite(mx)) {  // no hypothesis left with a likelihood (e.g. all behind the camera)
+    std::fill(c.pruned.begin(), c.pruned.end(), 1);
+    std::fill(c.weight.begin(), c.weight.end(), 0.0);
+    c.alive = 0;
+    return false;
+  }
+  double sum = 0.0;
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    c.weight[k] = std::isfinite(lw[k]) ? std::exp(lw[k] - mx) : 0.0;  // the largest is 1
+    if (c.weight[k] < o_.slam_hyp_prune || c.weight[k] == 0.0) {
+      c.pruned[k] = 1;
+      c.weight[k] = 0.0;
+    } else {
+      sum += c.weight[k];
+    }
+  }
+  double m = 0, m2 = 0;
+  c.alive = 0;
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    c.weight[k] /= sum;
+    m += c.weight[k] * c.depth_m[k];
+    m2 += c.weight[k] * c.depth_m[k] * c.depth_m[k];
+    ++c.alive;
+  }
+  c.mean_depth_m = m;
+  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+  return c.alive >= o_.slam_init_min_hyps && c.mean_depth_m > 0.0 &&
+         c.sigma_depth_m / c.mean_depth_m < o_.slam_init_ratio;
+}
+
+void SlamFilter::convertRay(const SlamCandidate& c, const PinholeCamera& cam,
+                            const CameraMount& mount, const SlamEstimate& e) {
+  const Eigen::Vector3d mean = c.point(c.mean_depth_m);
+  const Eigen::Vector3d d = c.dir3;
+  const double dist = (mean - mount.centre(e.mean)).norm();
+  const double lat = std::max(c.mean_depth_m, dist) * o_.slam_pixel_sigma / cam.fx;
+  const Eigen::Matrix3d C = c.sigma_depth_m * c.sigma_depth_m * d * d.transpose() +
+                            lat * lat * (Eigen::Matrix3d::Identity() - d * d.transpose());
+  const Eigen::Vector3d pe(e.mean.x, e.mean.y, 0.0);
+  for (std::size_t i = 0; i < s_.poses.size(); ++i) {
+    const Pose2& p = s_.poses[i];
+    const Eigen::Matrix3d R = rotZ(wrapPi(p.beta - e.mean.beta));
+    SlamLandmark L;
+    L.id = c.id;
+    L.mean = Eigen::Vector3d(p.x, p.y, 0.0) + R * (mean - pe);
+    L.cov = R * C * R.transpose();
+    L.observations = c.frames + 1;
+    s_.maps[i].set(L);
+  }
+}
+
+std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const PinholeCamera& cam,
+                                                  const CameraMount& mount,
+                                                  const MatchOptions& mo,
+                                                  std::vector<int>* converged,
+                                                  SlamMatchDetail* detail) {
+  std::vector<SlamPair> pairs;
+  if (detail) *detail = SlamMatchDetail();
+  const std::size_t n = s_.poses.size();
+  const int m = static_cast<int>(z.uv.size());
+  if (n == 0) return pairs;
+  if (z.descriptors.rows != m)
+    throw Error("slam: " + std::to_string(m) + " feature positions but " +
+                std::to_string(z.descriptors.rows) + " descriptor rows");
+  const SlamEstimate est = estimate();
+  const std::size_t best = bestParticle();
+  const double sig2 = o_.slam_pixel_sigma * o_.slam_pixel_sigma;
+  const Eigen::Matrix2d R2 = sig2 * Eigen::Matrix2d::Identity();
+  const double sw = o_.slam_weight_pixel_sigma > 0.0 ? o_.slam_weight_pixel_sigma : o_.slam_pixel_sigma;
+  const Eigen::Matrix2d Rw = sw * sw * Eigen::Matrix2d::Identity();
+
+  // Rows: mapped landmarks in view, then candidates in view.
+  MatchInput in;
+  std::vector<int> rowId;
+  std::vector<std::uint8_t> rowCand;
+  std::vector<std::size_t> rowCi;  // candidate index
+  auto appearanceOf = [&](int id) -> const SlamAppearance* {
+    return id >= 0 && static_cast<std::size_t>(id) < s_.appearance.size()
+               ? s_.appearance[static_cast<std::size_t>(id)].get()
+               : nullptr;
+  };
+  s_.maps[best].forEach([&](const SlamLandmark& l) {
+    if (!appearanceOf(l.id)) return;
+    Eigen::Vector2d uv;
+    Eigen::Matrix<double, 2, 3> Jp, Jl;
+    if (!projectWorldPoint(cam, mount, est.mean, l.mean, &uv, &Jp, &Jl) || !nearImage(cam, uv))
+      return;
+    in.predicted_px.push_back(uv);
+    in.innovation_cov_px2.push_back(Jp * est.cov * Jp.transpose() + Jl * l.cov * Jl.transpose() +
+                                    R2);
+    rowId.push_back(l.id);
+    rowCand.push_back(0);
+    rowCi.push_back(0);
+  });
+  for (std::size_t ci = 0; ci < s_.candidates.size(); ++ci) {
+    const SlamCandidate& c = s_.candidates[ci];
+    if (!c.ray3d || !appearanceOf(c.id)) continue;
+    Eigen::Vector2d uv;
+    Eigen::Matrix<double, 2, 3> Jp, Jl;
+    if (!projectWorldPoint(cam, mount, est.mean, c.point(c.mean_depth_m), &uv, &Jp, &Jl) ||
+        !nearImage(cam, uv))
+      continue;
+    const Eigen::Matrix3d Cd = c.sigma_depth_m * c.sigma_depth_m * c.dir3 * c.dir3.transpose();
+    in.predicted_px.push_back(uv);
+    in.innovation_cov_px2.push_back(Jp * est.cov * Jp.transpose() + Jl * Cd * Jl.transpose() + R2);
+    rowId.push_back(c.id);
+    rowCand.push_back(1);
+    rowCi.push_back(ci);
+  }
+  const int rows = static_cast<int>(rowId.size());
+  std::vector<int> featToRow(static_cast<std::size_t>(m), -1);
+  MatchResult r;
+  if (rows > 0 && m > 0) {
+    in.landmark_desc = cv::Mat(rows, z.descriptors.cols, CV_32F);
+    for (int q = 0; q < rows; ++q) {
+      const auto& dsc = appearanceOf(rowId[static_cast<std::size_t>(q)])->descriptor;
+      if (static_cast<int>(dsc.size()) != z.descriptors.cols)
+        throw Error("slam: landmark " + std::to_string(rowId[static_cast<std::size_t>(q)]) +
+                    " has a " + std::to_string(dsc.size()) + "-D descriptor, the features " +
+                    std::to_string(z.descriptors.cols));
+      std::copy(dsc.begin(), dsc.end(), in.landmark_desc.ptr<float>(q));
+    }
+    z.descriptors.convertTo(in.feature_desc, CV_32F);
+    in.feature_px = z.uv;
+    if (!z.signs.empty()) {
+      in.feature_sign = z.signs;
+      for (int id : rowId) in.landmark_sign.push_back(appearanceOf(id)->sign);
+    }
+    r = matchFeatures(in, mo);
+    featToRow = r.feature_to_landmark;
+  }
+
+  // Mapped landmarks: per particle EKF update and weight.
+  const double wOut = o_.slam_outlier_weight;
+  const double area = std::max(1.0, static_cast<double>(cam.width) * cam.height);
+  const double logUniform = std::log(std::max(wOut / area, 1e-300));
+  std::vector<std::size_t> candMatched;  // candidate indices matched this frame
+  std::vector<Eigen::Vector2d> candUv;
+  for (int j = 0; j < m; ++j) {
+    const int q = featToRow[static_cast<std::size_t>(j)];
+    if (q < 0) continue;
+    const int id = rowId[static_cast<std::size_t>(q)];
+    const Eigen::Vector2d& zj = z.uv[static_cast<std::size_t>(j)];
+    SlamPair pr;
+    pr.observation = j;
+    pr.landmark_id = id;
+    pr.measured = zj.x();
+    pr.measured_px = zj;
+    pr.predicted_px = in.predicted_px[static_cast<std::size_t>(q)];
+    pr.predicted = pr.predicted_px.x();
+    if (rowCand[static_cast<std::size_t>(q)]) {
+      pr.kind = SlamPair::Candidate;
+      candMatched.push_back(rowCi[static_cast<std::size_t>(q)]);
+      candUv.push_back(zj);
+      pairs.push_back(pr);
+      continue;
+    }
+    pr.kind = SlamPair::Landmark;
+    for (std::size_t i = 0; i < n; ++i) {
+      const SlamLandmark* L = s_.maps[i].find(id);
+      if (!L) continue;
+      Eigen::Vector2d uv;
+      Eigen::Matrix<double, 2, 3> Jl;
+      if (!projectWorldPoint(cam, mount, s_.poses[i], L->mean, &uv, nullptr, &Jl) ||
+          !nearImage(cam, uv)) {
+        s_.logw[i] += logUniform;
+        continue;
+      }
+      const Eigen::Vector2d e = zj - uv;
+      const Eigen::Matrix2d PJ = Jl * L->cov * Jl.transpose();
+      const Eigen::Matrix2d S = PJ + R2;
+      double chi = 0.0;
+      logGauss2(e, S, &chi);
+      const double lg = logGauss2(e, PJ + Rw, nullptr);
+      const double g = (1.0 - wOut) * std::exp(lg);
+      s_.logw[i] += wOut > 0.0 ? std::log(g + wOut / area) : lg;
+      if (!(chi <= o_.slam_gate_chi2)) continue;
+      SlamLandmark u = *L;
+      const Eigen::Matrix<double, 3, 2> K = L->cov * Jl.transpose() * S.inverse();
+      u.mean += K * e;
+      Eigen::Matrix3d Pn = (Eigen::Matrix3d::Identity() - K * Jl) * L->cov;
+      u.cov = 0.5 * (Pn + Pn.transpose());
+      ++u.observations;
+      s_.maps[i].set(u);
+    }
+    pairs.push_back(pr);
+  }
+
+  // Candidates: matched ones reweight; unmatched ones age; converged ones become landmarks.
+  std::vector<std::uint8_t> drop(s_.candidates.size(), 0), seen(s_.candidates.size(), 0);
+  for (std::size_t q = 0; q < candMatched.size(); ++q) {
+    const std::size_t ci = candMatched[q];
+    SlamCandidate& c = s_.candidates[ci];
+    seen[ci] = 1;
+    if (updateCandidatePixel(c, candUv[q], cam, mount, est)) {
+      convertRay(c, cam, mount, est);
+      if (converged) converged->push_back(c.id);
+      drop[ci] = 1;
+    } else if (c.frames >= o_.slam_cand_max_frames || c.alive == 0) {
+      drop[ci] = 2;
+    }
+  }
+  for (std::size_t ci = 0; ci < s_.candidates.size(); ++ci) {
+    SlamCandidate& c = s_.candidates[ci];
+    if (!c.ray3d || seen[ci]) continue;
+    if (++c.missed >= o_.slam_cand_max_missed) drop[ci] = 2;
+  }
+  {
+    std::size_t w = 0;
+    for (std::size_t ci = 0; ci < s_.candidates.size(); ++ci) {
+      if (drop[ci] == 2) {
+        const int id = s_.candidates[ci].id;
+        if (id >= 0 && static_cast<std::size_t>(id) < s_.appearance.size())
+          s_.appearance[static_cast<std::size_t>(id)].reset();
+      }
+      if (drop[ci]) continue;
+      if (w != ci) s_.candidates[w] = std::move(s_.candidates[ci]);
+      ++w;
+    }
+    s_.candidates.resize(w);
+  }
+
+  // New candidates from the strongest unmatched features.
+  std::vector<int> fresh;
+  for (int j = 0; j < m; ++j)
+    if (featToRow[static_cast<std::size_t>(j)] < 0) fresh.push_back(j);
+  if (!z.response.empty())
+    std::stable_sort(fresh.begin(), fresh.end(), [&](int a, int b) {
+      return z.response[static_cast<std::size_t>(a)] > z.response[static_cast<std::size_t>(b)];
+    });
+  if (static_cast<int>(fresh.size()) > o_.slam_camera_new_max)
+    fresh.resize(static_cast<std::size_t>(o_.slam_camera_new_max));
+  const Eigen::Vector3d origin = mount.centre(est.mean);
+  for (int j : fresh) {
+    const Eigen::Vector2d& zj = z.uv[static_cast<std::size_t>(j)];
+    const Eigen::Vector3d dir = mount.directionToWorld(est.mean, cam.unproject(zj));
+    const int id = s_.next_id++;
+    auto app = std::make_shared<SlamAppearance>();
+    app->descriptor.assign(z.descriptors.ptr<float>(j), z.descriptors.ptr<float>(j) + z.descriptors.cols);
+    app->sign = z.signs.empty() ? 0 : z.signs[static_cast<std::size_t>(j)];
+    if (s_.appearance.size() <= static_cast<std::size_t>(id))
+      s_.appearance.resize(static_cast<std::size_t>(id) + 1);
+    s_.appearance[static_cast<std::size_t>(id)] = std::move(app);
+    s_.candidates.push_back(makeCandidateRay(id, origin, dir));
+    SlamPair pr;
+    pr.observation = j;
+    pr.landmark_id = id;
+    pr.kind = SlamPair::NewCandidate;
+    pr.measured = pr.predicted = zj.x();
+    pr.measured_px = pr.predicted_px = zj;
+    pairs.push_back(pr);
+  }
+  normalize();
+  std::sort(pairs.begin(), pairs.end(),
+            [](const SlamPair& a, const SlamPair& b) { return a.observation < b.observation; });
+  if (detail) {
+    in.landmark_desc = cv::Mat();
+    in.feature_desc = cv::Mat();
+    detail->input = std::move(in);
+    detail->match = std::move(r);
+    detail->row_ids = std::move(rowId);
+    detail->row_is_candidate = std::move(rowCand);
+  }
+  return pairs;
+}
+
+}  // namespace monoscope
+
+namespace monoscope {
+
+void SlamFeatureTracks::add(const Pose2& truth, const std::vector<SlamPair>& pairs) {
+  for (const SlamPair& p : pairs) {
+    if (p.landmark_id < 0) continue;
+    const auto id = static_cast<std::size_t>(p.landmark_id);
+    if (byId_.size() <= id) byId_.resize(id + 1);
+    byId_[id].push_back({truth, p.measured_px});
+  }
+}
+
+namespace {
+// Least-squares intersection of rays (c_k, unit r_k): sum (I - r r^T)(p - c) = 0.
+bool intersectRays(const std::vector<Eigen::Vector3d>& c, const std::vector<Eigen::Vector3d>& r,
+                   const std::vector<std::uint8_t>& use, Eigen::Vector3d* p) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (!use[k]) continue;
+    const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity() - r[k] * r[k].transpose();
+    A += Q;
+    b += Q * c[k];
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = svd.singularValues();
+  if (!(sv(2) > 1e-9 * std::max(1.0, sv(0)))) return false;
+  *p = svd.solve(b);
+  return p->allFinite();
+}
+}  // namespace
+
+std::vector<SlamLandmark> SlamFeatureTracks::triangulate(const PinholeCamera& cam,
+                                                         const CameraMount& mount, int min_obs,
+                                                         double min_parallax_rad,
+                                                         double max_reproj_px) const {
+  std::vector<SlamLandmark> out;
+  for (std::size_t id = 0; id < byId_.size(); ++id) {
+    const auto& obs = byId_[id];
+    if (static_cast<int>(obs.size()) < min_obs) continue;
+    std::vector<Eigen::Vector3d> c, r;
+    for (const Obs& o : obs) {
+      c.push_back(mount.centre(o.pose));
+      r.push_back(mount.directionToWorld(o.pose, cam.unproject(o.uv)).normalized());
+    }
+    // Drop the worst observation while one reprojects beyond max_reproj_px.
+    std::vector<std::uint8_t> use(obs.size(), 1);
+    Eigen::Vector3d p;
+    int kept = static_cast<int>(obs.size());
+    bool ok = false;
+    while (kept >= min_obs && intersectRays(c, r, use, &p)) {
+      double worst = -1.0;
+      std::size_t wk = 0;
+      for (std::size_t k = 0; k < obs.size(); ++k) {
+        if (!use[k]) continue;
+        Eigen::Vector2d uv;
+        const double err = projectWorldPoint(cam, mount, obs[k].pose, p, &uv)
+                               ? (uv - obs[k].uv).norm()
+                               : std::numeric_limits<double>::infinity();
+        if (err > worst) {
+          worst = err;
+          wk = k;
+        }
+      }
+      if (worst <= max_reproj_px) {
+        ok = true;
+        break;
+      }
+      use[wk] = 0;
+      --kept;
+    }
+    if (!ok) continue;
+    double maxAngle = 0.0;
+    for (std::size_t a = 0; a < obs.size(); ++a)
+      for (std::size_t b = a + 1; b < obs.size(); ++b)
+        if (use[a] && use[b])
+          maxAngle = std::max(maxAngle, std::acos(std::clamp(r[a].dot(r[b]), -1.0, 1.0)));
+    if (maxAngle < min_parallax_rad) continue;
+    SlamLandmark l;
+    l.id = static_cast<int>(id);
+    l.mean = p;
+    l.cov.setZero();
+    l.observations = kept;
+    out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<SlamLandmark> SlamFeatureTracks::castToScene(const PinholeCamera& cam,
+                                                         const CameraMount& mount,
+                                                         const CastFn& cast, int min_hits) const {
+  std::vector<SlamLandmark> out;
+  std::vector<double> xs, ys, zs;
+  for (std::size_t id = 0; id < byId_.size(); ++id) {
+    xs.clear();
+    ys.clear();
+    zs.clear();
+    for (const Obs& o : byId_[id]) {
+      Eigen::Vector3d hit;
+      if (!cast(mount.centre(o.pose), mount.directionToWorld(o.pose, cam.unproject(o.uv)), &hit))
+        continue;
+      xs.push_back(hit.x());
+      ys.push_back(hit.y());
+      zs.push_back(hit.z());
+    }
+    if (static_cast<int>(xs.size()) < min_hits || xs.empty()) continue;
+    auto med = [](std::vector<double>& v) {
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+      return v[v.size() / 2];
+    };
+    SlamLandmark l;
+    l.id = static_cast<int>(id);
+    l.mean = Eigen::Vector3d(med(xs), med(ys), med(zs));
+    l.cov.setZero();
+    l.observations = static_cast<int>(xs.size());
+    out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<double> landmarkErrors3d(const std::vector<SlamLandmark>& est,
+                                     const std::vector<SlamLandmark>& reference,
+                                     double rotation_rad, const Eigen::Vector2d& translation_m) {
+  std::vector<const SlamLandmark*> byId;
+  for (const auto& l : reference) {
+    if (l.id < 0) continue;
+    if (byId.size() <= static_cast<std::size_t>(l.id)) byId.resize(static_cast<std::size_t>(l.id) + 1);
+    byId[static_cast<std::size_t>(l.id)] = &l;
+  }
+  std::vector<double> e;
+  for (const auto& l : est) {
+    if (l.id < 0 || static_cast<std::size_t>(l.id) >= byId.size() || !byId[static_cast<std::size_t>(l.id)])
+      continue;
+    const Pose2 a = applySe2(Pose2(l.mean.x(), l.mean.y(), 0.0), rotation_rad, translation_m);
+    const Eigen::Vector3d d = Eigen::Vector3d(a.x, a.y, l.mean.z()) - byId[static_cast<std::size_t>(l.id)]->mean;
+    e.push_back(d.norm());
+  }
+  return e;
+}
+
+}  // namespace monoscope

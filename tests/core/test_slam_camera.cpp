@@ -1,0 +1,206 @@
+// FastSLAM on simulator camera logs (issue 7's camera items): U-SURF per frame, one Hungarian
+// association of the features with the mapped landmarks and the candidates, pixel EKF updates,
+// 3-D candidate rays with Davison's depth histograms. The loop (640x480) is driven once round
+// and 2 m beyond, so the map built at the start is seen again: ATE against the path length,
+// median landmark error against the scene point each feature's ray from the true pose hits,
+// loop closure (landmarks of the first frames matched again at the end), determinism, the
+// reference computations themselves, and the errors. Numbers in docs/slam.md.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "monoscope/error.h"
+#include "monoscope/evaluation.h"
+#include "monoscope/simulator.h"
+#include "monoscope/slam.h"
+#include "test_support.h"
+
+using namespace monoscope;
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+ParamSet cameraLog(int frames) {
+  ParamSet p;
+  p.setOrThrow("sim_frames", static_cast<double>(frames));
+  p.setOrThrow("sim_bearings", "false");
+  return p;
+}
+
+// eval/slam_camera.json.
+ParamSet cameraSlam() {
+  ParamSet p;
+  p.setOrThrow("slam_particles", 100.0);
+  p.setOrThrow("slam_pixel_sigma", 4.0);
+  p.setOrThrow("slam_hyp_max_depth", 10.0);
+  p.setOrThrow("slam_hyp_spacing", "inverse");
+  p.setOrThrow("match_w_space", 0.2);
+  return p;
+}
+
+}  // namespace
+
+TEST(SlamCameraReference, TriangulationAndSceneCastRecoverThePoint) {
+  const PinholeCamera cam = PinholeCamera::fromFov(640, 480, 1.0);
+  CameraMount mount;
+  mount.height_m = 0.5;
+  const Eigen::Vector3d X(0.4, 3.0, 0.9);
+  SlamFeatureTracks tracks;
+  for (int k = 0; k < 6; ++k) {
+    const Pose2 pose(-0.3 + 0.15 * k, 0.1 * k, 0.02 * k);
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(projectWorldPoint(cam, mount, pose, X, &uv));
+    SlamPair pr;
+    pr.landmark_id = 7;
+    pr.measured_px = uv;
+    // An outlier observation: 30 px off; it must be dropped.
+    if (k == 3) pr.measured_px.x() += 30.0;
+    tracks.add(pose, {pr});
+  }
+  const auto tri = tracks.triangulate(cam, mount);
+  ASSERT_EQ(tri.size(), 1u);
+  EXPECT_EQ(tri[0].id, 7);
+  EXPECT_EQ(tri[0].observations, 5);
+  EXPECT_LT((tri[0].mean - X).norm(), 1e-6);
+  // The scene: a wall plane y = 3; the hit of the outlier is off, the median is not.
+  const auto cast = [](const Eigen::Vector3d& o, const Eigen::Vector3d& d, Eigen::Vector3d* hit) {
+    if (!(d.y() > 0)) return false;
+    *hit = o + (3.0 - o.y()) / d.y() * d;
+    return true;
+  };
+  const auto ref = tracks.castToScene(cam, mount, cast);
+  ASSERT_EQ(ref.size(), 1u);
+  EXPECT_LT((ref[0].mean - X).norm(), 1e-6);
+  // landmarkErrors3d applies the alignment and pairs by id.
+  SlamLandmark est = ref[0];
+  est.mean = Eigen::Vector3d(3.0, -0.4, 0.9);  // X turned by -90 degrees about z
+  const auto e = landmarkErrors3d({est}, ref, 0.5 * kPi, Eigen::Vector2d::Zero());
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_LT(e[0], 1e-9);
+}
+
+TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
+  const std::string dir = test::tempDir("slam-camera");
+  const ParamSet lp = cameraLog(330);  // the ellipse is 17.5 m: once round and 2.3 m more
+  simulateLog(SimulatorOptions::fromParams(lp), dir);
+  const auto d = openDataset(dir);
+  const auto so = readSimulatorOptions(dir);
+  ASSERT_TRUE(so);
+  EXPECT_EQ(so->sim_frames, 330);
+  EXPECT_EQ(so->sim_trajectory, "loop");
+  const SimWorld world = makeWorld(*so);
+
+  const ParamSet p = cameraSlam();
+  SlamRunner r(*d, p);
+  ASSERT_TRUE(r.cameraMode());
+  SlamFeatureTracks tracks;
+  std::size_t frame = 0, maxEarly = 0;
+  int earlyIdsEnd = -1;     // landmark/candidate ids made in the first 20 frames are < this
+  std::size_t earlyMatchedAtEnd = 0;
+  std::size_t candidateRows = 0, rays = 0;
+  const SlamRunSummary sum = runSlam(r, [&](const SlamFrameResult& f) {
+    ASSERT_TRUE(f.ground_truth);
+    tracks.add(*f.ground_truth, f.pairs);
+    if (frame == 0) {
+      ASSERT_EQ(f.keypoints.size(), 300u);
+      EXPECT_EQ(f.landmark_count, 0u);
+      EXPECT_EQ(f.candidate_count, 20u);  // slam_camera_new_max
+    }
+    if (frame == 19)
+      for (const auto& c : f.candidates) earlyIdsEnd = std::max(earlyIdsEnd, c.id + 1);
+    for (const auto& c : f.candidates) {
+      rays += c.ray3d;
+      ASSERT_EQ(c.depth_m.size(), 100u);
+    }
+    for (std::uint8_t c : f.match.row_is_candidate) candidateRows += c;
+    if (frame >= 310)
+      for (const SlamPair& q : f.pairs)
+        if (q.kind == SlamPair::Landmark && q.landmark_id < earlyIdsEnd) ++earlyMatchedAtEnd;
+    maxEarly = std::max(maxEarly, f.map.size());
+    ++frame;
+  });
+  EXPECT_GT(rays, 0u);
+  EXPECT_GT(candidateRows, 0u);
+  const EvaluationResult ev = evaluateTrajectory(d->groundTruthTrack(), sum.best_path, EvaluationOptions());
+  double len = 0.0;
+  const auto& gt = d->groundTruthTrack();
+  for (std::size_t i = 1; i < gt.size(); ++i)
+    len += std::hypot(gt[i].pose.x - gt[i - 1].pose.x, gt[i].pose.y - gt[i - 1].pose.y);
+  const auto ref = tracks.castToScene(*d->camera(), d->mount(),
+                                      [&](const Eigen::Vector3d& o, const Eigen::Vector3d& dd,
+                                          Eigen::Vector3d* hit) {
+                                        return castRayToScene(world, o, dd, hit);
+                                      });
+  const auto e = landmarkErrors3d(sum.map, ref, ev.align_rotation_rad, ev.align_translation_m);
+  std::printf("camera SLAM loop: path %.2f m, ATE %.4f m (%.2f%%), %zu landmarks, %zu with a "
+              "reference, median error %.4f m, early landmarks matched in the last 20 frames %zu\n",
+              len, ev.ate_aligned_m.rmse, 100.0 * ev.ate_aligned_m.rmse / len, sum.map.size(),
+              e.size(), median(e), earlyMatchedAtEnd);
+  EXPECT_GT(len, 19.0);
+  EXPECT_LE(ev.ate_aligned_m.rmse, 0.02 * len);
+  EXPECT_GT(sum.map.size(), 1000u);
+  EXPECT_GT(e.size(), 0.9 * static_cast<double>(sum.map.size()));
+  EXPECT_LE(median(e), 0.10);
+  EXPECT_GT(earlyMatchedAtEnd, 20u) << "the loop did not close: the first landmarks are not seen again";
+
+  // Same seed, same bits (the first 40 frames).
+  SlamRunner a(*d, p), b(*d, p);
+  for (int k = 0; k < 40; ++k) {
+    const SlamFrameResult fa = a.stepNext(), fb = b.stepNext();
+    ASSERT_EQ(fa.best_pose, fb.best_pose) << k;
+    ASSERT_EQ(fa.estimate, fb.estimate) << k;
+    ASSERT_EQ(fa.map.size(), fb.map.size()) << k;
+  }
+}
+
+TEST(SlamCamera, LogWithNeitherBearingsNorImagesIsRefused) {
+  const std::string dir = test::tempDir("slam-camera-none");
+  ParamSet lp = cameraLog(5);
+  lp.setOrThrow("sim_width", 32.0);
+  lp.setOrThrow("sim_height", 24.0);
+  simulateLog(SimulatorOptions::fromParams(lp), dir);
+  // The log has images: camera mode. Without them (the images list removed), an error.
+  {
+    const auto d = openDataset(dir);
+    SlamRunner r(*d, ParamSet());
+    EXPECT_TRUE(r.cameraMode());
+  }
+  std::remove((dir + "/images.txt").c_str());
+  const auto d = openDataset(dir);
+  try {
+    SlamRunner r(*d, ParamSet());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bearing observations or a camera with images"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(SlamCamera, SimulatorOptionsFileErrorsNameFileAndLine) {
+  const std::string dir = test::tempDir("slam-camera-simtxt");
+  EXPECT_FALSE(readSimulatorOptions(dir));
+  {
+    std::FILE* f = std::fopen((dir + "/simulator.txt").c_str(), "w");
+    ASSERT_TRUE(f);
+    std::fputs("# header\nsim_frames=12\nsim_width=-3\n", f);
+    std::fclose(f);
+  }
+  try {
+    readSimulatorOptions(dir);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("simulator.txt:3"), std::string::npos) << w;
+    EXPECT_NE(w.find("sim_width"), std::string::npos) << w;
+  }
+}
