@@ -7,11 +7,21 @@
 //     filter without shared copy-on-write maps does), at M = 10^4; naive_over_ours = its time
 //     over ours at the same M.
 // Feature extraction and association are not included (known ids).
+//
+// BM_SlamCameraFrame: the whole camera-log frame without feature extraction, on the simulator's
+// camera loop (640x480, U-SURF 300 keypoints a frame, eval/slam_camera.json; the log is made
+// once into the demo cache): prediction, the Hungarian association of the ~300 features with
+// the landmarks and candidates in view, the per-particle pixel EKF updates and weights, the
+// candidates' histograms, resampling. Mean over frames 20-79 (the map then holds ~500
+// landmarks). Peer, in the same run: the same pipeline whose resampling deep-copies every map
+// (naive_over_ours).
 #include <chrono>
+#include <memory>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "monoscope/simulator.h"
 #include "monoscope/slam.h"
 
 using namespace monoscope;
@@ -75,7 +85,64 @@ void BM_SlamFrame(benchmark::State& st) {
   st.counters["naive_over_ours"] = tNaive / tBig;
 }
 
+const Dataset& cameraLog() {
+  static const std::unique_ptr<Dataset> d = [] {
+    ParamSet p;
+    p.setOrThrow("sim_bearings", "false");
+    p.setOrThrow("sim_frames", 80.0);
+    return openDataset(ensureDemoLog(p));
+  }();
+  return *d;
+}
+
+// Mean per-frame time without extraction over frames 20..79 (ms).
+double cameraRun(int n, bool naive) {
+  ParamSet p;
+  p.setOrThrow("slam_particles", static_cast<double>(n));
+  p.setOrThrow("slam_pixel_sigma", 4.0);
+  p.setOrThrow("slam_hyp_max_depth", 10.0);
+  p.setOrThrow("slam_hyp_spacing", "inverse");
+  p.setOrThrow("match_w_space", 0.2);
+  SlamRunner r(cameraLog(), p);
+  r.setDeepCopyOnResample(naive);
+  double sum = 0.0;
+  int frames = 0;
+  while (!r.done()) {
+    const SlamFrameResult f = r.stepNext();
+    if (f.frame < 20) continue;
+    sum += f.timing.total_ms - f.timing.extract_ms;
+    ++frames;
+  }
+  return sum / frames;
+}
+
+void BM_SlamCameraFrame(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  cameraLog();
+  double ours = 0, naive = 0;
+  int k = 0;
+  for (auto _ : st) {
+    const double o = cameraRun(n, false);
+    ours += o;
+    naive += cameraRun(n, true);
+    ++k;
+    st.SetIterationTime(o / 1e3);
+  }
+  st.counters["ours_ms_per_frame"] = ours / k;
+  st.counters["naive_ms_per_frame"] = naive / k;
+  st.counters["naive_over_ours"] = naive / ours;
+}
+
 }  // namespace
+
+BENCHMARK(BM_SlamCameraFrame)
+    ->ArgNames({"particles"})
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(500)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_SlamFrame)
     ->ArgNames({"particles"})

@@ -204,3 +204,27 @@ TEST(SlamCamera, SimulatorOptionsFileErrorsNameFileAndLine) {
     EXPECT_NE(w.find("sim_width"), std::string::npos) << w;
   }
 }
+
+TEST(SlamCamera, FastSlam2ProposalTracksAndIsDeterministic) {
+  const std::string dir = test::tempDir("slam-camera-fs2");
+  simulateLog(SimulatorOptions::fromParams(cameraLog(120)), dir);
+  const auto d = openDataset(dir);
+  ParamSet p = cameraSlam();
+  p.setOrThrow("slam_proposal", "fastslam2");
+  p.setOrThrow("slam_particles", 30.0);
+  SlamRunner a(*d, p), b(*d, p);
+  const SlamRunSummary sa = runSlam(a), sb = runSlam(b);
+  ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
+  for (std::size_t k = 0; k < sa.best_path.size(); ++k)
+    ASSERT_EQ(sa.best_path[k].pose, sb.best_path[k].pose) << k;
+  const EvaluationResult ev = evaluateTrajectory(d->groundTruthTrack(), sa.best_path, EvaluationOptions());
+  // Dead reckoning on the same log, for scale.
+  std::vector<TimedPose> odo;
+  for (std::size_t k = 0; k < d->size(); ++k) odo.push_back({d->frame(k).t, d->frame(k).odometry});
+  const EvaluationResult dr = evaluateTrajectory(d->groundTruthTrack(), odo, EvaluationOptions());
+  std::printf("camera FastSLAM 2.0, 120 frames (7.1 m), 30 particles: ATE %.4f m, dead reckoning "
+              "%.4f m, %zu landmarks\n",
+              ev.ate_aligned_m.rmse, dr.ate_aligned_m.rmse, sa.map.size());
+  EXPECT_LE(ev.ate_aligned_m.rmse, 0.02 * 7.1);
+  EXPECT_GT(sa.map.size(), 200u);
+}

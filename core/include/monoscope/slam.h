@@ -436,6 +436,18 @@ class SlamFilter {
                               const SlamEstimate& est) const;
   void proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
                         const std::vector<std::size_t>& known, const BearingSensor& s);
+  // FastSLAM 2.0 pieces: the Gaussian prior of the increments since the anchors, one
+  // particle's prior pose and covariance, and drawing its pose (adding logw to its weight).
+  struct Fs2Prior {
+    Eigen::Vector3d mean;
+    Eigen::Matrix3d C;
+  };
+  Fs2Prior fs2Prior();
+  void fs2PriorOf(std::size_t i, const Fs2Prior& pr, Pose2* mu, Eigen::Matrix3d* Sigma) const;
+  void fs2Sample(std::size_t i, Pose2 mu, const Eigen::Matrix3d& Sigma, double logw);
+  // Camera logs: the same with pixel observations (landmark id, feature position).
+  void proposeFastSlam2Pixels(const std::vector<std::pair<int, Eigen::Vector2d>>& z,
+                              const PinholeCamera& cam, const CameraMount& mount);
   void updateCandidate(SlamCandidate& c, double z, const BearingSensor& s, const SlamEstimate& e,
                        std::vector<int>* converged);
   void convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e);
@@ -479,6 +491,8 @@ class SlamRunner final : public SteppableFilter {
   // Processes the next frame.
   SlamFrameResult stepNext();
   const SlamFilter& filter() const { return filter_; }
+  // Benchmark peer: resampling deep-copies every map (SlamFilter::setDeepCopyOnResample).
+  void setDeepCopyOnResample(bool on) { filter_.setDeepCopyOnResample(on); }
 
  private:
   Pose2 odometryAt(double t) const;

@@ -492,35 +492,62 @@ std::vector<SlamPair> SlamFilter::observeUnknown(const std::vector<std::pair<dou
   return pairs;
 }
 
-void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
-                                  const std::vector<std::size_t>& known, const BearingSensor& s) {
+SlamFilter::Fs2Prior SlamFilter::fs2Prior() {
   const std::size_t n = s_.poses.size();
   if (s_.anchor.size() != n) s_.anchor = s_.poses;  // e.g. a state from before the option
   // The increments since the anchors, in each anchor's frame: same odometry for every particle,
   // so their mean is the prediction and their covariance the accumulated motion noise.
   std::vector<Eigen::Vector3d> d(n);
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Fs2Prior pr;
+  pr.mean.setZero();
   for (std::size_t i = 0; i < n; ++i) {
     const Pose2& a = s_.anchor[i];
     const Pose2& p = s_.poses[i];
     const Eigen::Vector2d dl = rot2(-a.beta) * Eigen::Vector2d(p.x - a.x, p.y - a.y);
     d[i] = Eigen::Vector3d(dl.x(), dl.y(), wrapPi(p.beta - a.beta));
-    mean += d[i] / static_cast<double>(n);
+    pr.mean += d[i] / static_cast<double>(n);
   }
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < n; ++i) C += (d[i] - mean) * (d[i] - mean).transpose();
-  C /= static_cast<double>(std::max<std::size_t>(1, n - 1));
-  C.diagonal() += Eigen::Vector3d(1e-10, 1e-10, 1e-12);  // keeps it positive definite
+  pr.C.setZero();
+  for (std::size_t i = 0; i < n; ++i) pr.C += (d[i] - pr.mean) * (d[i] - pr.mean).transpose();
+  pr.C /= static_cast<double>(std::max<std::size_t>(1, n - 1));
+  pr.C.diagonal() += Eigen::Vector3d(1e-10, 1e-10, 1e-12);  // keeps it positive definite
+  return pr;
+}
+
+void SlamFilter::fs2PriorOf(std::size_t i, const Fs2Prior& pr, Pose2* mu,
+                            Eigen::Matrix3d* Sigma) const {
+  const Pose2& a = s_.anchor[i];
+  Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
+  T.topLeftCorner<2, 2>() = rot2(a.beta);
+  const Eigen::Vector2d xy = Eigen::Vector2d(a.x, a.y) + T.topLeftCorner<2, 2>() * pr.mean.head<2>();
+  *mu = Pose2{xy.x(), xy.y(), wrapTwoPi(a.beta + pr.mean.z())};
+  *Sigma = T * pr.C * T.transpose();
+}
+
+void SlamFilter::fs2Sample(std::size_t i, Pose2 mu, const Eigen::Matrix3d& Sigma, double logw) {
+  const Eigen::LLT<Eigen::Matrix3d> llt(Sigma);
+  const double g0 = s_.rng.gaussian(1.0), g1 = s_.rng.gaussian(1.0), g2 = s_.rng.gaussian(1.0);
+  if (llt.info() == Eigen::Success) {
+    const Eigen::Vector3d dv = llt.matrixL() * Eigen::Vector3d(g0, g1, g2);
+    mu.x += dv.x();
+    mu.y += dv.y();
+    mu.beta = wrapTwoPi(mu.beta + dv.z());
+  }
+  s_.poses[i] = mu;
+  s_.logw[i] += logw;
+}
+
+void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
+                                  const std::vector<std::size_t>& known, const BearingSensor& s) {
+  const std::size_t n = s_.poses.size();
+  const Fs2Prior pr = fs2Prior();
   const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
   const double wOut = o_.slam_outlier_weight;
   const double uniform = wOut / (2.0 * s.fov_half_rad);
   for (std::size_t i = 0; i < n; ++i) {
-    const Pose2& a = s_.anchor[i];
-    Eigen::Matrix3d T = Eigen::Matrix3d::Identity();
-    T.topLeftCorner<2, 2>() = rot2(a.beta);
-    const Eigen::Vector2d xy = Eigen::Vector2d(a.x, a.y) + T.topLeftCorner<2, 2>() * mean.head<2>();
-    Pose2 mu{xy.x(), xy.y(), wrapTwoPi(a.beta + mean.z())};
-    Eigen::Matrix3d Sigma = T * C * T.transpose();
+    Pose2 mu;
+    Eigen::Matrix3d Sigma;
+    fs2PriorOf(i, pr, &mu, &Sigma);
     double logw = 0.0;
     for (std::size_t j : known) {
       const SlamLandmark* L = s_.maps[i].find(z[j].second);
@@ -540,16 +567,7 @@ void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
       Sigma = (Eigen::Matrix3d::Identity() - K * Hx) * Sigma;
       Sigma = 0.5 * (Sigma + Sigma.transpose());
     }
-    const Eigen::LLT<Eigen::Matrix3d> llt(Sigma);
-    const double g0 = s_.rng.gaussian(1.0), g1 = s_.rng.gaussian(1.0), g2 = s_.rng.gaussian(1.0);
-    if (llt.info() == Eigen::Success) {
-      const Eigen::Vector3d dv = llt.matrixL() * Eigen::Vector3d(g0, g1, g2);
-      mu.x += dv.x();
-      mu.y += dv.y();
-      mu.beta = wrapTwoPi(mu.beta + dv.z());
-    }
-    s_.poses[i] = mu;
-    s_.logw[i] += logw;
+    fs2Sample(i, mu, Sigma, logw);
   }
 }
 

@@ -156,6 +156,49 @@ void SlamFilter::convertRay(const SlamCandidate& c, const PinholeCamera& cam,
   }
 }
 
+void SlamFilter::proposeFastSlam2Pixels(const std::vector<std::pair<int, Eigen::Vector2d>>& z,
+                                        const PinholeCamera& cam, const CameraMount& mount) {
+  const std::size_t n = s_.poses.size();
+  const Fs2Prior pr = fs2Prior();
+  const double sig2 = o_.slam_pixel_sigma * o_.slam_pixel_sigma;
+  const double sw = o_.slam_weight_pixel_sigma > 0.0 ? o_.slam_weight_pixel_sigma : o_.slam_pixel_sigma;
+  const Eigen::Matrix2d R2 = sig2 * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix2d Rw = (sw * sw - sig2) * Eigen::Matrix2d::Identity();
+  const double wOut = o_.slam_outlier_weight;
+  const double area = std::max(1.0, static_cast<double>(cam.width) * cam.height);
+  for (std::size_t i = 0; i < n; ++i) {
+    Pose2 mu;
+    Eigen::Matrix3d Sigma;
+    fs2PriorOf(i, pr, &mu, &Sigma);
+    double logw = 0.0;
+    for (const auto& [id, uvz] : z) {
+      const SlamLandmark* L = s_.maps[i].find(id);
+      if (!L) continue;
+      Eigen::Vector2d uv;
+      Eigen::Matrix<double, 2, 3> Hx, Hm;
+      if (!projectWorldPoint(cam, mount, mu, L->mean, &uv, &Hx, &Hm) || !nearImage(cam, uv)) {
+        logw += std::log(std::max(wOut / area, 1e-300));
+        continue;
+      }
+      const Eigen::Vector2d e = uvz - uv;
+      const Eigen::Matrix2d Sz = Hx * Sigma * Hx.transpose() + Hm * L->cov * Hm.transpose() + R2;
+      double chi = 0.0;
+      logGauss2(e, Sz, &chi);
+      const double lg = logGauss2(e, Sz + Rw, nullptr);
+      logw += wOut > 0.0 ? std::log((1.0 - wOut) * std::exp(lg) + wOut / area) : lg;
+      if (!(chi <= o_.slam_gate_chi2)) continue;
+      const Eigen::Matrix<double, 3, 2> K = Sigma * Hx.transpose() * Sz.inverse();
+      const Eigen::Vector3d dx = K * e;
+      mu.x += dx.x();
+      mu.y += dx.y();
+      mu.beta = wrapTwoPi(mu.beta + dx.z());
+      Sigma = (Eigen::Matrix3d::Identity() - K * Hx) * Sigma;
+      Sigma = 0.5 * (Sigma + Sigma.transpose());
+    }
+    fs2Sample(i, mu, Sigma, logw);
+  }
+}
+
 std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const PinholeCamera& cam,
                                                   const CameraMount& mount,
                                                   const MatchOptions& mo,
@@ -237,6 +280,17 @@ std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const P
     featToRow = r.feature_to_landmark;
   }
 
+  // FastSLAM 2.0: every pose drawn again given the matched landmarks (weights included).
+  const bool fs2 = o_.slam_proposal == "fastslam2";
+  if (fs2) {
+    std::vector<std::pair<int, Eigen::Vector2d>> known;
+    for (int j = 0; j < m; ++j) {
+      const int q = featToRow[static_cast<std::size_t>(j)];
+      if (q >= 0 && !rowCand[static_cast<std::size_t>(q)])
+        known.emplace_back(rowId[static_cast<std::size_t>(q)], z.uv[static_cast<std::size_t>(j)]);
+    }
+    if (!known.empty()) proposeFastSlam2Pixels(known, cam, mount);
+  }
   // Mapped landmarks: per particle EKF update and weight.
   const double wOut = o_.slam_outlier_weight;
   const double area = std::max(1.0, static_cast<double>(cam.width) * cam.height);
@@ -270,7 +324,7 @@ std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const P
       Eigen::Matrix<double, 2, 3> Jl;
       if (!projectWorldPoint(cam, mount, s_.poses[i], L->mean, &uv, nullptr, &Jl) ||
           !nearImage(cam, uv)) {
-        s_.logw[i] += logUniform;
+        if (!fs2) s_.logw[i] += logUniform;
         continue;
       }
       const Eigen::Vector2d e = zj - uv;
@@ -280,7 +334,7 @@ std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const P
       logGauss2(e, S, &chi);
       const double lg = logGauss2(e, PJ + Rw, nullptr);
       const double g = (1.0 - wOut) * std::exp(lg);
-      s_.logw[i] += wOut > 0.0 ? std::log(g + wOut / area) : lg;
+      if (!fs2) s_.logw[i] += wOut > 0.0 ? std::log(g + wOut / area) : lg;
       if (!(chi <= o_.slam_gate_chi2)) continue;
       SlamLandmark u = *L;
       const Eigen::Matrix<double, 3, 2> K = L->cov * Jl.transpose() * S.inverse();
@@ -358,6 +412,7 @@ std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const P
     pairs.push_back(pr);
   }
   normalize();
+  if (fs2) s_.anchor = s_.poses;
   std::sort(pairs.begin(), pairs.end(),
             [](const SlamPair& a, const SlamPair& b) { return a.observation < b.observation; });
   if (detail) {
