@@ -99,7 +99,8 @@ const Dataset& cameraLog() {
 double cameraRun(int n, bool naive) {
   ParamSet p;
   p.setOrThrow("slam_particles", static_cast<double>(n));
-  p.setOrThrow("slam_pixel_sigma", 4.0);
+  p.setOrThrow("slam_pixel_sigma", 2.0);
+  p.setOrThrow("slam_weight_pixel_sigma", 4.0);
   p.setOrThrow("slam_hyp_max_depth", 10.0);
   p.setOrThrow("slam_hyp_spacing", "inverse");
   p.setOrThrow("match_w_space", 0.2);

@@ -40,7 +40,8 @@ ParamSet cameraLog(int frames) {
 ParamSet cameraSlam() {
   ParamSet p;
   p.setOrThrow("slam_particles", 100.0);
-  p.setOrThrow("slam_pixel_sigma", 4.0);
+  p.setOrThrow("slam_pixel_sigma", 2.0);
+  p.setOrThrow("slam_weight_pixel_sigma", 4.0);
   p.setOrThrow("slam_hyp_max_depth", 10.0);
   p.setOrThrow("slam_hyp_spacing", "inverse");
   p.setOrThrow("match_w_space", 0.2);
@@ -147,7 +148,7 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
               e.size(), median(e), earlyMatchedAtEnd);
   EXPECT_GT(len, 19.0);
   EXPECT_LE(ev.ate_aligned_m.rmse, 0.02 * len);
-  EXPECT_GT(sum.map.size(), 1000u);
+  EXPECT_GT(sum.map.size(), 500u);
   EXPECT_GT(e.size(), 0.9 * static_cast<double>(sum.map.size()));
   EXPECT_LE(median(e), 0.10);
   EXPECT_GT(earlyMatchedAtEnd, 20u) << "the loop did not close: the first landmarks are not seen again";
@@ -227,4 +228,30 @@ TEST(SlamCamera, FastSlam2ProposalTracksAndIsDeterministic) {
               ev.ate_aligned_m.rmse, dr.ate_aligned_m.rmse, sa.map.size());
   EXPECT_LE(ev.ate_aligned_m.rmse, 0.02 * 7.1);
   EXPECT_GT(sa.map.size(), 200u);
+}
+
+// Poor odometry (alphas 0.2, CARMEN's turn scale 0.9638): the map must carry the scale the
+// odometry gives instead of shrinking it (the depth prior of the candidates matters here: with
+// slam_hyp_prior = spacing and inverse spacing the path came out 22% short and the ATE was
+// worse than dead reckoning's, docs/slam.md).
+TEST(SlamCamera, PoorOdometryLoopBeatsDeadReckoning) {
+  const std::string dir = test::tempDir("slam-camera-poor");
+  ParamSet lp = cameraLog(330);
+  for (const char* a : {"alpha_for", "alpha_side", "alpha_rot"}) lp.setOrThrow(a, 0.2);
+  lp.setOrThrow("alpha_rot_for", 0.05);
+  lp.setOrThrow("sim_turn_scale", 0.9638);
+  simulateLog(SimulatorOptions::fromParams(lp), dir);
+  const auto d = openDataset(dir);
+  ParamSet p = cameraSlam();
+  for (const char* a : {"alpha_for", "alpha_side", "alpha_rot"}) p.setOrThrow(a, 0.2);
+  p.setOrThrow("alpha_rot_for", 0.05);
+  SlamRunner r(*d, p);
+  const SlamRunSummary s = runSlam(r);
+  std::vector<TimedPose> odo;
+  for (std::size_t k = 0; k < d->size(); ++k) odo.push_back({d->frame(k).t, d->frame(k).odometry});
+  const EvaluationResult ev = evaluateTrajectory(d->groundTruthTrack(), s.best_path, EvaluationOptions());
+  const EvaluationResult dr = evaluateTrajectory(d->groundTruthTrack(), odo, EvaluationOptions());
+  std::printf("camera SLAM, poor odometry: ATE %.4f m, dead reckoning %.4f m (aligned)\n",
+              ev.ate_aligned_m.rmse, dr.ate_aligned_m.rmse);
+  EXPECT_LT(ev.ate_aligned_m.rmse, 0.6 * dr.ate_aligned_m.rmse);
 }

@@ -158,6 +158,11 @@
   REAL(slam_hyp_max_depth, 5.0, 0.02, 10000.0, "m", "SLAM init: farthest depth hypothesis")   \
   CHOICE(slam_hyp_spacing, "uniform", "uniform|inverse",                                       \
          "SLAM init: hypotheses uniform in depth or uniform in inverse depth")                 \
+  CHOICE(slam_hyp_prior, "depth", "depth|spacing",                                             \
+         "SLAM init: the candidates' depth prior: depth = uniform in depth whatever the spacing "  \
+         "(each hypothesis counts with its cell's width in the mean and spread; Davison's), "     \
+         "spacing = every hypothesis weighs the same (with inverse spacing: uniform in inverse "  \
+         "depth, which favours near depths)")                                                     \
   REAL(slam_hyp_prune, 0.01, 0.0, 1.0, "",                                                     \
        "SLAM init: a hypothesis whose weight falls below this times the largest is pruned")   \
   REAL(slam_init_ratio, 0.3, 1e-4, 10.0, "",                                                   \
@@ -191,9 +196,9 @@
   CHOICE(slam_proposal, "fastslam1", "fastslam1|fastslam2",                                      \
          "SLAM: the pose proposal: fastslam1 = the motion model, fastslam2 = measurement-informed " \
          "(each particle's pose re-drawn given the instant's observations of mapped landmarks)")    \
-  REAL(slam_pixel_sigma, 4.0, 0.01, 1000.0, "px",                                                \
+  REAL(slam_pixel_sigma, 2.0, 0.01, 1000.0, "px",                                                \
        "SLAM camera logs: standard deviation of an image-position error per axis")              \
-  REAL(slam_weight_pixel_sigma, 0.0, 0.0, 1000.0, "px",                                          \
+  REAL(slam_weight_pixel_sigma, 4.0, 0.0, 1000.0, "px",                                          \
        "SLAM camera logs: the image-position standard deviation of the particle weights (0 = "   \
        "slam_pixel_sigma); larger flattens the weights of ~100 matches a frame, so the cloud "    \
        "does not collapse onto one particle, while the landmark EKFs keep slam_pixel_sigma")      \
@@ -463,6 +468,8 @@ class SlamFilter {
   // Multiplies c's alive hypotheses by exp(lw) (log-likelihoods, -inf = impossible), prunes,
   // renormalises and updates its statistics; returns whether it meets the conversion rule.
   bool reweight(SlamCandidate& c, const std::vector<double>& lw) const;
+  // c's mean_depth_m and sigma_depth_m from its alive hypotheses under slam_hyp_prior.
+  void depthStatistics(SlamCandidate& c) const;
 
   SlamOptions o_;
   std::unique_ptr<MotionModel> motion_;

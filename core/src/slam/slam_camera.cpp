@@ -57,13 +57,30 @@ void SlamFilter::setDepthHypotheses(SlamCandidate* c) const {
   c->weight.assign(static_cast<std::size_t>(H), 1.0 / H);
   c->pruned.assign(static_cast<std::size_t>(H), 0);
   c->alive = H;
-  double m = 0, m2 = 0;
-  for (double d : c->depth_m) {
-    m += d / H;
-    m2 += d * d / H;
+  depthStatistics(*c);
+}
+
+void SlamFilter::depthStatistics(SlamCandidate& c) const {
+  // Prior mass of hypothesis k: 1 (slam_hyp_prior = spacing) or its cell's width in depth
+  // (depth: a prior uniform in depth whatever the spacing; the same for uniform spacing).
+  const std::size_t H = c.depth_m.size();
+  const bool flat = o_.slam_hyp_prior == "depth" && o_.slam_hyp_spacing != "uniform" && H > 1;
+  double sw = 0, m = 0, m2 = 0;
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    double w = c.weight[k];
+    if (flat) {
+      const double lo = c.depth_m[k == 0 ? 0 : k - 1], hi = c.depth_m[k + 1 == H ? k : k + 1];
+      w *= std::fabs(hi - lo);
+    }
+    sw += w;
+    m += w * c.depth_m[k];
+    m2 += w * c.depth_m[k] * c.depth_m[k];
   }
-  c->mean_depth_m = m;
-  c->sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+  if (!(sw > 0.0)) return;
+  m /= sw;
+  c.mean_depth_m = m;
+  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 / sw - m * m));
 }
 
 SlamCandidate SlamFilter::makeCandidateRay(int id, const Eigen::Vector3d& origin,
@@ -120,28 +137,26 @@ bool SlamFilter::reweight(SlamCandidate& c, const std::vector<double>& lw) const
       sum += c.weight[k];
     }
   }
-  double m = 0, m2 = 0;
   c.alive = 0;
   for (std::size_t k = 0; k < H; ++k) {
     if (c.pruned[k]) continue;
     c.weight[k] /= sum;
-    m += c.weight[k] * c.depth_m[k];
-    m2 += c.weight[k] * c.depth_m[k] * c.depth_m[k];
     ++c.alive;
   }
-  c.mean_depth_m = m;
-  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 - m * m));
+  depthStatistics(c);
   return c.alive >= o_.slam_init_min_hyps && c.mean_depth_m > 0.0 &&
          c.sigma_depth_m / c.mean_depth_m < o_.slam_init_ratio;
 }
 
 void SlamFilter::convertRay(const SlamCandidate& c, const PinholeCamera& cam,
                             const CameraMount& mount, const SlamEstimate& e) {
-  const Eigen::Vector3d mean = c.point(c.mean_depth_m);
+  const double depth = c.mean_depth_m;
+  const double sd = c.sigma_depth_m;
+  const Eigen::Vector3d mean = c.point(depth);
   const Eigen::Vector3d d = c.dir3;
   const double dist = (mean - mount.centre(e.mean)).norm();
   const double lat = std::max(c.mean_depth_m, dist) * o_.slam_pixel_sigma / cam.fx;
-  const Eigen::Matrix3d C = c.sigma_depth_m * c.sigma_depth_m * d * d.transpose() +
+  const Eigen::Matrix3d C = sd * sd * d * d.transpose() +
                             lat * lat * (Eigen::Matrix3d::Identity() - d * d.transpose());
   const Eigen::Vector3d pe(e.mean.x, e.mean.y, 0.0);
   for (std::size_t i = 0; i < s_.poses.size(); ++i) {
