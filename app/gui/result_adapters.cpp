@@ -104,8 +104,27 @@ std::vector<std::pair<int, int>> descriptorPairs(const MatchResult& mr, double r
 }
 }  // namespace
 
+std::optional<CameraMatch> cameraMatchOf(const FrameResult& r) {
+  if (const MclFrameResult* mcl = mclOf(r))
+    return CameraMatch{&mcl->keypoints, &mcl->match_input, &mcl->match, &mcl->match_landmark_ids};
+  if (const auto* sr = dynamic_cast<const SlamFrameResult*>(&r))
+    if (!sr->keypoints.empty())
+      return CameraMatch{&sr->keypoints, &sr->match.input, &sr->match.match, &sr->match.row_ids};
+  return std::nullopt;
+}
+
 bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m, const Comparison& cmp) {
-  const MatchResult& mr = r.match;
+  return addMatchOverlay(CameraMatch{&r.keypoints, &r.match_input, &r.match, &r.match_landmark_ids}, m,
+                         cmp);
+}
+
+bool addMatchOverlay(const CameraMatch& c, widgets::ImageViewModel* m, const Comparison& cmp) {
+  struct View {
+    const std::vector<cv::KeyPoint>& keypoints;
+    const MatchInput& match_input;
+    const std::vector<int>& match_landmark_ids;
+  } r{*c.keypoints, *c.input, *c.row_ids};
+  const MatchResult& mr = *c.match;
   if (r.keypoints.empty() && mr.landmarks == 0) return false;
   const bool match = hasMatch(mr) && static_cast<std::size_t>(mr.features) == r.keypoints.size();
   m->features.clear();
@@ -160,12 +179,12 @@ bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m, const 
 
 widgets::AssignmentViewModel assignmentModel(const FrameResult& r) {
   widgets::AssignmentViewModel a;
-  const MclFrameResult* mcl = mclOf(r);
-  if (!mcl || !hasMatch(mcl->match)) return a;
-  const MatchResult& mr = mcl->match;
+  const auto cm = cameraMatchOf(r);
+  if (!cm || !hasMatch(*cm->match)) return a;
+  const MatchResult& mr = *cm->match;
   a.cost = gatedCostRows(mr);
   a.row_to_col = mr.landmark_to_feature;
-  a.row_ids = mcl->match_landmark_ids;
+  a.row_ids = *cm->row_ids;
   a.unmatched_cost = 0.5 * mr.nonmatch_cost;
   return a;
 }
@@ -175,8 +194,8 @@ widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r, const
   m.image = frameImage(d, r.frame);
   m.caption = "frame " + std::to_string(r.frame) + "   t = " +
               std::to_string(r.time_s - d.frame(0).t).substr(0, 7) + " s";
-  if (const MclFrameResult* mcl = mclOf(r))
-    if (addMatchOverlay(*mcl, &m, cmp)) return m;
+  if (const auto cm = cameraMatchOf(r))
+    if (addMatchOverlay(*cm, &m, cmp)) return m;
   if (const auto preds = predictionsOf(d, r)) {
     for (const auto& p : *preds) {
       if (!p.visible || !d.camera()) continue;

@@ -2,6 +2,7 @@
 // The only place that knows both core's result structs and the widgets' model structs.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,6 +46,18 @@ widgets::ImageViewModel imageModel(const Dataset& d, const FrameResult& r, const
 // (match.desc_dist) among the features whose Laplacian sign allows the pair.
 // Returns false (m unchanged) when r has no camera data.
 bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m, const Comparison& cmp = {});
+
+// A camera-log frame's matcher data, from MCL or from SLAM (whose rows are the landmarks in view
+// and then the candidates in view; row_ids holds either id).
+struct CameraMatch {
+  const std::vector<cv::KeyPoint>* keypoints = nullptr;
+  const MatchInput* input = nullptr;
+  const MatchResult* match = nullptr;
+  const std::vector<int>* row_ids = nullptr;
+};
+// The result's camera data; nullopt for results without (bearing logs, other estimators).
+std::optional<CameraMatch> cameraMatchOf(const FrameResult& r);
+bool addMatchOverlay(const CameraMatch& c, widgets::ImageViewModel* m, const Comparison& cmp = {});
 
 // The assignment view's model: match.cost with +inf where match.gate forbids a pair, the chosen
 // column per row, the rows' landmark ids. Empty for results without a matcher result.

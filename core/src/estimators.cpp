@@ -117,9 +117,9 @@ std::unique_ptr<SteppableFilter> makeEstimator(const std::string& name,
     return std::make_unique<MclEstimator>(std::move(dataset), name == "mcl-global");
   }
   if (name == "slam") {
-    if (!dataset->bearingSensor())
+    if (!dataset->bearingSensor() && !(dataset->camera() && dataset->info().has_images))
       throw Error("session_estimator=slam: the log '" + dataset->name() +
-                  "' has no bearing observations (FastSLAM here is bearing-only); use replay");
+                  "' has neither bearing observations nor a camera with images; use replay");
     return std::make_unique<SlamEstimator>(std::move(dataset));
   }
   throw Error("unknown estimator '" + name + "' (replay|mcl|mcl-global|slam)");

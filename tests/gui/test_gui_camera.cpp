@@ -10,6 +10,7 @@
 #include "image_compare.h"
 #include "main_window.h"
 #include "monoscope/estimators.h"
+#include "monoscope/slam.h"
 #include "monoscope_widgets/assignment_view.h"
 #include "monoscope_widgets/image_view.h"
 #include "test_support.h"
@@ -62,4 +63,49 @@ TEST(GuiCamera, SurfMatchesAndHungarianAssignmentOverTheImage) {
   EXPECT_TRUE(test::matchesBaseline(w->grabView("image"), "camera_image", 0.0005, &msg)) << msg.toStdString();
   EXPECT_TRUE(test::matchesBaseline(w->grabView("assignment"), "camera_assignment", 0.0005, &msg))
       << msg.toStdString();
+}
+
+// FastSLAM on the same camera log (no map given): its per-frame association (rows = the
+// landmarks in view, then the candidates in view) reaches the image and assignment views the
+// same way, and the map view draws its landmarks, the ones matched this frame marked.
+TEST(GuiCamera, SlamAssociationReachesTheViews) {
+  const char* cache = std::getenv("XDG_CACHE_HOME");
+  ASSERT_NE(cache, nullptr) << "the GUI tests run with XDG_CACHE_HOME set (tests/gui/CMakeLists.txt)";
+  const QString log = QString(cache) + "/camera-log";
+  ParamSet p;
+  p.setOrThrow("session_estimator", std::string("slam"));
+  p.setOrThrow("slam_particles", 30.0);
+  auto w = std::make_unique<MainWindow>(p);
+  w->setHeadless(true);
+  w->resize(1280, 860);
+  w->setAttribute(Qt::WA_DontShowOnScreen);
+  w->show();
+  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  w->openPath(log);
+  w->waitIdle();
+  ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
+  w->seek(20);
+  w->waitIdle();
+  ASSERT_TRUE(w->result()) << w->lastError().toStdString();
+  const auto* r = dynamic_cast<const SlamFrameResult*>(w->result().get());
+  ASSERT_NE(r, nullptr);
+  EXPECT_GT(r->keypoints.size(), 100u);
+  EXPECT_GT(r->landmark_count, 20u);
+  const MatchResult& mr = r->match.match;
+  ASSERT_GT(mr.landmarks, 20);
+  ASSERT_EQ(r->match.row_ids.size(), static_cast<std::size_t>(mr.landmarks));
+  std::size_t candRows = 0;
+  for (auto c : r->match.row_is_candidate) candRows += c;
+  EXPECT_GT(candRows, 0u);
+  EXPECT_LT(candRows, static_cast<std::size_t>(mr.landmarks));
+  const widgets::ImageViewModel& im = w->imageView()->model();
+  EXPECT_EQ(im.features.size(), r->keypoints.size());
+  EXPECT_EQ(im.predictions.size(), static_cast<std::size_t>(mr.landmarks));
+  std::size_t matched = 0;
+  for (auto o : im.outcome) matched += o == widgets::FeatureOutcome::Matched;
+  EXPECT_EQ(matched, mr.matches.size());
+  EXPECT_GT(matched, 20u);
+  const widgets::AssignmentViewModel& am = w->assignmentView()->model();
+  ASSERT_EQ(am.cost.size(), static_cast<std::size_t>(mr.landmarks));
+  EXPECT_EQ(am.row_ids, r->match.row_ids);
 }
