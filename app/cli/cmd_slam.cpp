@@ -1,4 +1,4 @@
-// monoscope-cli slam: FastSLAM of a bearing-only log (known landmark ids, no map given).
+// monoscope-cli slam: FastSLAM of a bearing-only or camera log (no map given).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -150,7 +150,7 @@ int runSlamCommand(const Args& a) {
 Command makeCommand() {
   Command c;
   c.name = "slam";
-  c.summary = "FastSLAM of a bearing-only log (known ids, no map given)";
+  c.summary = "FastSLAM of a bearing-only or camera log (no map given)";
   c.usage =
       "monoscope-cli slam --dataset PATH|--demo [--robot N] [--params FILE] "
       "[--set name=value ...] --out DIR";
@@ -165,7 +165,14 @@ Command makeCommand() {
       "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
       "               objective per frame (docs/odometry.md)\n"
       "  params.json  the parameters used\n"
+      "  landmark_errors.csv  camera logs with ground truth: each landmark, its reference\n"
+      "               point and error\n"
       "and prints the aligned ATE and the median landmark error when the log has ground truth.\n"
+      "Camera logs (no bearings; images and a camera): U-SURF per frame, association with the\n"
+      "match_* cost and the Hungarian method, pixel updates (slam_pixel_sigma); the reference of\n"
+      "a landmark is its features' rays from the true poses cast into the simulated scene\n"
+      "(simulator logs) or triangulated from the true poses. Simulator loop:\n"
+      "--params eval/slam_camera.json.\n"
       "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N --params eval/slam_mrclam.json\n"
       "(docs/slam.md).";
   c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},

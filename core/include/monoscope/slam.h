@@ -1,5 +1,6 @@
 // Monoscope: FastSLAM (Rao-Blackwellized particle filter) with Davison's histogram-based
-// landmark initialization, bearing-only (MRCLAM) with known landmark ids.
+// landmark initialization, on bearing-only logs (MRCLAM; known ids or ids dropped) and on camera
+// logs (U-SURF features, descriptor + spatial cost, Hungarian; see CAMERA LOGS below).
 //
 // PARTICLES. Each particle has a pose (the poses are one contiguous array, so the motion model
 // propagates them in place), a log-weight, a path and a landmark map.
@@ -55,7 +56,13 @@
 //
 // CANDIDATE: slam_hyp_count depth hypotheses along the ray from the sensor at the weighted-mean
 // pose, in [slam_hyp_min_depth, slam_hyp_max_depth], uniform in depth or (slam_hyp_spacing =
-// inverse) uniform in inverse depth, with equal weights. Each later observation of the id
+// inverse) uniform in inverse depth, with equal weights. The weights are likelihoods; the
+// depth distribution (mean_depth_m, sigma_depth_m, the conversion test, the landmark made) puts
+// the prior slam_hyp_prior on them: "depth" (default) = uniform in depth whatever the spacing
+// (hypothesis k counts with the width of its cell, (d[k+1] - d[k-1]) / 2), so the spacing is
+// only the discretisation; "spacing" = each hypothesis the same mass, which with inverse
+// spacing is a prior uniform in inverse depth, biased to near depths (on camera logs the map
+// then shrank the odometry's scale: docs/slam.md). Each later observation of the id
 // multiplies each surviving hypothesis' weight by the bearing likelihood N(e; 0, S) of its
 // point seen from the current weighted-mean pose, S = slam_bearing_sigma^2 + J Sigma J^T
 // (Sigma: the particles' pose covariance, J: d bearing / d pose), then renormalises; a
