@@ -255,3 +255,51 @@ TEST(SlamCamera, PoorOdometryLoopBeatsDeadReckoning) {
               ev.ate_aligned_m.rmse, dr.ate_aligned_m.rmse);
   EXPECT_LT(ev.ate_aligned_m.rmse, 0.6 * dr.ate_aligned_m.rmse);
 }
+
+// The state is complete: restoring a snapshot and stepping again gives the same frames, bit for
+// bit (candidates with their 3-D rays, the shared appearance table, the maps); a frame whose
+// image has no features (a blank image) is a frame without observations, not an error.
+TEST(SlamCamera, SnapshotRestoreRepeatsTheRunAndBlankFramesAreHarmless) {
+  const std::string dir = test::tempDir("slam-camera-snap");
+  ParamSet lp = cameraLog(40);
+  lp.setOrThrow("sim_width", 320.0);
+  lp.setOrThrow("sim_height", 240.0);
+  simulateLog(SimulatorOptions::fromParams(lp), dir);
+  const auto d = openDataset(dir);
+  ParamSet p = cameraSlam();
+  p.setOrThrow("slam_particles", 20.0);
+  SlamRunner r(*d, p);
+  for (int k = 0; k < 15; ++k) r.stepNext();
+  const auto snap = r.snapshot();
+  std::vector<SlamFrameResult> first;
+  for (int k = 15; k < 30; ++k) first.push_back(r.stepNext());
+  r.restore(*snap);
+  for (int k = 15; k < 30; ++k) {
+    const SlamFrameResult f = r.stepNext();
+    const SlamFrameResult& g = first[static_cast<std::size_t>(k - 15)];
+    ASSERT_EQ(f.best_pose, g.best_pose) << k;
+    ASSERT_EQ(f.map.size(), g.map.size()) << k;
+    ASSERT_EQ(f.candidate_count, g.candidate_count) << k;
+    ASSERT_EQ(f.pairs.size(), g.pairs.size()) << k;
+    for (std::size_t i = 0; i < f.map.size(); ++i) ASSERT_EQ(f.map[i].mean, g.map[i].mean) << k;
+  }
+  EXPECT_GT(first.back().landmark_count, 10u);
+
+  // A blank frame: no keypoints, no pairs, the filter goes on.
+  SlamFilter flt(SlamOptions::fromParams(p), MotionOptions::fromParams(p), 42);
+  flt.init(Pose2(0, 0, 0), 0.0);
+  SlamFeatures none;
+  none.descriptors = cv::Mat(0, 64, CV_32F);
+  std::vector<int> conv;
+  EXPECT_TRUE(flt.observeFeatures(none, *d->camera(), d->mount(), MatchOptions(), &conv, nullptr).empty());
+  // Mismatched sizes are refused with a message that says what is wrong.
+  SlamFeatures bad;
+  bad.uv = {Eigen::Vector2d(10, 10)};
+  bad.descriptors = cv::Mat(2, 64, CV_32F, cv::Scalar(0.1));
+  try {
+    flt.observeFeatures(bad, *d->camera(), d->mount(), MatchOptions(), &conv, nullptr);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("descriptor rows"), std::string::npos) << e.what();
+  }
+}
