@@ -48,6 +48,17 @@ ParamSet cameraSlam() {
   return p;
 }
 
+// f() must throw Error with `part` in its message.
+template <class F>
+void expectError(F f, const std::string& part) {
+  try {
+    f();
+    ADD_FAILURE() << "no error (expected one mentioning '" << part << "')";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 
 TEST(SlamCameraReference, TriangulationAndSceneCastRecoverThePoint) {
@@ -177,14 +188,7 @@ TEST(SlamCamera, LogWithNeitherBearingsNorImagesIsRefused) {
   }
   std::remove((dir + "/images.txt").c_str());
   const auto d = openDataset(dir);
-  try {
-    SlamRunner r(*d, ParamSet());
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("bearing observations or a camera with images"),
-              std::string::npos)
-        << e.what();
-  }
+  expectError([&] { SlamRunner r(*d, ParamSet()); }, "bearing observations or a camera with images");
 }
 
 TEST(SlamCamera, SimulatorOptionsFileErrorsNameFileAndLine) {
@@ -196,14 +200,8 @@ TEST(SlamCamera, SimulatorOptionsFileErrorsNameFileAndLine) {
     std::fputs("# header\nsim_frames=12\nsim_width=-3\n", f);
     std::fclose(f);
   }
-  try {
-    readSimulatorOptions(dir);
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    const std::string w = e.what();
-    EXPECT_NE(w.find("simulator.txt:3"), std::string::npos) << w;
-    EXPECT_NE(w.find("sim_width"), std::string::npos) << w;
-  }
+  expectError([&] { readSimulatorOptions(dir); }, "simulator.txt:3");
+  expectError([&] { readSimulatorOptions(dir); }, "sim_width");
 }
 
 TEST(SlamCamera, FastSlam2ProposalTracksAndIsDeterministic) {
@@ -296,10 +294,6 @@ TEST(SlamCamera, SnapshotRestoreRepeatsTheRunAndBlankFramesAreHarmless) {
   SlamFeatures bad;
   bad.uv = {Eigen::Vector2d(10, 10)};
   bad.descriptors = cv::Mat(2, 64, CV_32F, cv::Scalar(0.1));
-  try {
-    flt.observeFeatures(bad, *d->camera(), d->mount(), MatchOptions(), &conv, nullptr);
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("descriptor rows"), std::string::npos) << e.what();
-  }
+  expectError([&] { flt.observeFeatures(bad, *d->camera(), d->mount(), MatchOptions(), &conv, nullptr); },
+              "descriptor rows");
 }
