@@ -297,3 +297,39 @@ TEST(SlamCamera, SnapshotRestoreRepeatsTheRunAndBlankFramesAreHarmless) {
   expectError([&] { flt.observeFeatures(bad, *d->camera(), d->mount(), MatchOptions(), &conv, nullptr); },
               "descriptor rows");
 }
+
+// Map management (slam_landmark_min_match_ratio): a deleted landmark leaves the output map and
+// is never associated again; the map is smaller than without deletion.
+TEST(SlamCamera, UnreliableLandmarksAreDeleted) {
+  const std::string dir = test::tempDir("slam-camera-delete");
+  ParamSet lp = cameraLog(40);
+  lp.setOrThrow("sim_width", 320.0);
+  lp.setOrThrow("sim_height", 240.0);
+  simulateLog(SimulatorOptions::fromParams(lp), dir);
+  const auto d = openDataset(dir);
+  ParamSet p = cameraSlam();
+  p.setOrThrow("slam_particles", 20.0);
+  SlamRunner keep(*d, p);
+  const SlamRunSummary all = runSlam(keep);
+  p.setOrThrow("slam_landmark_min_attempts", 3.0);
+  p.setOrThrow("slam_landmark_min_match_ratio", 0.9);
+  SlamRunner del(*d, p);
+  std::vector<int> gone;  // ids that left the map
+  std::vector<int> prev;
+  bool reassociated = false;
+  const SlamRunSummary some = runSlam(del, [&](const SlamFrameResult& f) {
+    // (A landmark may be matched in the frame it is deleted in: it is judged after the frame's
+    // association. From the next frame on it is gone.)
+    for (const auto& q : f.pairs)
+      if (std::find(gone.begin(), gone.end(), q.landmark_id) != gone.end()) reassociated = true;
+    std::vector<int> now;
+    for (const auto& l : f.map) now.push_back(l.id);
+    for (int id : prev)
+      if (std::find(now.begin(), now.end(), id) == now.end()) gone.push_back(id);
+    prev = now;
+  });
+  EXPECT_FALSE(gone.empty());
+  EXPECT_FALSE(reassociated);
+  EXPECT_LT(some.map.size(), all.map.size());
+  EXPECT_GT(some.map.size(), 0u);
+}

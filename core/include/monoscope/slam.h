@@ -209,6 +209,12 @@
        "SLAM camera logs: the image-position standard deviation of the particle weights (0 = "   \
        "slam_pixel_sigma); larger flattens the weights of ~100 matches a frame, so the cloud "    \
        "does not collapse onto one particle, while the landmark EKFs keep slam_pixel_sigma")      \
+  INT(slam_landmark_min_attempts, 10, 1, 1000000, "",                                           \
+      "SLAM camera logs: a landmark predicted in view this many times is judged by its match "   \
+      "ratio (slam_landmark_min_match_ratio)")                                                   \
+  REAL(slam_landmark_min_match_ratio, 0.0, 0.0, 1.0, "",                                          \
+       "SLAM camera logs: a landmark matched in fewer than this fraction of the frames it was "  \
+       "predicted in view is deleted (MonoSLAM's map management; 0 = never)")                    \
   INT(slam_camera_features, 300, 0, 1000000, "",                                                 \
       "SLAM camera logs: the strongest this many U-SURF keypoints per frame are used (0 = all)") \
   INT(slam_camera_new_max, 20, 0, 100000, "",                                                    \
@@ -321,8 +327,11 @@ struct SlamState {
   // FastSLAM 2.0: each particle's pose at its last observation update (same order as poses).
   std::vector<Pose2> anchor;
   int next_id = 0;  // ids dropped and camera logs: the next id given to a new candidate
-  // Camera logs: appearance by id (nullptr once a candidate is dropped); shared, immutable.
+  // Camera logs: appearance by id (nullptr once a candidate is dropped or a landmark deleted:
+  // it is no longer associated nor output); shared, immutable. attempts / hits: frames a
+  // landmark was predicted in view / matched (the association is common to every particle).
   std::vector<std::shared_ptr<const SlamAppearance>> appearance;
+  std::vector<int> attempts, hits;
   Rng rng{42};
   std::uint64_t steps = 0;
   // Runner bookkeeping.

@@ -860,7 +860,13 @@ SlamFrameResult SlamRunner::stepNext() {
   res.mean = filter_.estimate();
   res.has_estimate = true;
   res.estimate = res.mean.mean;
-  s.maps[res.best].forEach([&](const SlamLandmark& l) { res.map.push_back(l); });
+  s.maps[res.best].forEach([&](const SlamLandmark& l) {
+    // Camera logs: a deleted landmark (no appearance any more) is not part of the map.
+    if (cameraMode() && (static_cast<std::size_t>(l.id) >= s.appearance.size() ||
+                         !s.appearance[static_cast<std::size_t>(l.id)]))
+      return;
+    res.map.push_back(l);
+  });
   res.landmark_count = res.map.size();
   res.candidates = s.candidates;
   res.candidate_count = s.candidates.size();

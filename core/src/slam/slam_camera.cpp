@@ -295,6 +295,25 @@ std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const P
     featToRow = r.feature_to_landmark;
   }
 
+  // Map management: count the attempts and hits of the landmark rows; delete the unreliable.
+  if (s_.attempts.size() < s_.appearance.size()) {
+    s_.attempts.resize(s_.appearance.size(), 0);
+    s_.hits.resize(s_.appearance.size(), 0);
+  }
+  {
+    std::vector<std::uint8_t> hit(static_cast<std::size_t>(rows), 0);
+    for (int j = 0; j < m; ++j)
+      if (featToRow[static_cast<std::size_t>(j)] >= 0) hit[static_cast<std::size_t>(featToRow[static_cast<std::size_t>(j)])] = 1;
+    for (int q = 0; q < rows; ++q) {
+      if (rowCand[static_cast<std::size_t>(q)]) continue;
+      const auto id = static_cast<std::size_t>(rowId[static_cast<std::size_t>(q)]);
+      ++s_.attempts[id];
+      s_.hits[id] += hit[static_cast<std::size_t>(q)];
+      if (o_.slam_landmark_min_match_ratio > 0.0 && s_.attempts[id] >= o_.slam_landmark_min_attempts &&
+          s_.hits[id] < o_.slam_landmark_min_match_ratio * s_.attempts[id])
+        s_.appearance[id].reset();
+    }
+  }
   // FastSLAM 2.0: every pose drawn again given the matched landmarks (weights included).
   const bool fs2 = o_.slam_proposal == "fastslam2";
   if (fs2) {
