@@ -48,6 +48,21 @@ ParamSet cameraSlam() {
   return p;
 }
 
+// A 40-frame 320x240 camera log, and SLAM with 20 particles on it: the quick cases.
+std::unique_ptr<Dataset> smallCameraLog(const std::string& tag) {
+  const std::string dir = test::tempDir(tag);
+  ParamSet lp = cameraLog(40);
+  lp.setOrThrow("sim_width", 320.0);
+  lp.setOrThrow("sim_height", 240.0);
+  simulateLog(SimulatorOptions::fromParams(lp), dir);
+  return openDataset(dir);
+}
+ParamSet smallCameraSlam() {
+  ParamSet p = cameraSlam();
+  p.setOrThrow("slam_particles", 20.0);
+  return p;
+}
+
 // f() must throw Error with `part` in its message.
 template <class F>
 void expectError(F f, const std::string& part) {
@@ -258,14 +273,8 @@ TEST(SlamCamera, PoorOdometryLoopBeatsDeadReckoning) {
 // bit (candidates with their 3-D rays, the shared appearance table, the maps); a frame whose
 // image has no features (a blank image) is a frame without observations, not an error.
 TEST(SlamCamera, SnapshotRestoreRepeatsTheRunAndBlankFramesAreHarmless) {
-  const std::string dir = test::tempDir("slam-camera-snap");
-  ParamSet lp = cameraLog(40);
-  lp.setOrThrow("sim_width", 320.0);
-  lp.setOrThrow("sim_height", 240.0);
-  simulateLog(SimulatorOptions::fromParams(lp), dir);
-  const auto d = openDataset(dir);
-  ParamSet p = cameraSlam();
-  p.setOrThrow("slam_particles", 20.0);
+  const auto d = smallCameraLog("slam-camera-snap");
+  ParamSet p = smallCameraSlam();
   SlamRunner r(*d, p);
   for (int k = 0; k < 15; ++k) r.stepNext();
   const auto snap = r.snapshot();
@@ -301,14 +310,8 @@ TEST(SlamCamera, SnapshotRestoreRepeatsTheRunAndBlankFramesAreHarmless) {
 // Map management (slam_landmark_min_match_ratio): a deleted landmark leaves the output map and
 // is never associated again; the map is smaller than without deletion.
 TEST(SlamCamera, UnreliableLandmarksAreDeleted) {
-  const std::string dir = test::tempDir("slam-camera-delete");
-  ParamSet lp = cameraLog(40);
-  lp.setOrThrow("sim_width", 320.0);
-  lp.setOrThrow("sim_height", 240.0);
-  simulateLog(SimulatorOptions::fromParams(lp), dir);
-  const auto d = openDataset(dir);
-  ParamSet p = cameraSlam();
-  p.setOrThrow("slam_particles", 20.0);
+  const auto d = smallCameraLog("slam-camera-delete");
+  ParamSet p = smallCameraSlam();
   SlamRunner keep(*d, p);
   const SlamRunSummary all = runSlam(keep);
   p.setOrThrow("slam_landmark_min_attempts", 3.0);
