@@ -16,12 +16,13 @@ namespace {
 int runOdometry(const Args& a) {
   ParamSet p = paramsFromArgs(a);
   const std::unique_ptr<Dataset> d = openCommandLog(a, &p, false);
-  const double delay = MclOptions::fromParams(p).mcl_odom_delay_s;
+  const MclOptions mcl = MclOptions::fromParams(p);
+  const double delay = mcl.mcl_odom_delay_s;
   const double fitWindow = a.has("fit-window") ? a.number("fit-window") : 2.0;
   if (!(fitWindow > 0.0)) throw UsageError("--fit-window must be > 0 s");
   OdometryCorrectionOptions o = OdometryCorrectionOptions::fromParams(p);
   o.odometry_correction = true;
-  const OdometryCorrectionRun run = runOdometryCorrection(*d, o, delay);
+  const OdometryCorrectionRun run = runOdometryCorrection(*d, o, delay, mcl.mcl_odom_scale_for);
   if (a.has("out")) {
     const std::filesystem::path out(a.value("out"));
     std::filesystem::create_directories(out);
@@ -53,8 +54,10 @@ Command makeCommand() {
       "[--set name=value ...] [--out DIR]";
   c.details =
       "Runs the online odometry correction (odometry_* parameters; docs/odometry.md) over the\n"
-      "log's odometry and bearing observations, without a filter and without the map, the\n"
-      "odometry read mcl_odom_delay_s late. Prints the final estimate and, when the log has\n"
+      "log's odometry and bearing observations, without a filter, the odometry read\n"
+      "mcl_odom_delay_s late; without the map, or with odometry_mode=map with the log's map\n"
+      "(the window's pose given once, from the first frame's ground truth, and carried on).\n"
+      "Prints the final estimate and, when the log has\n"
       "ground truth, the turn scale and drift fitted to it (least squares of the odometry's\n"
       "heading change against the true heading change and path length over consecutive windows\n"
       "of --fit-window seconds, default 2) and the ratio online / fit. With --out DIR, writes\n"

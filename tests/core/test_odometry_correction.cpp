@@ -56,9 +56,17 @@ std::unique_ptr<Dataset> simulate(const SimulatorOptions& o, const std::string& 
   return openDataset(dir);
 }
 
+// The map-free objective (slam's; the simulator table of docs/odometry.md).
 OdometryCorrectionOptions onOptions() {
   OdometryCorrectionOptions o;
   o.odometry_correction = true;
+  o.odometry_mode = "map-free";
+  return o;
+}
+
+OdometryCorrectionOptions mapOptions() {
+  OdometryCorrectionOptions o = onOptions();
+  o.odometry_mode = "map";
   return o;
 }
 
@@ -126,6 +134,84 @@ TEST(OdometryCorrector, ObjectiveIsZeroAtTheTruthOnNoiseFreeDataAndPositiveElsew
                                        OdometryErrorModel{0.95, 0.0},
                                        OdometryErrorModel{1.0, 0.0}})
     EXPECT_GT(c.objective(s.window, off).value, 1e-6 * at.sightings);
+}
+
+TEST(OdometryCorrector, MapModeNeedsAMap) {
+  try {
+    OdometryCorrector c(mapOptions(), BearingSensor{});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("odometry_mode"), std::string::npos) << e.what();
+  }
+  LandmarkMap map;
+  try {
+    OdometryCorrector c(mapOptions(), BearingSensor{}, &map);  // an empty map
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("odometry_mode"), std::string::npos) << e.what();
+  }
+  map.landmarks.resize(1);
+  map.landmarks[0].id = 7;
+  EXPECT_FALSE(OdometryCorrector(onOptions(), BearingSensor{}, &map).mapMode());
+  EXPECT_TRUE(OdometryCorrector(mapOptions(), BearingSensor{}, &map).mapMode());
+  using Rule = std::pair<std::string, std::string>;  // an invalid assignment, the name it names
+  for (const auto& [assignment, name] : {Rule{"odometry_mode=known", "odometry_mode"},
+                                         Rule{"odometry_lost_rad=0", "odometry_lost_rad"}}) {
+    ParamSet p;
+    std::string why;
+    EXPECT_FALSE(p.applyOverride(assignment, &why)) << assignment;
+    EXPECT_NE(why.find(name), std::string::npos) << why;
+  }
+}
+
+TEST(OdometryCorrector, MapObjectiveIsZeroAtTheTruthOnNoiseFreeDataAndPositiveElsewhere) {
+  SimulatorOptions so = simOptions(0.95, kHalfDegPerM, 100, false);
+  so.sim_bearing_noise_rad = 0.0;
+  const auto d = simulate(so, "odo-map-objective");
+  ASSERT_TRUE(d->landmarks());
+  const OdometryCorrector c(mapOptions(), *d->bearingSensor(), &*d->landmarks());
+  ASSERT_TRUE(c.mapMode());
+  OdometryCorrectorState s = c.initialState();
+  for (std::size_t k = 0; k < d->size(); ++k) {
+    std::vector<OdometrySighting> z;
+    for (const auto& b : d->frame(k).bearings) z.push_back({b.landmark_id, b.bearing_rad});
+    c.add(s, d->frame(k).t, d->frame(k).odometry, z);
+  }
+  const Pose2 start = *d->frame(0).ground_truth;
+  const OdometryObjective at = c.mapObjective(s.window, start, {0.95, kHalfDegPerM});
+  EXPECT_GT(at.landmarks, 10);
+  EXPECT_GT(at.sightings, 200);
+  EXPECT_LT(at.value, 1e-12 * at.sightings);
+  for (const OdometryErrorModel off : {OdometryErrorModel{0.96, kHalfDegPerM},
+                                       OdometryErrorModel{0.95, 0.0}})
+    EXPECT_GT(c.mapObjective(s.window, start, off).value, 1e-6 * at.sightings);
+  EXPECT_GT(c.mapObjective(s.window, start.compose(0.0, 0.0, 0.01), {0.95, kHalfDegPerM}).value,
+            1e-6 * at.sightings);
+}
+
+// Map mode alone over the simulator log (its pose handed once, at the first frame, as
+// runOdometryCorrection does), two of the acceptance biases below: the same tolerances
+// (measured: |ds| 0.0027 and 0.0028, |dd| 0.0015 rad/m = 0.085 deg/m).
+TEST(OdometryCorrector, MapModeEstimatesTheBiasOnTheSimulator) {
+  struct Case {
+    double s, d;
+  };
+  for (const Case bc : {Case{0.9638, kHalfDegPerM}, Case{1.03, 0.0}}) {
+    const auto d = simulate(simOptions(bc.s, bc.d, 600, true), "odo-map-sim");
+    const OdometryCorrectionRun run = runOdometryCorrection(*d, mapOptions());
+    double worstS = 0.0, worstD = 0.0;
+    for (std::size_t k = 0; k < run.t.size(); ++k) {
+      if (run.t[k] < 30.0) continue;
+      worstS = std::max(worstS, std::fabs(run.results[k].turn_scale - bc.s));
+      worstD = std::max(worstD, std::fabs(run.results[k].drift_rad_per_m - bc.d));
+    }
+    std::printf("map mode s %.4f d %.5f: final s %.5f d %.6f; worst after 30 s |ds| %.5f "
+                "|dd| %.6f\n",
+                bc.s, bc.d, run.results.back().turn_scale, run.results.back().drift_rad_per_m,
+                worstS, worstD);
+    EXPECT_LE(worstS, 0.003);
+    EXPECT_LE(worstD, 0.1 * kPi / 180.0);
+  }
 }
 
 TEST(OdometryCorrector, SameInputSameBits) {
@@ -232,9 +318,38 @@ TEST(OdometryCorrection, AppliedInLocalizationAndSlam) {
   EXPECT_TRUE(std::isnan(metric(*slam->step(0), "odo_turn_scale")));  // off: no metric
 }
 
+// Map mode inside MCL on the simulator log of the test above: the estimate at the end. The
+// window's start pose is free (odometry_pose_prior off): this MCL (alphas 0.01, 500 particles)
+// is overconfident and off by about 1 m with the correction in map mode, and its pose as a prior
+// drags the estimate to s = 0.909 (docs/odometry.md); free, s = 0.96364, d = 0.0086 rad/m.
+TEST(OdometryCorrection, MapModeInLocalization) {
+  const auto d = simulate(simOptions(0.9638, kHalfDegPerM, 600, true), "odo-applied-map");
+  ParamSet p;
+  p.setOrThrow("mcl_particles", 500.0);
+  p.setOrThrow("odometry_correction", 1.0);
+  p.setOrThrow("odometry_mode", "map");
+  p.setOrThrow("odometry_pose_prior", 0.0);
+  for (const char* a : {"alpha_for", "alpha_side", "alpha_rot"}) p.setOrThrow(a, 0.01);
+  p.setOrThrow("alpha_rot_for", 0.002);
+  MclLocalizer loc(*d, p, false);
+  MclFrameResult last;
+  while (!loc.done()) last = loc.step();
+  EXPECT_NEAR(last.odometry_correction.turn_scale, 0.9638, 0.003);
+  EXPECT_NEAR(last.odometry_correction.drift_rad_per_m, kHalfDegPerM, 0.1 * kPi / 180.0);
+  // slam has no map to give: map mode is refused, naming the parameter.
+  try {
+    SlamRunner r(*d, p);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("odometry_mode"), std::string::npos) << e.what();
+  }
+}
+
 // MRCLAM Dataset 6: what holds of the acceptance (docs/odometry.md). The turn scale fitted to
-// the Vicon track is 1.05-1.07 for every robot; the online estimate from bearings alone ends
-// within 3% of it for robots 2 and 4 only (1: -21%, 3: +11%, 5: -3.4%; not asserted).
+// the Vicon track is 1.05-1.07 for every robot. Map-free, the corrector alone ends within 3% of
+// it for robots 2 and 4 only (1: -21%, 3: +11%, 5: -3.4%; not asserted). In map mode inside MCL
+// (eval/mcl_mrclam.json: odometry_mode map, drift held, the filter's pose as a prior) it ends
+// within 3% for all five (measured: -0.6, -1.6, -2.3, +1.9, +0.6%).
 TEST(OdometryCorrectionMrclam, FitAndOnlineEstimateWhereTheyAgree) {
   MONOSCOPE_REQUIRE_SHARED_DATA("mrclam/MRCLAM_Dataset6");
   const std::string dir = test::sharedDataDir() + "/mrclam/MRCLAM_Dataset6";
@@ -243,6 +358,14 @@ TEST(OdometryCorrectionMrclam, FitAndOnlineEstimateWhereTheyAgree) {
     const OdometryFit fit = fitOdometryToGroundTruth(*d, 0.2, 2.0);
     EXPECT_GT(fit.model.turn_scale, 1.03) << "robot " << robot;
     EXPECT_LT(fit.model.turn_scale, 1.09) << "robot " << robot;
+    ParamSet p;
+    p.load(test::sourceDir() + "/eval/mcl_mrclam.json");
+    p.setOrThrow("odometry_correction", 1.0);
+    MclLocalizer loc(*d, p, false);
+    MclFrameResult last;
+    while (!loc.done()) last = loc.step();
+    EXPECT_NEAR(last.odometry_correction.turn_scale / fit.model.turn_scale, 1.0, 0.03)
+        << "robot " << robot << ", map mode in MCL";
     if (robot != 2 && robot != 4) continue;
     const OdometryCorrectionRun run = runOdometryCorrection(*d, onOptions(), 0.2);
     EXPECT_NEAR(run.results.back().turn_scale / fit.model.turn_scale, 1.0, 0.03)

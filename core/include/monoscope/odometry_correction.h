@@ -12,7 +12,8 @@
 // fromVector(), kNames) so a further parameter (say a translation scale) is one more entry in
 // kNames, in the vector and in correct().
 //
-// THE OBJECTIVE (map-free, so the same code serves MCL and SLAM). The corrector keeps a sliding
+// THE OBJECTIVE (map-free, the default, so the same code serves MCL and SLAM; MCL can use the
+// map instead, MAP MODE below). The corrector keeps a sliding
 // WINDOW of the last odometry_window_s seconds of log time: one entry per observation time, each
 // with the raw odometry pose (as the filter reads it, i.e. after the filter's odometry delay)
 // and the (landmark id, bearing) pairs seen then. For a parameter vector theta = (s, d):
@@ -30,6 +31,25 @@
 //      (huber(r) = r^2 for |r| <= k, 2k|r| - k^2 beyond: wrong bearings and near-degenerate
 //      triangulations count linearly), plus the PRIOR (theta - theta_p)^T H_p (theta - theta_p)
 //      that carries the past windows.
+// MAP MODE (odometry_mode map; MCL, which localizes in a known map): the landmarks are not
+// triangulated but taken from the map, and the window's start pose (x, y, beta) is estimated
+// with theta, 5 parameters: the window's poses are the corrected odometry (translation times
+// the filter's mcl_odom_scale_for) integrated from the start pose, each sighting of a map
+// landmark gives r = wrapPi(measured bearing - bearing of the map landmark from its pose), and
+// F = sum of huber(r) + the prior on theta + (with odometry_pose_prior) the Gaussian prior
+// of the filter's pose estimate and covariance at the window's first frame on the start pose
+// (the window starts there; the covariance regularised by (1 mm)^2, (1 mrad)^2). Without that
+// prior the start pose is free, its start value carried from the last solve along the corrected
+// odometry as the window slides; the filter hands a pose at the start and whenever the median
+// |r| after a solve exceeds odometry_lost_rad (the pose is then dropped, the solve discarded).
+// What is committed is the window's information on theta with the start pose marginalised out
+// (Schur complement). Usable when the window holds sightings of >= odometry_min_landmarks map
+// landmarks; odometry_min_sightings and odometry_min_parallax_rad do not apply. Measured on
+// MRCLAM (docs/odometry.md): with the filter's pose as a prior the estimate ends within 3% of
+// the ground-truth fit for all five robots; free, it is biased high (+1 to +9%: errors in the
+// integrated heading act as errors in the regressor). The prior trusts the filter: with an
+// overconfident, diverged filter (the simulator's MCL with alphas 0.01) it drags the estimate
+// off (s 0.909 for 0.9638), free it is right (0.9636).
 // WHY A SHORT WINDOW AND A PRIOR: odometry noise makes the integrated heading a random walk that
 // the two-parameter model cannot explain; over a long window it biases the fit (measured on the
 // simulator's loop, alphas 0.02: with a 60 s window the turn scale wanders by 0.5-1%). A short
@@ -55,7 +75,8 @@
 // least odometry_min_landmarks usable landmarks; otherwise the estimate is kept. With
 // odometry_estimate_drift off, d stays at its initial value and only s is solved for.
 //
-// DETERMINISM: no randomness at all; the landmark ids are processed in increasing order.
+// DETERMINISM: no randomness at all; the landmark ids are processed in increasing order. (In
+// map mode inside MCL the filter's pose, hence its seed, enters through the prior.)
 //
 // HOW IT IS APPLIED (localization.h, slam.h): with odometry_correction on, each odometry step
 // fed to the motion model is corrected with OdometryCorrectorState::applied: the initial values
@@ -85,6 +106,13 @@
   BOOL(odometry_correction, false,                                                              \
        "Odometry correction: estimate the turn scale and drift from the bearings and correct " \
        "the odometry before the motion model (localize and slam; on|off)")                     \
+  CHOICE(odometry_mode, "map-free", "map-free|map",                                           \
+         "Odometry correction: objective: map-free = landmarks triangulated in the window "     \
+         "(localize and slam); map = bearings of the known map's landmarks from the window's "  \
+         "poses, its start pose estimated too (localize only)")                                 \
+  BOOL(odometry_pose_prior, true,                                                               \
+       "Odometry correction, map mode: the filter's pose estimate and covariance at the "      \
+       "window's start are a prior on its start pose (off: free, carried from the last solve)") \
   REAL(odometry_window_s, 20.0, 1.0, 3600.0, "s",                                               \
        "Odometry correction: length of the sliding window of observations, log time")          \
   INT(odometry_min_sightings, 3, 2, 100000, "",                                                 \
@@ -110,7 +138,10 @@
   REAL(odometry_init_turn_scale, 1.0, 0.5, 2.0, "",                                             \
        "Odometry correction: initial turn scale s (odometry rotation = s x true rotation)")    \
   REAL(odometry_init_drift_rad_per_m, 0.0, -0.5, 0.5, "rad/m",                                  \
-       "Odometry correction: initial rotational drift per metre travelled")
+       "Odometry correction: initial rotational drift per metre travelled")                   \
+  REAL(odometry_lost_rad, 0.2, 0.001, 3.1416, "rad",                                             \
+       "Odometry correction, map mode: when the median bearing residual after a solve exceeds " \
+       "it, the window's pose is dropped (no update) until the filter hands a new one")
 
 namespace monoscope {
 
@@ -156,6 +187,11 @@ struct OdometryWindowEntry {
   double t = 0.0;
   Pose2 odom;
   std::vector<OdometrySighting> sightings;
+  // Map mode: the filter's pose estimate at this entry and its covariance (x, y, beta), when
+  // it handed them (anchor() with a covariance).
+  bool has_pose = false;
+  Pose2 pose;
+  Eigen::Matrix3d pose_cov = Eigen::Matrix3d::Zero();
 };
 
 // The corrector's whole state: a copyable value (part of MclState / SlamState).
@@ -176,6 +212,11 @@ struct OdometryCorrectorState {
   int iterations = 0;         // accepted steps in the last solve
   std::size_t frames = 0;     // frames seen (for odometry_update_every)
   bool solved = false;        // at least one solve so far
+  // Map mode: the map pose of the window's first entry (estimated with s and d at each solve,
+  // carried along the corrected odometry as the window slides), and whether there is one.
+  bool anchored = false;
+  Pose2 anchor;
+  int lost = 0;               // map mode: times the pose was dropped (odometry_lost_rad)
 };
 
 // What the per-frame results carry.
@@ -204,11 +245,26 @@ struct OdometryObjective {
 
 class OdometryCorrector {
  public:
-  // Throws Error naming the parameter and its rule when the options are invalid.
-  OdometryCorrector(const OdometryCorrectionOptions& o, const BearingSensor& sensor);
+  // Throws Error naming the parameter and its rule when the options are invalid, or when
+  // odometry_mode is map and there is no map (map == nullptr or empty; slam). map: the known
+  // landmarks (map mode; copied); translation_scale: the factor the filter applies to the
+  // odometry's translation (mcl_odom_scale_for), used when integrating the window in map mode
+  // (the map-free objective does not depend on it).
+  OdometryCorrector(const OdometryCorrectionOptions& o, const BearingSensor& sensor,
+                    const LandmarkMap* map = nullptr, double translation_scale = 1.0);
 
   const OdometryCorrectionOptions& options() const { return o_; }
   bool enabled() const { return o_.odometry_correction; }
+  // The objective in use: the known map (odometry_mode map) or map-free.
+  bool mapMode() const { return mapMode_; }
+  // Map mode: hands the corrector the filter's pose estimate at the window's last entry and
+  // its covariance (cov; nullptr or zero: none). With a covariance they are kept with the
+  // entry: a solve starts its window at the first entry that has them and takes them as a
+  // Gaussian prior on the window's start pose. When the corrector has no pose (at the start, or
+  // after it was dropped as lost) the window restarts at that entry, with `pose` as its start
+  // pose. Ignored in map-free mode.
+  void anchor(OdometryCorrectorState& s, const Pose2& pose,
+              const Eigen::Matrix3d* cov = nullptr) const;
   // The state before any frame: the initial estimate, an empty window.
   OdometryCorrectorState initialState() const;
 
@@ -225,12 +281,22 @@ class OdometryCorrector {
   // The window's objective at model m (the landmark selection made at m itself).
   OdometryObjective objective(const std::deque<OdometryWindowEntry>& window,
                               const OdometryErrorModel& m) const;
+  // Map mode: the window's objective at model m with the window's first entry at map pose
+  // start (residuals of the sightings of landmarks in the map). Throws Error without a map.
+  OdometryObjective mapObjective(const std::deque<OdometryWindowEntry>& window,
+                                 const Pose2& start, const OdometryErrorModel& m) const;
 
   static OdometryCorrectionResult result(const OdometryCorrectorState& s, bool enabled);
 
  private:
+  void solveMapFree(OdometryCorrectorState& s) const;
+  void solveMap(OdometryCorrectorState& s) const;
+
   OdometryCorrectionOptions o_;
   BearingSensor sensor_;
+  std::vector<std::pair<int, Eigen::Vector2d>> map_;  // map mode: (id, position), id ascending
+  double translationScale_ = 1.0;
+  bool mapMode_ = false;
 };
 
 // The odometry pose at time tq (s) from per-frame times and poses: linear between the two
@@ -256,8 +322,13 @@ struct OdometryCorrectionRun {
 // Writes a run as CSV: t,turn_scale,drift_rad_per_m,objective,window_sightings,
 // window_landmarks,iterations (one line per frame). Throws Error naming the file on failure.
 void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run);
+// In map mode (odometry_mode map; the log needs a landmark map) the corrector gets
+// the log's map, translation_scale, and its pose once, at the first frame: the first frame's
+// ground truth (as MCL's tracking starts) or, without one, its odometry pose; it then carries
+// the pose itself (a lost pose is not recovered: no filter hands a new one).
 OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorrectionOptions& o,
-                                            double odom_delay_s = 0.0);
+                                            double odom_delay_s = 0.0,
+                                            double translation_scale = 1.0);
 
 // The error model that best explains the ground truth (evaluation only: it uses the truth).
 // The log is cut into consecutive, non-overlapping windows of window_s (frames with ground

@@ -116,7 +116,8 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
       filter_(o_, MotionOptions::fromParams(p), p.seed()),
       global_(global),
       corrector_(OdometryCorrectionOptions::fromParams(p),
-                 d.bearingSensor() ? *d.bearingSensor() : BearingSensor{}) {
+                 d.bearingSensor() ? *d.bearingSensor() : BearingSensor{},
+                 d.landmarks() ? &*d.landmarks() : nullptr, o_.mcl_odom_scale_for) {
   if (d.empty()) throw Error("localize: the dataset '" + d.name() + "' has no frames");
   if (!d.landmarks() || d.landmarks()->empty())
     throw Error("localize: the dataset '" + d.name() + "' has no landmark map");
@@ -350,6 +351,8 @@ MclFrameResult MclLocalizer::step() {
   res.n_eff_ratio = s.particles.empty() ? 0.0 : res.n_eff / static_cast<double>(s.particles.size());
   // The estimate is taken before resampling (resampling only adds noise to it).
   res.estimate = filter_.estimate();
+  // Map mode: the corrector's window pose, from the estimate when it has none (start, lost).
+  if (corrector_.enabled()) corrector_.anchor(s.odo, res.estimate.mean, &res.estimate.cov);
 
   t0 = Clock::now();
   const double rMin = o_.mcl_inject_range_min, rMax = o_.mcl_inject_range_max;

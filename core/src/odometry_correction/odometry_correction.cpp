@@ -175,20 +175,165 @@ double huberSum(const Eigen::VectorXd& r, double k) {
   return f;
 }
 
-Vec clampParams(Vec v) {
+template <int N>
+Eigen::Matrix<double, N, 1> clampParams(Eigen::Matrix<double, N, 1> v) {
   v(0) = std::clamp(v(0), kMinScale, kMaxScale);
   v(1) = std::clamp(v(1), -kMaxDrift, kMaxDrift);
   return v;
+}
+
+// The damped, Huber-reweighted Gauss-Newton solve of the top of odometry_correction.h over N
+// parameters (s, d, and in map mode the window's start pose x, y, beta) with the Gaussian prior
+// (prev, prior). eval(theta) gives the residuals; h the central-difference steps.
+template <int N>
+struct LmResult {
+  Eigen::Matrix<double, N, 1> theta;
+  Eigen::Matrix<double, N, N> H;  // J^T W J + prior at the last linearisation
+  Eigen::VectorXd r;
+  int iterations = 0;
+};
+
+template <int N, typename Eval>
+LmResult<N> dampedGaussNewton(const OdometryCorrectionOptions& o, Eigen::Matrix<double, N, 1> theta,
+                              const Eigen::Matrix<double, N, 1>& prev,
+                              const Eigen::Matrix<double, N, N>& prior,
+                              const Eigen::Matrix<double, N, 1>& h, const Eval& eval) {
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using MatN = Eigen::Matrix<double, N, N>;
+  const double k = o.odometry_huber_rad;
+  auto priorError = [&](const VecN& v) {
+    VecN e = v - prev;
+    if (N == 5) e(N - 1) = wrapPi(e(N - 1));  // map mode: the start heading
+    return e;
+  };
+  auto priorTerm = [&](const VecN& v) {
+    const VecN e = priorError(v);
+    return e.dot(prior * e);
+  };
+  LmResult<N> out;
+  Eigen::VectorXd r = eval(theta);
+  double f = huberSum(r, k) + priorTerm(theta);
+  double lambda = 1e-3;
+  MatN H = prior;
+  for (int it = 0; it < o.odometry_max_iterations; ++it) {
+    Eigen::MatrixXd J(r.size(), N);
+    for (int j = 0; j < N; ++j) {
+      VecN a = theta, b = theta;
+      a(j) += h(j);
+      b(j) -= h(j);
+      J.col(j) = (eval(a) - eval(b)) / (2.0 * h(j));
+    }
+    Eigen::VectorXd w(r.size());
+    for (Eigen::Index i = 0; i < r.size(); ++i)
+      w(i) = std::fabs(r(i)) <= k ? 1.0 : k / std::fabs(r(i));
+    H = J.transpose() * w.asDiagonal() * J + prior;
+    VecN gradient = J.transpose() * w.asDiagonal() * r + prior * priorError(theta);
+    if (!o.odometry_estimate_drift) {  // d held: its row and column out of the problem
+      H.row(1).setZero();
+      H.col(1).setZero();
+      H(1, 1) = 1.0;
+      gradient(1) = 0.0;
+    }
+    const VecN& g = gradient;
+    const double eps = 1e-12 * std::max(1e-30, H.trace());
+    bool accepted = false;
+    VecN step = VecN::Zero();
+    for (int tries = 0; tries < kMaxDampingTries && !accepted; ++tries) {
+      MatN A = H;
+      A.diagonal() += lambda * H.diagonal() + VecN::Constant(eps);
+      // r = z - prediction, so J = dr/dtheta and the Gauss-Newton step is -(J'WJ)^-1 J'W r.
+      const VecN cand = clampParams<N>(theta - A.ldlt().solve(g));
+      const Eigen::VectorXd rc = eval(cand);
+      const double fc = huberSum(rc, k) + priorTerm(cand);
+      if (fc < f) {
+        step = cand - theta;
+        theta = cand;
+        r = rc;
+        f = fc;
+        lambda = std::max(1e-9, lambda * 0.1);
+        accepted = true;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!accepted) break;
+    ++out.iterations;
+    if (std::fabs(step(0)) < o.odometry_tolerance && std::fabs(step(1)) < o.odometry_tolerance)
+      break;
+  }
+  out.theta = theta;
+  out.H = H;
+  out.r = std::move(r);
+  return out;
+}
+
+// Map mode: one corrected odometry step with the filter's translation factor.
+Pose2 mapStep(const OdometryErrorModel& m, double scaleFor, const Pose2& from,
+              const Pose2& odomPrev, const Pose2& odomCur) {
+  const FsrStep c = m.correct(decomposeFsr(odomPrev, odomCur));
+  return from.compose(c.side_m * scaleFor, c.forward_m * scaleFor, c.rot_rad);
+}
+
+using MapPoints = std::vector<std::pair<int, Eigen::Vector2d>>;
+
+const Eigen::Vector2d* findPoint(const MapPoints& map, int id) {
+  const auto it = std::lower_bound(map.begin(), map.end(), id,
+                                   [](const auto& e, int v) { return e.first < v; });
+  return it != map.end() && it->first == id ? &it->second : nullptr;
+}
+
+// Map mode residuals: the window integrated from start, every sighting of a map landmark.
+Eigen::VectorXd mapResiduals(const BearingSensor& s, const MapPoints& map, double scaleFor,
+                             const std::deque<OdometryWindowEntry>& w, const Pose2& start,
+                             const OdometryErrorModel& m, int* landmarks = nullptr,
+                             std::size_t first = 0) {
+  std::vector<double> r;
+  std::vector<int> ids;
+  Pose2 pose = start;
+  for (std::size_t k = first; k < w.size(); ++k) {
+    if (k > first) pose = mapStep(m, scaleFor, pose, w[k - 1].odom, w[k].odom);
+    for (const auto& z : w[k].sightings) {
+      const Eigen::Vector2d* x = findPoint(map, z.id);
+      if (!x) continue;
+      r.push_back(wrapPi(z.bearing_rad - s.bearing(pose, *x)));
+      ids.push_back(z.id);
+    }
+  }
+  if (landmarks) {
+    std::sort(ids.begin(), ids.end());
+    *landmarks = static_cast<int>(std::unique(ids.begin(), ids.end()) - ids.begin());
+  }
+  return Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
+}
+
+double medianAbs(const Eigen::VectorXd& r) {
+  if (r.size() == 0) return 0.0;
+  std::vector<double> a(r.data(), r.data() + r.size());
+  for (double& v : a) v = std::fabs(v);
+  const auto mid = a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2);
+  std::nth_element(a.begin(), mid, a.end());
+  return *mid;
 }
 
 }  // namespace
 
 // ---------------------------------------------------------------- corrector
 
-OdometryCorrector::OdometryCorrector(const OdometryCorrectionOptions& o, const BearingSensor& sensor)
-    : o_(o), sensor_(sensor) {
+OdometryCorrector::OdometryCorrector(const OdometryCorrectionOptions& o,
+                                     const BearingSensor& sensor, const LandmarkMap* map,
+                                     double translation_scale)
+    : o_(o), sensor_(sensor), translationScale_(translation_scale) {
   std::string why;
   if (!o_.IsValid(&why)) throw Error(why);
+  mapMode_ = o_.odometry_mode == "map";
+  if (mapMode_ && !(map && !map->empty()))
+    throw Error("odometry_mode: 'map' needs a landmark map, and there is none here (slam builds "
+                "its own map: use map-free)");
+  if (mapMode_) {
+    for (const Landmark& l : map->landmarks) map_.emplace_back(l.id, l.position.head<2>());
+    std::sort(map_.begin(), map_.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+  }
 }
 
 OdometryCorrectorState OdometryCorrector::initialState() const {
@@ -208,7 +353,26 @@ void OdometryCorrector::add(OdometryCorrectorState& s, double t, const Pose2& od
   for (const auto& q : z)
     if (q.id >= 0) e.sightings.push_back(q);
   s.window.push_back(std::move(e));
-  while (!s.window.empty() && s.window.front().t < t - o_.odometry_window_s) s.window.pop_front();
+  while (!s.window.empty() && s.window.front().t < t - o_.odometry_window_s) {
+    if (s.anchored && s.window.size() > 1)  // the pose moves on to the next first entry
+      s.anchor = mapStep(s.model, translationScale_, s.anchor, s.window[0].odom, s.window[1].odom);
+    s.window.pop_front();
+  }
+}
+
+void OdometryCorrector::anchor(OdometryCorrectorState& s, const Pose2& pose,
+                               const Eigen::Matrix3d* cov) const {
+  if (!mapMode_ || s.window.empty()) return;
+  if (o_.odometry_pose_prior && cov && cov->trace() > 0.0) {  // a prior for windows from here
+    OdometryWindowEntry& e = s.window.back();
+    e.has_pose = true;
+    e.pose = pose;
+    e.pose_cov = *cov;
+  }
+  if (s.anchored) return;
+  while (s.window.size() > 1) s.window.pop_front();
+  s.anchor = pose;
+  s.anchored = true;
 }
 
 bool OdometryCorrector::endFrame(OdometryCorrectorState& s, double t, const Pose2& odom) const {
@@ -219,6 +383,7 @@ bool OdometryCorrector::endFrame(OdometryCorrectorState& s, double t, const Pose
   }
   ++s.frames;
   if (s.frames % static_cast<std::size_t>(o_.odometry_update_every) != 0) return false;
+  if (mapMode_ && !s.anchored) return false;
   solve(s);
   if (s.solved && t - s.last_commit_t >= o_.odometry_window_s) {
     s.prior_model = s.model.vector();
@@ -242,77 +407,114 @@ OdometryObjective OdometryCorrector::objective(const std::deque<OdometryWindowEn
   return out;
 }
 
+OdometryObjective OdometryCorrector::mapObjective(const std::deque<OdometryWindowEntry>& window,
+                                                  const Pose2& start,
+                                                  const OdometryErrorModel& m) const {
+  if (!mapMode_) throw Error("odometry correction: mapObjective without a map (map-free mode)");
+  OdometryObjective out;
+  const Eigen::VectorXd r =
+      mapResiduals(sensor_, map_, translationScale_, window, start, m, &out.landmarks);
+  out.value = huberSum(r, o_.odometry_huber_rad);
+  out.sightings = static_cast<int>(r.size());
+  out.residuals_rad.assign(r.data(), r.data() + r.size());
+  return out;
+}
+
 void OdometryCorrector::solve(OdometryCorrectorState& s) const {
+  if (mapMode_)
+    solveMap(s);
+  else
+    solveMapFree(s);
+}
+
+void OdometryCorrector::solveMapFree(OdometryCorrectorState& s) const {
   const std::vector<Track> tracks =
       selectTracks(sensor_, o_, s.window, integrate(s.window, s.model));
   s.iterations = 0;
   if (static_cast<int>(tracks.size()) < o_.odometry_min_landmarks) return;
-  const double k = o_.odometry_huber_rad;
-  const Vec prev = s.prior_model;
-  const Eigen::Matrix2d& prior = s.prior_info;
-  auto priorTerm = [&](const Vec& v) { return (v - prev).dot(prior * (v - prev)); };
   auto eval = [&](const Vec& v) {
     return residuals(sensor_, s.window, tracks, OdometryErrorModel::fromVector(v));
   };
-  const Vec h(1e-6, 1e-7);  // central-difference steps (s, rad/m)
-
-  Vec theta = s.model.vector();
-  Eigen::VectorXd r = eval(theta);
-  double f = huberSum(r, k) + priorTerm(theta);
-  double lambda = 1e-3;
-  Eigen::Matrix2d H = prior;
-  for (int it = 0; it < o_.odometry_max_iterations; ++it) {
-    Eigen::MatrixXd J(r.size(), OdometryErrorModel::kSize);
-    for (int j = 0; j < OdometryErrorModel::kSize; ++j) {
-      Vec a = theta, b = theta;
-      a(j) += h(j);
-      b(j) -= h(j);
-      J.col(j) = (eval(a) - eval(b)) / (2.0 * h(j));
-    }
-    Eigen::VectorXd w(r.size());
-    for (Eigen::Index i = 0; i < r.size(); ++i)
-      w(i) = std::fabs(r(i)) <= k ? 1.0 : k / std::fabs(r(i));
-    H = J.transpose() * w.asDiagonal() * J + prior;
-    const Vec gradient = J.transpose() * w.asDiagonal() * r + prior * (theta - prev);
-    if (!o_.odometry_estimate_drift) {  // d held: a one-parameter problem in s
-      const double hs = H(0, 0);
-      H.setZero();
-      H(0, 0) = hs;
-      H(1, 1) = 1.0;
-    }
-    const Vec g = gradient.cwiseProduct(
-        Vec(1.0, o_.odometry_estimate_drift ? 1.0 : 0.0));
-    const double eps = 1e-12 * std::max(1e-30, H.trace());
-    bool accepted = false;
-    Vec step = Vec::Zero();
-    for (int tries = 0; tries < kMaxDampingTries && !accepted; ++tries) {
-      Eigen::Matrix2d A = H;
-      A.diagonal() += lambda * H.diagonal() + Vec::Constant(eps);
-      // r = z - prediction, so J = dr/dtheta and the Gauss-Newton step is -(J'WJ)^-1 J'W r.
-      const Vec cand = clampParams(theta - A.ldlt().solve(g));
-      const Eigen::VectorXd rc = eval(cand);
-      const double fc = huberSum(rc, k) + priorTerm(cand);
-      if (fc < f) {
-        step = cand - theta;
-        theta = cand;
-        r = rc;
-        f = fc;
-        lambda = std::max(1e-9, lambda * 0.1);
-        accepted = true;
-      } else {
-        lambda *= 10.0;
-      }
-    }
-    if (!accepted) break;
-    ++s.iterations;
-    if (std::fabs(step(0)) < o_.odometry_tolerance && std::fabs(step(1)) < o_.odometry_tolerance)
-      break;
-  }
-  s.model = OdometryErrorModel::fromVector(theta);
-  s.info = H - prior;
-  s.objective = huberSum(r, k);
-  s.used_sightings = static_cast<int>(r.size());
+  const LmResult<2> lm = dampedGaussNewton<2>(o_, s.model.vector(), s.prior_model, s.prior_info,
+                                              Vec(1e-6, 1e-7), eval);
+  s.iterations = lm.iterations;
+  s.model = OdometryErrorModel::fromVector(lm.theta);
+  s.info = lm.H - s.prior_info;
+  s.objective = huberSum(lm.r, o_.odometry_huber_rad);
+  s.used_sightings = static_cast<int>(lm.r.size());
   s.used_landmarks = static_cast<int>(tracks.size());
+  s.solved = true;
+}
+
+void OdometryCorrector::solveMap(OdometryCorrectorState& s) const {
+  using Vec5 = Eigen::Matrix<double, 5, 1>;
+  using Mat5 = Eigen::Matrix<double, 5, 5>;
+  s.iterations = 0;
+  // The window starts at its first entry with a filter pose (a prior on the start pose), or
+  // at its first entry (the carried pose, no prior) when none has one.
+  std::size_t first = 0;
+  while (first < s.window.size() && !s.window[first].has_pose) ++first;
+  if (first == s.window.size()) first = 0;
+  Pose2 start = s.anchor;
+  for (std::size_t k = 0; k < first; ++k)
+    start = mapStep(s.model, translationScale_, start, s.window[k].odom, s.window[k + 1].odom);
+  const OdometryWindowEntry& e0 = s.window[first];
+  Mat5 prior = Mat5::Zero();
+  prior.topLeftCorner<2, 2>() = s.prior_info;
+  Vec5 prev;
+  prev << s.prior_model, start.x, start.y, start.beta;
+  if (e0.has_pose) {
+    start = e0.pose;
+    prev.tail<3>() << start.x, start.y, start.beta;
+    // The filter's covariance, regularised by (1 mm)^2, (1 mrad)^2.
+    prior.bottomRightCorner<3, 3>() = (e0.pose_cov + 1e-6 * Eigen::Matrix3d::Identity()).inverse();
+  }
+  int landmarks = 0;
+  mapResiduals(sensor_, map_, translationScale_, s.window, start, s.model, &landmarks, first);
+  if (landmarks < o_.odometry_min_landmarks) {
+    s.info.setZero();  // a commit now adds nothing
+    return;
+  }
+  // theta = (s, d, x, y, beta): the window's first entry at (x, y, beta).
+  auto split = [](const Vec5& v, OdometryErrorModel* m, Pose2* p) {
+    *m = OdometryErrorModel::fromVector(v.head<2>());
+    *p = Pose2(v(2), v(3), v(4));
+  };
+  auto eval = [&](const Vec5& v) {
+    OdometryErrorModel m;
+    Pose2 p;
+    split(v, &m, &p);
+    return mapResiduals(sensor_, map_, translationScale_, s.window, p, m, nullptr, first);
+  };
+  Vec5 theta0;
+  theta0 << s.model.turn_scale, s.model.drift_rad_per_m, start.x, start.y, start.beta;
+  Vec5 h;
+  h << 1e-6, 1e-7, 1e-6, 1e-6, 1e-7;
+  const LmResult<5> lm = dampedGaussNewton<5>(o_, theta0, prev, prior, h, eval);
+  if (medianAbs(lm.r) > o_.odometry_lost_rad) {  // the pose is wrong: wait for a new one
+    s.anchored = false;
+    ++s.lost;
+    s.info.setZero();
+    return;
+  }
+  s.iterations = lm.iterations;
+  Pose2 solved;
+  split(lm.theta, &s.model, &solved);
+  // The carried pose is the window's first entry's: the entries before `first` (observations
+  // of a frame before its pose) are dropped.
+  s.anchor = Pose2(solved.x, solved.y, wrapTwoPi(solved.beta));
+  s.window.erase(s.window.begin(), s.window.begin() + static_cast<std::ptrdiff_t>(first));
+  // What this window says about (s, d): J^T W J (and the start pose's prior) with the start
+  // pose marginalised out.
+  Mat5 A = lm.H;
+  A.topLeftCorner<2, 2>() -= s.prior_info;
+  const Eigen::Matrix3d App = A.bottomRightCorner<3, 3>() +
+                              Eigen::Matrix3d::Identity() * 1e-12 * std::max(1e-30, A.trace());
+  s.info = A.topLeftCorner<2, 2>() -
+           A.topRightCorner<2, 3>() * App.ldlt().solve(A.bottomLeftCorner<3, 2>());
+  s.objective = huberSum(lm.r, o_.odometry_huber_rad);
+  s.used_sightings = static_cast<int>(lm.r.size());
+  s.used_landmarks = landmarks;
   s.solved = true;
 }
 
@@ -378,10 +580,11 @@ void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectio
 }
 
 OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorrectionOptions& o,
-                                            double odom_delay_s) {
+                                            double odom_delay_s, double translation_scale) {
   if (!d.bearingSensor())
     throw Error(d.name() + ": odometry correction needs bearing observations; this log has none");
-  const OdometryCorrector c(o, *d.bearingSensor());
+  const OdometryCorrector c(o, *d.bearingSensor(), d.landmarks() ? &*d.landmarks() : nullptr,
+                            translation_scale);
   OdometryCorrectorState s = c.initialState();
   std::vector<double> times;
   std::vector<Pose2> odom;
@@ -402,6 +605,7 @@ OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorr
       g = h;
     }
     c.endFrame(s, f.t, interpolateOdometry(times, odom, f.t - odom_delay_s));
+    if (k == 0) c.anchor(s, f.ground_truth ? *f.ground_truth : f.odometry);
     run.t.push_back(f.t);
     run.results.push_back(OdometryCorrector::result(s, true));
   }
