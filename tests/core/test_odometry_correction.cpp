@@ -390,7 +390,7 @@ TEST(OdometryCorrectionCli, LocalizeAndSlamWriteTheEstimateWhenOn) {
 }
 
 // The corrector's state is part of the filter state: stepping back through the session's
-// snapshots gives the same estimate, bit for bit (MCL and SLAM).
+// snapshots gives the same estimate, bit for bit (MCL map-free and in map mode, SLAM).
 TEST(OdometryCorrection, SessionSnapshotsRestoreTheEstimateExactly) {
   const std::shared_ptr<const Dataset> d = makeSyntheticBearingLog(SyntheticLogOptions{});
   ParamSet p;
@@ -398,11 +398,14 @@ TEST(OdometryCorrection, SessionSnapshotsRestoreTheEstimateExactly) {
   p.setOrThrow("mcl_kld_min_particles", 100.0);
   p.setOrThrow("slam_particles", 20.0);
   p.setOrThrow("odometry_correction", 1.0);
-  for (const char* name : {"mcl", "slam"}) {
+  ParamSet pMap = p;
+  pMap.setOrThrow("odometry_mode", "map");
+  using Run = std::pair<const char*, const ParamSet*>;  // the estimator, its parameters
+  for (const auto& [name, params] : {Run{"mcl", &p}, Run{"slam", &p}, Run{"mcl", &pMap}}) {
     SessionOptions so;
     so.snapshot_every = 40;
     so.max_cached_results = 4;
-    Session s(makeEstimator(name, d), p, so);
+    Session s(makeEstimator(name, d), *params, so);
     const auto forward = s.seek(400);
     ASSERT_TRUE(forward);
     const auto metrics = forward->metrics;
