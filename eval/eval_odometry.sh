@@ -13,12 +13,12 @@
 #  - SLAM ATE without / with (eval/slam_mrclam.json, slam_odom_scale_rot = 0.8 without; the
 #    correction map-free, slam has no map), seed 42.
 # Usage: eval/eval_odometry.sh [BUILD_DIR] [DATA_DIR] [extra --set ...]   (runs one at a time;
-# SEEDS="42 1 2" by default, the first one is the one of the single-seed columns)
+# SEEDS="42 1 2 3 4" by default, the first one is the one of the single-seed columns)
 set -e
 here=$(cd "$(dirname "$0")" && pwd)
 build=${1:-$here/../build}; data=${2:-$here/../../shared/data/mrclam/MRCLAM_Dataset6}
 shift 2 2>/dev/null || true
-seeds=${SEEDS:-42 1 2}
+seeds=${SEEDS:-42 1 2 3 4}
 cli=$build/app/cli/monoscope-cli
 out=${TMPDIR:-/tmp}/monoscope_eval_odometry
 mkdir -p "$out"
@@ -56,7 +56,7 @@ mean = lambda v: sum(v) / len(v)
 print(f"| robot | fit s | map-free online s | / fit | map online s (MCL) | / fit | / fit over seeds "
       f"| MCL RMSE raw (m) | MCL RMSE tuned (m) | MCL RMSE corrected (m) | SLAM ATE off (m) | SLAM ATE on (m) |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-acc = {k: [] for k in ("raw", "tuned", "on", "raw1", "tuned1", "on1", "soff", "son")}
+acc = {k: [] for k in ("raw", "tuned", "on", "soff", "son")}
 for r in range(1, 6):
     fit = num(f"odo{r}", r"fit turn_scale ([0-9.]+)")
     mf = num(f"odo{r}", r"online turn_scale ([0-9.]+)")
@@ -64,13 +64,16 @@ for r in range(1, 6):
     rm = {c: [num(f"mcl_{c}{r}_{s}", r"RMSE ([0-9.]+)") for s in seeds] for c in ("raw", "tuned", "on")}
     soff = num(f"slam_off{r}", r"best ([0-9.]+)"); son = num(f"slam_on{r}", r"best ([0-9.]+)")
     for c in ("raw", "tuned", "on"):
-        acc[c].append(mean(rm[c])); acc[c + "1"].append(rm[c][0])
+        acc[c].append(mean(rm[c]))
     acc["soff"].append(soff); acc["son"].append(son)
     print(f"| {r} | {fit:.4f} | {mf:.4f} | {mf/fit:.4f} | {ms[0]:.4f} | {ms[0]/fit:.4f} "
           f"| {min(ms)/fit:.4f}-{max(ms)/fit:.4f} | {mean(rm['raw']):.4f} | {mean(rm['tuned']):.4f} "
           f"| {mean(rm['on']):.4f} | {soff:.4f} | {son:.4f} |")
 print(f"| mean | | | | | | | {mean(acc['raw']):.4f} | {mean(acc['tuned']):.4f} | {mean(acc['on']):.4f} "
       f"| {mean(acc['soff']):.4f} | {mean(acc['son']):.4f} |")
-print(f"\nMCL RMSE means over seeds {' '.join(seeds)}; seed {seeds[0]} alone: raw {mean(acc['raw1']):.4f}, "
-      f"tuned {mean(acc['tuned1']):.4f}, corrected {mean(acc['on1']):.4f} m")
+print(f"\nMCL RMSE mean over the robots, per seed (raw / tuned / corrected, m):")
+for s in seeds:
+    v = [mean([num(f"mcl_{c}{r}_{s}", r"RMSE ([0-9.]+)") for r in range(1, 6)])
+         for c in ("raw", "tuned", "on")]
+    print(f"- seed {s}: {v[0]:.4f} / {v[1]:.4f} / {v[2]:.4f}")
 PY
