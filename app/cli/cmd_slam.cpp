@@ -108,10 +108,7 @@ int runSlamCommand(const Args& a) {
         ref = tracks.triangulate(*d.camera(), d.mount());
       }
       const auto e = landmarkErrors3d(sum.map, ref, eb.align_rotation_rad, eb.align_translation_m);
-      double len = 0.0;
-      const auto& gt = d.groundTruthTrack();
-      for (std::size_t i = 1; i < gt.size(); ++i)
-        len += std::hypot(gt[i].pose.x - gt[i - 1].pose.x, gt[i].pose.y - gt[i - 1].pose.y);
+      const double len = eb.gt_length_m;
       std::fprintf(stdout,
                    "  path %.2f m (ATE %.2f%% of it)  landmark error median %.4f m (%zu landmarks, "
                    "reference: %s)",
@@ -125,13 +122,14 @@ int runSlamCommand(const Args& a) {
         if (refById.size() <= static_cast<std::size_t>(l.id)) refById.resize(l.id + 1u);
         refById[static_cast<std::size_t>(l.id)] = &l;
       }
+      // landmarkErrors3d lists the errors in map order, skipping landmarks without a reference.
+      std::size_t q = 0;
       for (const auto& l : sum.map) {
         if (static_cast<std::size_t>(l.id) >= refById.size() || !refById[l.id]) continue;
         const SlamLandmark& r = *refById[static_cast<std::size_t>(l.id)];
-        const auto one = landmarkErrors3d({l}, {r}, eb.align_rotation_rad, eb.align_translation_m);
         le << l.id << ',' << l.observations << ',' << l.mean.x() << ',' << l.mean.y() << ','
            << l.mean.z() << ',' << r.mean.x() << ',' << r.mean.y() << ',' << r.mean.z() << ','
-           << (one.empty() ? std::nan("") : one[0]) << '\n';
+           << e[q++] << '\n';
       }
     } else if (d.landmarks()) {
       const bool noIds = p.choice("slam_association") == "hungarian";

@@ -158,10 +158,7 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
   EXPECT_GT(rays, 0u);
   EXPECT_GT(candidateRows, 0u);
   const EvaluationResult ev = evaluateTrajectory(d->groundTruthTrack(), sum.best_path, EvaluationOptions());
-  double len = 0.0;
-  const auto& gt = d->groundTruthTrack();
-  for (std::size_t i = 1; i < gt.size(); ++i)
-    len += std::hypot(gt[i].pose.x - gt[i - 1].pose.x, gt[i].pose.y - gt[i - 1].pose.y);
+  const double len = ev.gt_length_m;
   const auto ref = tracks.castToScene(*d->camera(), d->mount(),
                                       [&](const Eigen::Vector3d& o, const Eigen::Vector3d& dd,
                                           Eigen::Vector3d* hit) {

@@ -18,21 +18,33 @@
 using namespace monoscope;
 using monoscope::gui::MainWindow;
 
-TEST(GuiCamera, SurfMatchesAndHungarianAssignmentOverTheImage) {
+namespace {
+// A headless window (fixed size) with the camera log the gui_demo_log fixture writes into the
+// test cache opened; nullptr (a failure) when XDG_CACHE_HOME is not set.
+std::unique_ptr<MainWindow> windowOnCameraLog(const ParamSet& p) {
   const char* cache = std::getenv("XDG_CACHE_HOME");
-  ASSERT_NE(cache, nullptr) << "the GUI tests run with XDG_CACHE_HOME set (tests/gui/CMakeLists.txt)";
-  const QString log = QString(cache) + "/camera-log";
-  ParamSet p;
-  p.setOrThrow("session_estimator", std::string("mcl"));
-  p.setOrThrow("mcl_particles", 1000.0);
+  if (!cache) {
+    ADD_FAILURE() << "the GUI tests run with XDG_CACHE_HOME set (tests/gui/CMakeLists.txt)";
+    return nullptr;
+  }
   auto w = std::make_unique<MainWindow>(p);
   w->setHeadless(true);
   w->resize(1280, 860);
   w->setAttribute(Qt::WA_DontShowOnScreen);
   w->show();
   for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
-  w->openPath(log);
+  w->openPath(QString(cache) + "/camera-log");
   w->waitIdle();
+  return w;
+}
+}  // namespace
+
+TEST(GuiCamera, SurfMatchesAndHungarianAssignmentOverTheImage) {
+  ParamSet p;
+  p.setOrThrow("session_estimator", std::string("mcl"));
+  p.setOrThrow("mcl_particles", 1000.0);
+  const auto w = windowOnCameraLog(p);
+  ASSERT_TRUE(w);
   ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
   constexpr long kFrame = 12;
   w->seek(kFrame);
@@ -69,20 +81,11 @@ TEST(GuiCamera, SurfMatchesAndHungarianAssignmentOverTheImage) {
 // landmarks in view, then the candidates in view) reaches the image and assignment views the
 // same way, and the map view draws its landmarks, the ones matched this frame marked.
 TEST(GuiCamera, SlamAssociationReachesTheViews) {
-  const char* cache = std::getenv("XDG_CACHE_HOME");
-  ASSERT_NE(cache, nullptr) << "the GUI tests run with XDG_CACHE_HOME set (tests/gui/CMakeLists.txt)";
-  const QString log = QString(cache) + "/camera-log";
   ParamSet p;
   p.setOrThrow("session_estimator", std::string("slam"));
   p.setOrThrow("slam_particles", 30.0);
-  auto w = std::make_unique<MainWindow>(p);
-  w->setHeadless(true);
-  w->resize(1280, 860);
-  w->setAttribute(Qt::WA_DontShowOnScreen);
-  w->show();
-  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
-  w->openPath(log);
-  w->waitIdle();
+  const auto w = windowOnCameraLog(p);
+  ASSERT_TRUE(w);
   ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
   w->seek(20);
   w->waitIdle();
