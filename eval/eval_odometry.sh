@@ -10,7 +10,7 @@
 #  - MCL tracking RMSE over SEEDS (mean): raw = mcl_odom_scale_rot 1 (the odometry as logged),
 #    tuned = 0.85 (eval/mcl_mrclam.json, tuned against ground truth), corrected = the estimate
 #    replaces it (--set odometry_correction=on);
-#  - SLAM ATE without / with (eval/slam_mrclam.json, slam_odom_scale_rot = 0.8 without; the
+#  - SLAM ATE without / with (eval/slam_mrclam_shared.json, slam_odom_scale_rot = 0.8 without; the
 #    correction map-free, slam has no map), seed 42.
 # Usage: eval/eval_odometry.sh [BUILD_DIR] [DATA_DIR] [extra --set ...]   (runs one at a time;
 # SEEDS="42 1 2 3 4" by default, the first one is the one of the single-seed columns)
@@ -39,7 +39,7 @@ for r in 1 2 3 4 5; do
     done
   done
   for on in off on; do
-    "$cli" slam --dataset "$data" --robot $r --params "$here/slam_mrclam.json" "$@" \
+    "$cli" slam --dataset "$data" --robot $r --params "$here/slam_mrclam_shared.json" "$@" \
       --set odometry_correction=$on --out "$out/slam_${on}$r" 2>/dev/null >"$out/slam_${on}$r.txt"
   done
 done

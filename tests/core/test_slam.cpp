@@ -190,6 +190,48 @@ TEST(SlamCandidate, HistogramConvergesToTheTrueDepth) {
   EXPECT_LT(f.state().maps[0].find(4)->cov.trace(), before);
 }
 
+// A landmark far beyond slam_hyp_max_depth seen while driving sideways: the near hypotheses
+// are pruned, the far ones stay alike, and the histogram is a flat tail up to the range's end.
+// By the ratio alone it converges at a depth the range's end sets; slam_init_bounded refuses it.
+TEST(SlamCandidate, BoundedInitRefusesAHistogramOpenToTheFarEnd) {
+  for (bool bounded : {false, true}) {
+    SlamOptions o;
+    o.slam_particles = 4;
+    o.slam_bearing_sigma = 0.005;
+    o.slam_hyp_max_depth = 10.0;
+    o.slam_cand_max_frames = 40;
+    o.slam_init_bounded = bounded;
+    MotionOptions m;
+    m.alpha_for = m.alpha_side = m.alpha_rot = m.alpha_rot_for = 0.0;
+    SlamFilter f(o, m, 5);
+    const BearingSensor s;
+    const Eigen::Vector2d L(0.0, 60.0);  // 60 m ahead
+    Pose2 odom(0, 0, 0);
+    f.init(odom, 0.0);
+    std::vector<int> conv;
+    f.observe({{s.bearing(odom, L), 3}}, s, &conv);
+    for (int k = 0; k < 30 && conv.empty(); ++k) {
+      const Pose2 next = odom.compose(0.05, 0.0, 0.0);
+      f.predict(odom, next, 0.1);
+      odom = next;
+      f.observe({{s.bearing(odom, L), 3}}, s, &conv);
+    }
+    if (!bounded) {
+      ASSERT_EQ(conv, std::vector<int>{3});
+      const SlamLandmark* l = f.state().maps[0].find(3);
+      ASSERT_NE(l, nullptr);
+      EXPECT_LT(l->mean.y(), 10.0);  // placed inside the range, far short of 60 m
+    } else {
+      EXPECT_TRUE(conv.empty());
+      ASSERT_EQ(f.state().candidates.size(), 1u);
+      const SlamCandidate& c = f.state().candidates[0];
+      EXPECT_FALSE(c.pruned.back());  // still open towards the far end
+      EXPECT_TRUE(c.pruned.front());  // the near hypotheses are ruled out
+      EXPECT_LT(c.sigma_depth_m / c.mean_depth_m, o.slam_init_ratio);  // the ratio alone passes
+    }
+  }
+}
+
 TEST(SlamCandidate, DroppedWithoutParallax) {
   SlamOptions o;
   o.slam_particles = 4;
@@ -210,6 +252,95 @@ TEST(SlamCandidate, DroppedWithoutParallax) {
   EXPECT_EQ(f.state().maps[0].size(), 0u);
   f.observe({{0.1, 2}}, s, &conv);  // a new sighting starts a new candidate
   EXPECT_EQ(f.state().candidates.size(), 1u);
+}
+
+// slam_candidates = particle: each particle starts its own histogram along its own ray, and a
+// later sighting weighs the particle by the histogram's predictive likelihood. Two particles at
+// the same place, the second's heading 0.1 rad off after the first sighting (as a wrong turn of
+// the odometry would leave it): seen again without moving, the first predicts the bearing
+// exactly at every depth and the second 0.1 rad off, so its weight falls by about
+// exp(-0.5 (0.1 / sigma)^2) (plus the outlier term). With shared candidates both weigh the same.
+TEST(SlamCandidate, PerParticleCandidatesWeighTheParticles) {
+  for (const char* mode : {"particle", "shared"}) {
+    SlamOptions o;
+    o.slam_particles = 2;
+    o.slam_bearing_sigma = 0.05;
+    o.slam_outlier_weight = 0.01;
+    o.slam_candidates = mode;
+    SlamFilter f(o, MotionOptions{}, 5);
+    const BearingSensor s;
+    f.init(Pose2(0, 0, 0), 0.0);
+    std::vector<int> conv;
+    auto pairs = f.observe({{0.3, 7}}, s, &conv);
+    ASSERT_EQ(pairs.size(), 1u);
+    EXPECT_EQ(pairs[0].kind, SlamPair::NewCandidate);
+    const bool perParticle = std::string(mode) == "particle";
+    EXPECT_EQ(f.state().particle_candidates.size(), perParticle ? 2u : 0u);
+    EXPECT_EQ(f.state().candidates.size(), perParticle ? 0u : 1u);
+    EXPECT_EQ(f.candidatesOf(0).size(), 1u);
+    f.state().poses[1].beta += 0.1;
+    pairs = f.observe({{0.3, 7}}, s, &conv);
+    EXPECT_EQ(pairs[0].kind, SlamPair::Candidate);
+    const auto w = f.normalizedWeights();
+    if (perParticle) {
+      const double g = std::exp(-0.5 * 4.0), uniform = 0.01 / (2.0 * s.fov_half_rad);
+      const double norm = 1.0 / std::sqrt(2.0 * kPi * 0.05 * 0.05);
+      const double expected = (0.99 * norm * g + uniform) / (0.99 * norm + uniform);
+      EXPECT_NEAR(w[1] / w[0], expected, 1e-3 * expected);
+      // Each particle's histogram is its own: the second one's points are off the first's ray.
+      const SlamCandidate c0 = f.candidatesOf(0)[0], c1 = f.candidatesOf(1)[0];
+      EXPECT_EQ(c0.frames, 1);
+      EXPECT_EQ(c0.direction_rad, c1.direction_rad);  // made before the heading changed
+      EXPECT_GT(c0.alive, 0);
+    } else {
+      EXPECT_EQ(w[0], w[1]);
+    }
+  }
+  SlamOptions bad;
+  bad.slam_candidates = "particle";
+  bad.slam_association = "hungarian";
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("slam_candidates"), std::string::npos) << why;
+}
+
+// Per-particle candidates on the synthetic log: they convert in each particle's map, resampling
+// shares them, and the run is bit-for-bit repeatable and steps back exactly through snapshots.
+TEST(SlamRunner, PerParticleCandidatesMapRepeatAndStepBack) {
+  SyntheticLogOptions so;
+  so.duration_s = 60;
+  auto d = makeSyntheticBearingLog(so);
+  ParamSet p = demoParams(40);
+  p.setOrThrow("slam_candidates", std::string("particle"));
+  SlamRunner a(*d, p), b(*d, p);
+  const auto sa = runSlam(a), sb = runSlam(b);
+  EXPECT_EQ(sa.map.size(), d->landmarks()->size());
+  ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
+  for (std::size_t k = 0; k < sa.best_path.size(); ++k)
+    ASSERT_EQ(sa.best_path[k].pose, sb.best_path[k].pose) << k;
+  const auto eb = evaluateTrajectory(d->groundTruthTrack(), sa.best_path);
+  std::vector<TimedPose> odo = d->odometryTrack();
+  const auto eo = evaluateTrajectory(d->groundTruthTrack(), odo);
+  EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse);
+  SessionOptions opt;
+  opt.snapshot_every = 7;
+  Session s1(std::make_unique<SlamRunner>(*d, p), p, opt);
+  auto r = s1.seek(50);
+  const auto* f50 = dynamic_cast<const SlamFrameResult*>(r.get());
+  ASSERT_NE(f50, nullptr);
+  const std::vector<Pose2> parts = f50->particles;
+  const std::size_t cands = f50->candidate_count;
+  s1.seek(120);
+  auto back = dynamic_cast<const SlamFrameResult*>(s1.seek(50).get());
+  Session s2(std::make_unique<SlamRunner>(*d, p), p, opt);
+  s2.seek(120);
+  auto again = s2.seek(50);
+  const auto* g = dynamic_cast<const SlamFrameResult*>(again.get());
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->particles, parts);
+  EXPECT_EQ(g->candidate_count, cands);
+  ASSERT_NE(back, nullptr);
+  EXPECT_EQ(back->particles, parts);
 }
 
 TEST(SlamFilter, LowVarianceResamplingSharesMaps) {

@@ -1,5 +1,5 @@
-// FastSLAM on MRCLAM Dataset 6, bearing-only, known ids, no map given (eval/slam_mrclam.json,
-// 300 particles): the numbers docs/slam.md reports, asserted where they were measured (with a
+// FastSLAM on MRCLAM Dataset 6, bearing-only, known ids, no map given (eval/slam_mrclam.json:
+// 1000 particles, per-particle candidates, bounded conversion): the numbers docs/slam.md reports, asserted where they were measured (with a
 // small margin), against dead reckoning; and bit-for-bit determinism on real data.
 #include <algorithm>
 #include <cmath>
@@ -47,21 +47,25 @@ TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
     std::printf("robot %d: ATE aligned %.3f m (dead reckoning %.3f m), landmarks %zu, median "
                 "landmark error %.3f m\n",
                 r, eb.ate_aligned_m.rmse, eo.ate_aligned_m.rmse, e.size(), es[es.size() / 2]);
-    EXPECT_EQ(s.map.size(), 15u) << "robot " << r;
-    EXPECT_LT(eb.ate_aligned_m.rmse, 0.8) << "robot " << r;
-    EXPECT_LT(eb.ate_aligned_m.rmse, 0.7 * eo.ate_aligned_m.rmse) << "robot " << r;
+    // A landmark seen only without parallax may stay a candidate (slam_init_bounded).
+    EXPECT_GE(s.map.size(), 14u) << "robot " << r;
+    EXPECT_LT(eb.ate_aligned_m.rmse, 0.6) << "robot " << r;
+    EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse) << "robot " << r;
     sum += eb.ate_aligned_m.rmse;
     worst = std::max(worst, eb.ate_aligned_m.rmse);
     lmErr.insert(lmErr.end(), e.begin(), e.end());
   }
   std::sort(lmErr.begin(), lmErr.end());
   const double med = lmErr[lmErr.size() / 2];
-  std::printf("mean ATE %.3f m, worst %.3f m, median landmark error (75 landmarks) %.3f m\n",
-              sum / 5, worst, med);
-  // Measured 0.438 / 0.758 / see docs/slam.md. The goals (0.30 / 0.45 / 0.30) are
-  // NOT met; these bounds guard what is reached.
-  EXPECT_LT(sum / 5, 0.5);
-  EXPECT_LT(med, 0.6);
+  std::printf("mean ATE %.3f m, worst %.3f m, median landmark error (%zu landmarks) %.3f m\n",
+              sum / 5, worst, lmErr.size(), med);
+  // Measured (seed 42) 0.287 / 0.541 / 0.445 m (docs/slam.md; shared candidates, the session-3
+  // preset eval/slam_mrclam_shared.json: 0.438 / 0.758 / 0.451). The goals are 0.30 /
+  // 0.45 / 0.30: the mean holds, the worst robot and the landmark median do not at this seed.
+  // These bounds guard what is reached (the shared preset fails the first).
+  EXPECT_LT(sum / 5, 0.32);
+  EXPECT_LT(worst, 0.6);
+  EXPECT_LT(med, 0.5);
 }
 
 TEST(SlamMrclam, SameSeedSameBits) {

@@ -74,13 +74,29 @@
 // that particle's own frame, so each particle's landmark is consistent with its own pose. A
 // candidate observed slam_cand_max_frames times without converging is dropped (the next
 // sighting starts a new one).
-//   Candidates are SHARED, not per particle: (1) cost: a histogram per particle costs
-//   N * slam_hyp_count per observation and memory N * candidates * hypotheses, and the
-//   hypotheses would be copied at each resampling; (2) what the histogram resolves is depth
+// A candidate still open towards slam_hyp_max_depth (its farthest hypothesis alive) only says
+// "farther than": its mean and spread are then set by the range's end, and with a weak
+// parallax sigma / mean can fall below slam_init_ratio anyway (a histogram flat from 3.2 m to
+// 10 m has sigma / mean = 0.297). slam_init_bounded = on refuses to convert such a histogram.
+//   Candidates are SHARED by default (slam_candidates = shared): (1) cost: a histogram per
+//   particle costs N * slam_hyp_count per observation; (2) what the histogram resolves is depth
 //   along the ray, which the pose spread of a tracked filter hardly affects (it is accounted
 //   for in S); (3) the GUI draws one histogram per candidate. The price: at conversion every
-//   particle gets the same landmark relative to its pose, so the pose-landmark correlation of
-//   the first sightings is not represented.
+//   particle gets the same landmark relative to its pose, the pose-landmark correlation of the
+//   first sightings is not represented, and a candidate's sightings never weigh the particles.
+//   slam_candidates = particle (bearing logs, known ids, fastslam1) gives each particle its own
+//   histograms instead: made along the ray from that particle's pose, reweighted from that
+//   particle's pose (S = slam_bearing_sigma^2), converted into that particle's map alone, and
+//   each sighting multiplies the particle's weight by the histogram's predictive likelihood
+//   (1 - w) sum_k m_k w_k N(e_k; 0, S) / sum_k m_k w_k + w / (2 fov_half), m_k the prior mass
+//   above. This is the Rao-Blackwellized form (a candidate is a landmark whose posterior is a
+//   discrete distribution along the ray) and matters where the filter is NOT tracked: on
+//   MRCLAM the robots spin for tens of seconds between sightings, the cloud's heading spreads
+//   by tenths of a radian, and a re-sighting after a pure rotation measures that rotation at
+//   any depth. Each particle's candidates are immutable shared nodes, replaced when updated, so
+//   resampling copies pointers; cost N * slam_hyp_count per candidate sighting (MRCLAM: a few
+//   sightings per second). The GUI and the frame result show the best particle's candidates.
+//   Measured in docs/slam.md.
 //
 // ODOMETRY CORRECTION (odometry_correction = on; odometry_correction.h): each odometry step is
 // corrected by the online turn-scale / drift estimate (fed with the observations' ids) before
@@ -176,6 +192,10 @@
        "SLAM init: a candidate converges when sigma_depth / mean_depth is below this")         \
   INT(slam_init_min_hyps, 20, 1, 100000, "",                                                   \
       "SLAM init: hypotheses that must survive for a candidate to converge")                   \
+  BOOL(slam_init_bounded, false,                                                               \
+       "SLAM init: a candidate converges only once its farthest hypothesis is pruned (a "          \
+       "histogram still open towards slam_hyp_max_depth is a lower bound on the depth, whose "    \
+       "mean and spread the range's end sets)")                                                   \
   INT(slam_cand_max_frames, 10, 1, 100000, "",                                                 \
       "SLAM init: a candidate observed this many times without converging is dropped")         \
   REAL(slam_init_sigma_xy, 0.0, 0.0, 100.0, "m",                                               \
@@ -193,6 +213,10 @@
        "SLAM: random-walk position noise per square root of a second")                         \
   REAL(slam_time_sigma_beta, 0.0, 0.0, 10.0, "rad/sqrt(s)",                                    \
        "SLAM: random-walk heading noise per square root of a second")                           \
+  CHOICE(slam_candidates, "shared", "shared|particle",                                          \
+         "SLAM init, bearing logs with known ids: shared = one histogram per candidate, "          \
+         "updated from the weighted-mean pose; particle = one per particle, updated from that "    \
+         "particle's pose, whose predictive likelihood weighs the particle")                       \
   CHOICE(slam_association, "ids", "ids|hungarian",                                              \
          "SLAM: data association: ids = the log's landmark ids, hungarian = ids dropped, "         \
          "each particle assigns the instant's bearings to its mapped landmarks by the Hungarian "  \
@@ -324,6 +348,9 @@ struct SlamState {
   std::vector<SlamMap> maps;
   std::vector<SlamPath> paths;
   std::vector<SlamCandidate> candidates;
+  // slam_candidates = particle: each particle's candidates (shared immutable nodes, replaced
+  // on update, so resampling copies pointers only); `candidates` is then empty.
+  std::vector<std::vector<std::shared_ptr<const SlamCandidate>>> particle_candidates;
   // FastSLAM 2.0: each particle's pose at its last observation update (same order as poses).
   std::vector<Pose2> anchor;
   int next_id = 0;  // ids dropped and camera logs: the next id given to a new candidate
@@ -438,6 +465,8 @@ class SlamFilter {
   std::vector<double> normalizedWeights() const;
   SlamEstimate estimate() const;
   std::size_t bestParticle() const;
+  // The candidates of particle i (slam_candidates = particle) or the shared ones.
+  std::vector<SlamCandidate> candidatesOf(std::size_t i) const;
   // Resamples when N_eff / N is below the threshold; returns whether it did.
   bool maybeResample();
 
@@ -472,6 +501,18 @@ class SlamFilter {
   void updateCandidate(SlamCandidate& c, double z, const BearingSensor& s, const SlamEstimate& e,
                        std::vector<int>* converged);
   void convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e);
+  // The landmark of converged candidate c into particle i's map, in its own frame (c's point
+  // relative to pose e.mean moved rigidly onto particle i's pose).
+  void convertInto(std::size_t i, const SlamCandidate& c, const BearingSensor& s,
+                   const SlamEstimate& e);
+  // Known ids: bearing b of landmark L updates particle i's EKF (within the gate) and, if weigh,
+  // its weight; returns the predicted bearing.
+  double updateLandmark(std::size_t i, const SlamLandmark& L, double b, const BearingSensor& s,
+                        bool weigh);
+  // slam_candidates = particle: observation b of id by particle i (landmark, candidate or a
+  // new candidate); returns the kind.
+  SlamPair::Kind observeParticle(std::size_t i, double b, int id, const BearingSensor& s,
+                                 bool* converged);
   // Camera logs (slam_camera.cpp).
   SlamCandidate makeCandidateRay(int id, const Eigen::Vector3d& origin,
                                  const Eigen::Vector3d& dir) const;

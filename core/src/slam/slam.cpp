@@ -65,6 +65,13 @@ bool SlamOptions::IsValid(std::string* why_) const {
     if (why_) *why_ = "parameter 'slam_proposal' = fastslam2 needs slam_association = ids";
     return false;
   }
+  if (slam_candidates == "particle" &&
+      (slam_association != "ids" || slam_proposal != "fastslam1")) {
+    if (why_)
+      *why_ = "parameter 'slam_candidates' = particle needs slam_association = ids and "
+              "slam_proposal = fastslam1";
+    return false;
+  }
   if (slam_init_min_hyps > slam_hyp_count) {
     if (why_) *why_ = "parameter 'slam_init_min_hyps' must not exceed slam_hyp_count";
     return false;
@@ -193,6 +200,7 @@ void SlamFilter::init(const Pose2& start, double t) {
   s_.maps.assign(n, SlamMap());
   s_.paths.assign(n, nullptr);
   s_.candidates.clear();
+  s_.particle_candidates.assign(o_.slam_candidates == "particle" ? n : 0, {});
   for (auto& p : s_.poses) {
     p.x += s_.rng.gaussian(o_.slam_init_sigma_xy);
     p.y += s_.rng.gaussian(o_.slam_init_sigma_xy);
@@ -281,15 +289,41 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
   if (o_.slam_association == "hungarian") return observeUnknown(z, s, converged);
   std::vector<SlamPair> pairs;
   if (s_.poses.empty()) return pairs;
-  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
-  const double wOut = o_.slam_outlier_weight;
-  const double uniform = wOut / (2.0 * s.fov_half_rad);
   const bool fs2 = o_.slam_proposal == "fastslam2";
   if (fs2) {
     std::vector<std::size_t> known;
     for (std::size_t j = 0; j < z.size(); ++j)
       if (z[j].second >= 0 && s_.maps[0].find(z[j].second)) known.push_back(j);
     if (!known.empty()) proposeFastSlam2(z, known, s);
+  }
+  if (o_.slam_candidates == "particle") {
+    // Switched to per-particle candidates during a run: they start empty.
+    s_.particle_candidates.resize(s_.poses.size());
+    const std::size_t best = bestParticle();
+    for (std::size_t j = 0; j < z.size(); ++j) {
+      const int id = z[j].second;
+      if (id < 0) continue;
+      SlamPair pr;
+      pr.observation = static_cast<int>(j);
+      pr.landmark_id = pr.true_landmark_id = id;
+      pr.measured = z[j].first;
+      const SlamLandmark* L = s_.maps[best].find(id);
+      if (L) pr.predicted = s.bearing(s_.poses[best], L->mean.head<2>());
+      bool anyConverged = false;
+      for (std::size_t i = 0; i < s_.poses.size(); ++i) {
+        bool conv = false;
+        const SlamPair::Kind k = observeParticle(i, z[j].first, id, s, &conv);
+        if (i == best) {
+          pr.kind = k;
+          if (k != SlamPair::Landmark) pr.predicted = z[j].first;
+        }
+        if (conv && i == best) anyConverged = true;
+      }
+      if (anyConverged && converged) converged->push_back(id);
+      pairs.push_back(pr);
+    }
+    normalize();
+    return pairs;
   }
   bool haveEst = false;
   SlamEstimate est;
@@ -307,28 +341,9 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
       pr.kind = SlamPair::Landmark;
       const std::size_t best = bestParticle();
       for (std::size_t i = 0; i < s_.poses.size(); ++i) {
-        const SlamLandmark* L = s_.maps[i].find(id);
-        Eigen::RowVector2d J;
-        const double pred = s.bearing(s_.poses[i], L->mean.head<2>(), nullptr, &J);
+        // FastSLAM 2.0 weighted this observation in proposeFastSlam2.
+        const double pred = updateLandmark(i, *s_.maps[i].find(id), b, s, !fs2);
         if (i == best) pr.predicted = pred;
-        const double e = wrapPi(b - pred);
-        const Eigen::Matrix2d P = L->cov.topLeftCorner<2, 2>();
-        const double S = (J * P * J.transpose())(0, 0) + sig2;
-        const double chi = e * e / S;
-        if (!fs2) {  // FastSLAM 2.0 weighted this observation in proposeFastSlam2
-          const double g = (1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(S)));
-          s_.logw[i] += std::log(g + uniform);
-        }
-        if (chi <= o_.slam_gate_chi2) {
-          SlamLandmark u = *L;
-          const Eigen::Vector2d K = P * J.transpose() / S;
-          u.mean.head<2>() += K * e;
-          Eigen::Matrix2d Pn = (Eigen::Matrix2d::Identity() - K * J) * P;
-          Pn = 0.5 * (Pn + Pn.transpose());
-          u.cov.topLeftCorner<2, 2>() = Pn;
-          ++u.observations;
-          s_.maps[i].set(u);
-        }
       }
       pairs.push_back(pr);
       continue;
@@ -356,6 +371,99 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
   normalize();
   if (fs2) s_.anchor = s_.poses;
   return pairs;
+}
+
+double SlamFilter::updateLandmark(std::size_t i, const SlamLandmark& L, double b,
+                                  const BearingSensor& s, bool weigh) {
+  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
+  const double wOut = o_.slam_outlier_weight;
+  Eigen::RowVector2d J;
+  const double pred = s.bearing(s_.poses[i], L.mean.head<2>(), nullptr, &J);
+  const double e = wrapPi(b - pred);
+  const Eigen::Matrix2d P = L.cov.topLeftCorner<2, 2>();
+  const double S = (J * P * J.transpose())(0, 0) + sig2;
+  const double chi = e * e / S;
+  if (weigh) {
+    const double g = (1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(S)));
+    s_.logw[i] += std::log(g + wOut / (2.0 * s.fov_half_rad));
+  }
+  if (chi <= o_.slam_gate_chi2) {
+    SlamLandmark u = L;
+    const Eigen::Vector2d K = P * J.transpose() / S;
+    u.mean.head<2>() += K * e;
+    const Eigen::Matrix2d Pn = (Eigen::Matrix2d::Identity() - K * J) * P;
+    u.cov.topLeftCorner<2, 2>() = 0.5 * (Pn + Pn.transpose());
+    ++u.observations;
+    s_.maps[i].set(u);
+  }
+  return pred;
+}
+
+SlamPair::Kind SlamFilter::observeParticle(std::size_t i, double b, int id,
+                                           const BearingSensor& s, bool* converged) {
+  const Pose2& pose = s_.poses[i];
+  if (const SlamLandmark* L = s_.maps[i].find(id)) {
+    updateLandmark(i, *L, b, s, true);
+    return SlamPair::Landmark;
+  }
+  auto& cands = s_.particle_candidates[i];
+  auto it = std::find_if(cands.begin(), cands.end(),
+                         [id](const std::shared_ptr<const SlamCandidate>& c) { return c->id == id; });
+  if (it == cands.end()) {
+    SlamEstimate e;
+    e.mean = pose;
+    cands.push_back(std::make_shared<const SlamCandidate>(makeCandidate(id, b, s, e)));
+    return SlamPair::NewCandidate;
+  }
+  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
+  const double wOut = o_.slam_outlier_weight;
+  const double uniform = wOut / (2.0 * s.fov_half_rad);
+  SlamCandidate c = **it;
+  const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
+  const std::size_t H = c.depth_m.size();
+  const bool flat = o_.slam_hyp_prior == "depth" && o_.slam_hyp_spacing != "uniform" && H > 1;
+  std::vector<double> lw(H, -std::numeric_limits<double>::infinity());
+  // Predictive likelihood of b under the histogram (prior mass times weight times N(e; 0, S)).
+  double mx = -std::numeric_limits<double>::infinity();
+  std::vector<double> lm(H, -std::numeric_limits<double>::infinity());
+  double mass = 0.0;
+  for (std::size_t k = 0; k < H; ++k) {
+    if (c.pruned[k]) continue;
+    const double d = wrapPi(b - s.bearing(pose, c.origin + c.depth_m[k] * u));
+    lw[k] = std::log(c.weight[k]) - 0.5 * d * d / sig2;
+    double m = c.weight[k];
+    if (flat) m *= std::fabs(c.depth_m[k + 1 == H ? k : k + 1] - c.depth_m[k == 0 ? 0 : k - 1]);
+    mass += m;
+    lm[k] = std::log(m) - 0.5 * d * d / sig2;
+    mx = std::max(mx, lm[k]);
+  }
+  if (mass > 0.0 && std::isfinite(mx)) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < H; ++k)
+      if (std::isfinite(lm[k])) sum += std::exp(lm[k] - mx);
+    const double lg = mx + std::log(sum / mass) - 0.5 * (kLog2Pi + std::log(sig2));
+    s_.logw[i] += std::log((1.0 - wOut) * std::exp(lg) + uniform);
+  }
+  ++c.frames;
+  const bool ok = reweight(c, lw);
+  if (ok) {
+    SlamEstimate e;
+    e.mean = pose;
+    convertInto(i, c, s, e);
+    *converged = true;
+  }
+  if (ok || c.frames >= o_.slam_cand_max_frames)
+    cands.erase(it);
+  else
+    *it = std::make_shared<const SlamCandidate>(std::move(c));
+  return SlamPair::Candidate;
+}
+
+std::vector<SlamCandidate> SlamFilter::candidatesOf(std::size_t i) const {
+  if (o_.slam_candidates != "particle" || i >= s_.particle_candidates.size()) return s_.candidates;
+  std::vector<SlamCandidate> out;
+  for (const auto& c : s_.particle_candidates[i]) out.push_back(*c);
+  return out;
 }
 
 SlamCandidate SlamFilter::makeCandidate(int id, double b, const BearingSensor& s,
@@ -600,6 +708,11 @@ void SlamFilter::updateCandidate(SlamCandidate& c, double z, const BearingSensor
 }
 
 void SlamFilter::convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e) {
+  for (std::size_t i = 0; i < s_.poses.size(); ++i) convertInto(i, c, s, e);
+}
+
+void SlamFilter::convertInto(std::size_t i, const SlamCandidate& c, const BearingSensor& s,
+                             const SlamEstimate& e) {
   const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
   const Eigen::Vector2d nrm(-u.y(), u.x());
   const Eigen::Vector2d mean = c.origin + c.mean_depth_m * u;
@@ -609,18 +722,16 @@ void SlamFilter::convert(const SlamCandidate& c, const BearingSensor& s, const S
   const Eigen::Matrix2d C = c.sigma_depth_m * c.sigma_depth_m * u * u.transpose() +
                             lat * lat * nrm * nrm.transpose();
   const Eigen::Vector2d pe(e.mean.x, e.mean.y);
-  for (std::size_t i = 0; i < s_.poses.size(); ++i) {
-    const Pose2& p = s_.poses[i];
-    const Eigen::Matrix2d R = rot2(wrapPi(p.beta - e.mean.beta));
-    SlamLandmark L;
-    L.id = c.id;
-    L.mean.head<2>() = Eigen::Vector2d(p.x, p.y) + R * (mean - pe);
-    L.mean.z() = 0.0;
-    L.cov.setZero();
-    L.cov.topLeftCorner<2, 2>() = R * C * R.transpose();
-    L.observations = c.frames + 1;
-    s_.maps[i].set(L);
-  }
+  const Pose2& p = s_.poses[i];
+  const Eigen::Matrix2d R = rot2(wrapPi(p.beta - e.mean.beta));
+  SlamLandmark L;
+  L.id = c.id;
+  L.mean.head<2>() = Eigen::Vector2d(p.x, p.y) + R * (mean - pe);
+  L.mean.z() = 0.0;
+  L.cov.setZero();
+  L.cov.topLeftCorner<2, 2>() = R * C * R.transpose();
+  L.observations = c.frames + 1;
+  s_.maps[i].set(L);
 }
 
 bool SlamFilter::maybeResample() {
@@ -631,6 +742,8 @@ bool SlamFilter::maybeResample() {
   std::vector<Pose2> poses(n);
   std::vector<SlamMap> maps(n);
   std::vector<SlamPath> paths(n);
+  const bool pc = s_.particle_candidates.size() == n;
+  std::vector<std::vector<std::shared_ptr<const SlamCandidate>>> cands(pc ? n : 0);
   const bool anchors = s_.anchor.size() == n;
   std::vector<Pose2> anchor(anchors ? n : 0);
   const double step = 1.0 / static_cast<double>(n);
@@ -641,6 +754,7 @@ bool SlamFilter::maybeResample() {
     poses[m] = s_.poses[i];
     maps[m] = deepCopy_ ? s_.maps[i].deepCopy() : s_.maps[i];
     paths[m] = s_.paths[i];
+    if (pc) cands[m] = s_.particle_candidates[i];
     if (anchors) anchor[m] = s_.anchor[i];
     u += step;
   }
@@ -648,6 +762,7 @@ bool SlamFilter::maybeResample() {
   s_.poses = std::move(poses);
   s_.maps = std::move(maps);
   s_.paths = std::move(paths);
+  if (pc) s_.particle_candidates = std::move(cands);
   std::fill(s_.logw.begin(), s_.logw.end(), 0.0);
   return true;
 }
@@ -660,6 +775,7 @@ struct SlamFilterState final : FilterState {
   std::size_t bytes() const override {
     std::size_t b = sizeof(SlamState) + s.poses.size() * (sizeof(Pose2) + 8 + 2 * 16);
     for (const auto& c : s.candidates) b += c.depth_m.size() * 17 + sizeof(c);
+    for (const auto& pc : s.particle_candidates) b += pc.size() * 16;
     return b;
   }
 };
@@ -868,8 +984,8 @@ SlamFrameResult SlamRunner::stepNext() {
     res.map.push_back(l);
   });
   res.landmark_count = res.map.size();
-  res.candidates = s.candidates;
-  res.candidate_count = s.candidates.size();
+  res.candidates = filter_.candidatesOf(res.best);
+  res.candidate_count = res.candidates.size();
 
   t0 = Clock::now();
   res.resampled = filter_.maybeResample();

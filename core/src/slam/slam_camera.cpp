@@ -144,6 +144,7 @@ bool SlamFilter::reweight(SlamCandidate& c, const std::vector<double>& lw) const
     ++c.alive;
   }
   depthStatistics(c);
+  if (o_.slam_init_bounded && !c.pruned.empty() && !c.pruned.back()) return false;
   return c.alive >= o_.slam_init_min_hyps && c.mean_depth_m > 0.0 &&
          c.sigma_depth_m / c.mean_depth_m < o_.slam_init_ratio;
 }
