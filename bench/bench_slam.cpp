@@ -8,6 +8,11 @@
 //     over ours at the same M.
 // Feature extraction and association are not included (known ids).
 //
+// BM_SlamCandidateSightings: what per-particle candidates cost (slam_candidates = particle, the
+// MRCLAM preset) against shared ones (the peer, in the same run): frames of 30 sightings of
+// candidates (ids 0..29, 100 hypotheses each, re-made when dropped after slam_cand_max_frames),
+// predict and resampling included, N = 100 and 1000. particle_over_shared = the ratio.
+//
 // BM_SlamCameraFrame: the whole camera-log frame without feature extraction, on the simulator's
 // camera loop (640x480, U-SURF 300 keypoints a frame, eval/slam_camera.json; the log is made
 // once into the demo cache): prediction, the Hungarian association of the ~300 features with
@@ -85,6 +90,50 @@ void BM_SlamFrame(benchmark::State& st) {
   st.counters["naive_over_ours"] = tNaive / tBig;
 }
 
+double candidateFrames(int n, const char* mode) {
+  SlamOptions o;
+  o.slam_particles = n;
+  o.slam_candidates = mode;
+  o.slam_hyp_max_depth = 10.0;
+  o.slam_cand_max_frames = 30;
+  SlamFilter f(o, MotionOptions{}, 42);
+  f.init(Pose2(0, 0, 0), 0.0);
+  static const BearingSensor s{3.14159, 0.0, 0.0};
+  Pose2 odom(0, 0, 0);
+  double sec = 0.0;
+  const int frames = 60;
+  for (int k = 0; k < frames; ++k) {
+    std::vector<std::pair<double, int>> z;
+    for (int j = 0; j < 30; ++j) {
+      // Landmarks on a circle of 5 m around the start, seen from the moving robot.
+      const Eigen::Vector2d L(5.0 * std::cos(0.2 * j), 5.0 * std::sin(0.2 * j));
+      z.emplace_back(s.bearing(odom, L), j);
+    }
+    const Pose2 next = odom.compose(0.0, 0.05, 0.02);
+    const auto t0 = std::chrono::steady_clock::now();
+    f.predict(odom, next, 0.1);
+    f.observe(z, s, nullptr);
+    f.recordPaths(k);
+    f.maybeResample();
+    sec += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    odom = next;
+  }
+  return 1e3 * sec / frames;
+}
+
+void BM_SlamCandidateSightings(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  double part = 0, shared = 0;
+  for (auto _ : st) {
+    part = candidateFrames(n, "particle");
+    shared = candidateFrames(n, "shared");
+    st.SetIterationTime(part / 1e3);
+  }
+  st.counters["particle_ms"] = part;
+  st.counters["shared_ms"] = shared;
+  st.counters["particle_over_shared"] = part / shared;
+}
+
 const Dataset& cameraLog() {
   static const std::unique_ptr<Dataset> d = [] {
     ParamSet p;
@@ -141,6 +190,14 @@ BENCHMARK(BM_SlamCameraFrame)
     ->Arg(50)
     ->Arg(100)
     ->Arg(500)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK(BM_SlamCandidateSightings)
+    ->ArgNames({"particles"})
+    ->Arg(100)
+    ->Arg(1000)
     ->Iterations(1)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
