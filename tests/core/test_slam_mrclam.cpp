@@ -1,5 +1,5 @@
 // FastSLAM on MRCLAM Dataset 6, bearing-only, known ids, no map given (eval/slam_mrclam.json:
-// 1000 particles, per-particle candidates, bounded conversion): the numbers docs/slam.md reports, asserted where they were measured (with a
+// FastSLAM 2.0, 1000 particles, per-particle candidates, bounded conversion): the numbers docs/slam.md reports, asserted where they were measured (with a
 // small margin), against dead reckoning; and bit-for-bit determinism on real data.
 #include <algorithm>
 #include <cmath>
@@ -59,13 +59,13 @@ TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
   const double med = lmErr[lmErr.size() / 2];
   std::printf("mean ATE %.3f m, worst %.3f m, median landmark error (%zu landmarks) %.3f m\n",
               sum / 5, worst, lmErr.size(), med);
-  // Measured (seed 42) 0.287 / 0.541 / 0.445 m (docs/slam.md; shared candidates, the session-3
+  // Measured (seed 42) 0.257 / 0.357 / 0.328 m (docs/slam.md; shared candidates, the session-3
   // preset eval/slam_mrclam_shared.json: 0.438 / 0.758 / 0.451). The goals are 0.30 /
-  // 0.45 / 0.30: the mean holds, the worst robot and the landmark median do not at this seed.
-  // These bounds guard what is reached (the shared preset fails the first).
-  EXPECT_LT(sum / 5, 0.32);
-  EXPECT_LT(worst, 0.6);
-  EXPECT_LT(med, 0.5);
+  // 0.45 / 0.30: the first two hold here (not at every seed: docs/slam.md), the landmark median
+  // does not. The first two bounds are the goals; the third guards what is reached.
+  EXPECT_LT(sum / 5, 0.30);
+  EXPECT_LT(worst, 0.45);
+  EXPECT_LT(med, 0.38);
 }
 
 TEST(SlamMrclam, SameSeedSameBits) {

@@ -84,7 +84,7 @@
 //   for in S); (3) the GUI draws one histogram per candidate. The price: at conversion every
 //   particle gets the same landmark relative to its pose, the pose-landmark correlation of the
 //   first sightings is not represented, and a candidate's sightings never weigh the particles.
-//   slam_candidates = particle (bearing logs, known ids, fastslam1) gives each particle its own
+//   slam_candidates = particle (bearing logs, known ids) gives each particle its own
 //   histograms instead: made along the ray from that particle's pose, reweighted from that
 //   particle's pose (S = slam_bearing_sigma^2), converted into that particle's map alone, and
 //   each sighting multiplies the particle's weight by the histogram's predictive likelihood
@@ -510,9 +510,10 @@ class SlamFilter {
   double updateLandmark(std::size_t i, const SlamLandmark& L, double b, const BearingSensor& s,
                         bool weigh);
   // slam_candidates = particle: observation b of id by particle i (landmark, candidate or a
-  // new candidate); returns the kind.
+  // new candidate; a landmark sighting weighs the particle if weighLandmark, i.e. unless
+  // FastSLAM 2.0 did); returns the kind.
   SlamPair::Kind observeParticle(std::size_t i, double b, int id, const BearingSensor& s,
-                                 bool* converged);
+                                 bool weighLandmark, bool* converged);
   // Camera logs (slam_camera.cpp).
   SlamCandidate makeCandidateRay(int id, const Eigen::Vector3d& origin,
                                  const Eigen::Vector3d& dir) const;

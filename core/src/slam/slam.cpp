@@ -65,11 +65,8 @@ bool SlamOptions::IsValid(std::string* why_) const {
     if (why_) *why_ = "parameter 'slam_proposal' = fastslam2 needs slam_association = ids";
     return false;
   }
-  if (slam_candidates == "particle" &&
-      (slam_association != "ids" || slam_proposal != "fastslam1")) {
-    if (why_)
-      *why_ = "parameter 'slam_candidates' = particle needs slam_association = ids and "
-              "slam_proposal = fastslam1";
+  if (slam_candidates == "particle" && slam_association != "ids") {
+    if (why_) *why_ = "parameter 'slam_candidates' = particle needs slam_association = ids";
     return false;
   }
   if (slam_init_min_hyps > slam_hyp_count) {
@@ -292,8 +289,16 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
   const bool fs2 = o_.slam_proposal == "fastslam2";
   if (fs2) {
     std::vector<std::size_t> known;
-    for (std::size_t j = 0; j < z.size(); ++j)
-      if (z[j].second >= 0 && s_.maps[0].find(z[j].second)) known.push_back(j);
+    // Observations of landmarks mapped in some particle (known ids: every particle, unless the
+    // candidates are per particle); a particle without the landmark skips it.
+    for (std::size_t j = 0; j < z.size(); ++j) {
+      if (z[j].second < 0) continue;
+      for (const SlamMap& m : s_.maps)
+        if (m.find(z[j].second)) {
+          known.push_back(j);
+          break;
+        }
+    }
     if (!known.empty()) proposeFastSlam2(z, known, s);
   }
   if (o_.slam_candidates == "particle") {
@@ -312,7 +317,7 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
       bool anyConverged = false;
       for (std::size_t i = 0; i < s_.poses.size(); ++i) {
         bool conv = false;
-        const SlamPair::Kind k = observeParticle(i, z[j].first, id, s, &conv);
+        const SlamPair::Kind k = observeParticle(i, z[j].first, id, s, !fs2, &conv);
         if (i == best) {
           pr.kind = k;
           if (k != SlamPair::Landmark) pr.predicted = z[j].first;
@@ -323,6 +328,7 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
       pairs.push_back(pr);
     }
     normalize();
+    if (fs2) s_.anchor = s_.poses;
     return pairs;
   }
   bool haveEst = false;
@@ -400,10 +406,11 @@ double SlamFilter::updateLandmark(std::size_t i, const SlamLandmark& L, double b
 }
 
 SlamPair::Kind SlamFilter::observeParticle(std::size_t i, double b, int id,
-                                           const BearingSensor& s, bool* converged) {
+                                           const BearingSensor& s, bool weighLandmark,
+                                           bool* converged) {
   const Pose2& pose = s_.poses[i];
   if (const SlamLandmark* L = s_.maps[i].find(id)) {
-    updateLandmark(i, *L, b, s, true);
+    updateLandmark(i, *L, b, s, weighLandmark);
     return SlamPair::Landmark;
   }
   auto& cands = s_.particle_candidates[i];
@@ -659,6 +666,7 @@ void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
     double logw = 0.0;
     for (std::size_t j : known) {
       const SlamLandmark* L = s_.maps[i].find(z[j].second);
+      if (!L) continue;  // per-particle candidates: not mapped in this particle yet
       Eigen::RowVector3d Hx;
       Eigen::RowVector2d Hm;
       const double pred = s.bearing(mu, L->mean.head<2>(), &Hx, &Hm);
