@@ -153,9 +153,11 @@ Command makeCommand() {
       "monoscope-cli slam --dataset PATH|--demo [--robot N] [--params FILE] "
       "[--set name=value ...] --out DIR";
   c.details =
-      "Runs FastSLAM 1.0 with Davison's depth-histogram landmark initialization (parameters\n"
-      "slam_*, the motion alphas and seed; see 'monoscope-cli params') over every frame of the\n"
-      "log, from the first ground-truth pose, without the log's landmark map. Writes into DIR:\n"
+      "Runs FastSLAM (1.0, or 2.0 with slam_proposal=fastslam2) with Davison's depth-histogram\n"
+      "landmark initialization (parameters slam_*, the motion alphas and seed; see\n"
+      "'monoscope-cli params'; candidates shared or per particle, slam_candidates) over every\n"
+      "frame of the log, from the first ground-truth pose, without the log's landmark map.\n"
+      "Writes into DIR:\n"
       "  best.tum     the final best particle's path (TUM, yaw = beta + pi/2)\n"
       "  mean.tum     the weighted-mean pose per frame (TUM)\n"
       "  map.txt      the best particle's landmarks with covariances\n"
