@@ -1,6 +1,7 @@
 // FastSLAM on MRCLAM Dataset 6, bearing-only, known ids, no map given (eval/slam_mrclam.json:
-// FastSLAM 2.0, 1000 particles, per-particle candidates, bounded conversion): the numbers docs/slam.md reports, asserted where they were measured (with a
-// small margin), against dead reckoning; and bit-for-bit determinism on real data.
+// FastSLAM 2.0, 1000 particles, per-particle candidates, bounded conversion): the numbers
+// docs/slam.md reports, asserted where they were measured (with a margin), against dead
+// reckoning; and bit-for-bit determinism on real data.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
