@@ -42,6 +42,25 @@ ParamSet demoParams(int particles = 100) {
   return p;
 }
 
+// A session seeks to `frame`, on to `beyond` and back; a fresh one seeks to `beyond` and then
+// to `frame`, recomputing it from a snapshot. The three results at `frame`.
+struct StepBack {
+  std::shared_ptr<const FrameResult> first, back, again;
+};
+StepBack stepBack(const Dataset& d, const ParamSet& p, std::size_t frame, std::size_t beyond) {
+  SessionOptions opt;
+  opt.snapshot_every = 7;
+  StepBack r;
+  Session s1(std::make_unique<SlamRunner>(d, p), p, opt);
+  r.first = s1.seek(frame);
+  s1.seek(beyond);
+  r.back = s1.seek(frame);
+  Session s2(std::make_unique<SlamRunner>(d, p), p, opt);
+  s2.seek(beyond);
+  r.again = s2.seek(frame);
+  return r;
+}
+
 long residentBytes() {
   std::ifstream f("/proc/self/statm");
   long size = 0, rss = 0;
@@ -322,20 +341,13 @@ TEST(SlamRunner, PerParticleCandidatesMapRepeatAndStepBack) {
   std::vector<TimedPose> odo = d->odometryTrack();
   const auto eo = evaluateTrajectory(d->groundTruthTrack(), odo);
   EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse);
-  SessionOptions opt;
-  opt.snapshot_every = 7;
-  Session s1(std::make_unique<SlamRunner>(*d, p), p, opt);
-  auto r = s1.seek(50);
-  const auto* f50 = dynamic_cast<const SlamFrameResult*>(r.get());
+  const StepBack steps = stepBack(*d, p, 50, 120);
+  const auto* f50 = dynamic_cast<const SlamFrameResult*>(steps.first.get());
   ASSERT_NE(f50, nullptr);
   const std::vector<Pose2> parts = f50->particles;
   const std::size_t cands = f50->candidate_count;
-  s1.seek(120);
-  auto back = dynamic_cast<const SlamFrameResult*>(s1.seek(50).get());
-  Session s2(std::make_unique<SlamRunner>(*d, p), p, opt);
-  s2.seek(120);
-  auto again = s2.seek(50);
-  const auto* g = dynamic_cast<const SlamFrameResult*>(again.get());
+  const auto* back = dynamic_cast<const SlamFrameResult*>(steps.back.get());
+  const auto* g = dynamic_cast<const SlamFrameResult*>(steps.again.get());
   ASSERT_NE(g, nullptr);
   EXPECT_EQ(g->particles, parts);
   EXPECT_EQ(g->candidate_count, cands);
@@ -484,27 +496,19 @@ TEST(SlamRunner, SessionStepsBackExactly) {
   so.duration_s = 40;
   auto d = makeSyntheticBearingLog(so);
   const ParamSet p = demoParams(30);
-  SessionOptions opt;
-  opt.snapshot_every = 7;
-  Session sess(std::make_unique<SlamRunner>(*d, p), p, opt);
-  auto r60 = sess.seek(60);
-  ASSERT_NE(r60, nullptr);
-  const auto* f60 = dynamic_cast<const SlamFrameResult*>(r60.get());
+  const StepBack sb = stepBack(*d, p, 60, 150);
+  ASSERT_NE(sb.first, nullptr);
+  const auto* f60 = dynamic_cast<const SlamFrameResult*>(sb.first.get());
   ASSERT_NE(f60, nullptr);
   EXPECT_GT(f60->landmark_count + f60->candidate_count, 0u);
   const Pose2 e60 = f60->estimate;
   const std::vector<Pose2> parts = f60->particles;
-  sess.seek(150);
-  auto back = sess.seek(60);
-  // A fresh session forced to recompute from a snapshot.
-  Session s2(std::make_unique<SlamRunner>(*d, p), p, opt);
-  s2.seek(150);
-  auto again = s2.seek(60);
-  const auto* g = dynamic_cast<const SlamFrameResult*>(again.get());
+  // The fresh session recomputed frame 60 from a snapshot.
+  const auto* g = dynamic_cast<const SlamFrameResult*>(sb.again.get());
   ASSERT_NE(g, nullptr);
   EXPECT_EQ(g->estimate, e60);
   EXPECT_EQ(g->particles, parts);
-  EXPECT_EQ(dynamic_cast<const SlamFrameResult*>(back.get())->estimate, e60);
+  EXPECT_EQ(dynamic_cast<const SlamFrameResult*>(sb.back.get())->estimate, e60);
   // Stepping out of order is refused with a clear error.
   SlamRunner r(*d, p);
   EXPECT_THROW(r.step(3), Error);

@@ -526,6 +526,8 @@ class SlamFilter {
   // Multiplies c's alive hypotheses by exp(lw) (log-likelihoods, -inf = impossible), prunes,
   // renormalises and updates its statistics; returns whether it meets the conversion rule.
   bool reweight(SlamCandidate& c, const std::vector<double>& lw) const;
+  // Prior mass of c's hypothesis k under slam_hyp_prior (1, or its cell's width in depth).
+  double priorMass(const SlamCandidate& c, std::size_t k) const;
   // c's mean_depth_m and sigma_depth_m from its alive hypotheses under slam_hyp_prior.
   void depthStatistics(SlamCandidate& c) const;
 

@@ -428,18 +428,15 @@ SlamPair::Kind SlamFilter::observeParticle(std::size_t i, double b, int id,
   SlamCandidate c = **it;
   const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
   const std::size_t H = c.depth_m.size();
-  const bool flat = o_.slam_hyp_prior == "depth" && o_.slam_hyp_spacing != "uniform" && H > 1;
-  std::vector<double> lw(H, -std::numeric_limits<double>::infinity());
-  // Predictive likelihood of b under the histogram (prior mass times weight times N(e; 0, S)).
-  double mx = -std::numeric_limits<double>::infinity();
-  std::vector<double> lm(H, -std::numeric_limits<double>::infinity());
-  double mass = 0.0;
+  // lw: the reweighting (weight times N(e; 0, S)); lm: the same times the prior mass, whose
+  // normalised sum is the predictive likelihood of b under the histogram.
+  std::vector<double> lw(H, -std::numeric_limits<double>::infinity()), lm = lw;
+  double mx = -std::numeric_limits<double>::infinity(), mass = 0.0;
   for (std::size_t k = 0; k < H; ++k) {
     if (c.pruned[k]) continue;
     const double d = wrapPi(b - s.bearing(pose, c.origin + c.depth_m[k] * u));
     lw[k] = std::log(c.weight[k]) - 0.5 * d * d / sig2;
-    double m = c.weight[k];
-    if (flat) m *= std::fabs(c.depth_m[k + 1 == H ? k : k + 1] - c.depth_m[k == 0 ? 0 : k - 1]);
+    const double m = c.weight[k] * priorMass(c, k);
     mass += m;
     lm[k] = std::log(m) - 0.5 * d * d / sig2;
     mx = std::max(mx, lm[k]);

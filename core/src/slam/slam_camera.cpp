@@ -60,19 +60,21 @@ void SlamFilter::setDepthHypotheses(SlamCandidate* c) const {
   depthStatistics(*c);
 }
 
-void SlamFilter::depthStatistics(SlamCandidate& c) const {
-  // Prior mass of hypothesis k: 1 (slam_hyp_prior = spacing) or its cell's width in depth
-  // (depth: a prior uniform in depth whatever the spacing; the same for uniform spacing).
+double SlamFilter::priorMass(const SlamCandidate& c, std::size_t k) const {
+  // 1 (slam_hyp_prior = spacing, or uniform spacing) or the cell's width in depth (depth: a
+  // prior uniform in depth whatever the spacing).
   const std::size_t H = c.depth_m.size();
-  const bool flat = o_.slam_hyp_prior == "depth" && o_.slam_hyp_spacing != "uniform" && H > 1;
+  if (o_.slam_hyp_prior != "depth" || o_.slam_hyp_spacing == "uniform" || H < 2) return 1.0;
+  const double lo = c.depth_m[k == 0 ? 0 : k - 1], hi = c.depth_m[k + 1 == H ? k : k + 1];
+  return std::fabs(hi - lo);
+}
+
+void SlamFilter::depthStatistics(SlamCandidate& c) const {
+  const std::size_t H = c.depth_m.size();
   double sw = 0, m = 0, m2 = 0;
   for (std::size_t k = 0; k < H; ++k) {
     if (c.pruned[k]) continue;
-    double w = c.weight[k];
-    if (flat) {
-      const double lo = c.depth_m[k == 0 ? 0 : k - 1], hi = c.depth_m[k + 1 == H ? k : k + 1];
-      w *= std::fabs(hi - lo);
-    }
+    const double w = c.weight[k] * priorMass(c, k);
     sw += w;
     m += w * c.depth_m[k];
     m2 += w * c.depth_m[k] * c.depth_m[k];
