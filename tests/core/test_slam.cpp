@@ -3,6 +3,7 @@
 // Session, memory at 100 particles x 10^4 landmarks, parameter rules and the CLI.
 // The MRCLAM numbers are in test_slam_mrclam.cpp.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <unistd.h>
@@ -26,6 +27,15 @@ SlamLandmark lm(int id, double x, double y) {
   l.id = id;
   l.mean = Eigen::Vector3d(x, y, 0.0);
   return l;
+}
+
+// Two particles with the bearing sigma and outlier weight given: the weight tests' options.
+SlamOptions twoParticles(double bearingSigma, double outlierWeight) {
+  SlamOptions o;
+  o.slam_particles = 2;
+  o.slam_bearing_sigma = bearingSigma;
+  o.slam_outlier_weight = outlierWeight;
+  return o;
 }
 
 ParamSet demoParams(int particles = 100) {
@@ -281,10 +291,7 @@ TEST(SlamCandidate, DroppedWithoutParallax) {
 // exp(-0.5 (0.1 / sigma)^2) (plus the outlier term). With shared candidates both weigh the same.
 TEST(SlamCandidate, PerParticleCandidatesWeighTheParticles) {
   for (const char* mode : {"particle", "shared"}) {
-    SlamOptions o;
-    o.slam_particles = 2;
-    o.slam_bearing_sigma = 0.05;
-    o.slam_outlier_weight = 0.01;
+    SlamOptions o = twoParticles(0.05, 0.01);
     o.slam_candidates = mode;
     SlamFilter f(o, MotionOptions{}, 5);
     const BearingSensor s;
@@ -321,6 +328,88 @@ TEST(SlamCandidate, PerParticleCandidatesWeighTheParticles) {
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_NE(why.find("slam_candidates"), std::string::npos) << why;
+}
+
+// slam_hyp_prior = log: each hypothesis counts with its cell's width over its depth. The
+// candidate's statistics use those masses, and the predictive likelihood no longer favours a
+// larger map. Two particles see the same two bearings of one point; the second one moved twice
+// as far in between, so its world is the first's scaled by 2 (the point at 6 m instead of 3 m).
+// With a prior uniform in depth it is weighed ~2x the first; uniform in log depth, ~1x.
+TEST(SlamCandidate, LogPriorWeighsAScaledMapTheSame) {
+  for (const char* prior : {"depth", "log"}) {
+    SlamOptions o = twoParticles(0.01, 0.0);
+    o.slam_candidates = "particle";
+    o.slam_hyp_prior = prior;
+    o.slam_hyp_count = 2000;
+    o.slam_hyp_min_depth = 0.5;
+    o.slam_hyp_max_depth = 20.0;
+    o.slam_init_ratio = 1e-4;  // stays a candidate
+    SlamFilter f(o, MotionOptions{}, 5);
+    const BearingSensor s;
+    const Pose2 start(0, 0, 0);
+    f.init(start, 0.0);
+    const Eigen::Vector2d L(-0.5, 3.0);
+    std::vector<int> conv;
+    f.observe({{s.bearing(start, L), 7}}, s, &conv);
+    {
+      // The statistics use the masses: flat weights give the prior's mean.
+      const SlamCandidate c = f.candidatesOf(0)[0];
+      const std::size_t H = c.depth_m.size();
+      double sw = 0, sd = 0;
+      for (std::size_t k = 0; k < H; ++k) {
+        const double lo = c.depth_m[k == 0 ? 0 : k - 1], hi = c.depth_m[k + 1 == H ? k : k + 1];
+        const double m = std::string(prior) == "log" ? (hi - lo) / c.depth_m[k] : 1.0;
+        sw += m;
+        sd += m * c.depth_m[k];
+      }
+      EXPECT_NEAR(c.mean_depth_m, sd / sw, 1e-9);
+      if (std::string(prior) == "log") {
+        EXPECT_LT(c.mean_depth_m, 0.5 * (0.5 + 20.0) - 3.0);
+      }
+    }
+    f.state().poses[0] = start.compose(0.3, 0.0, 0.0);
+    f.state().poses[1] = start.compose(0.6, 0.0, 0.0);
+    f.observe({{s.bearing(f.state().poses[0], L), 7}}, s, &conv);
+    ASSERT_TRUE(conv.empty());
+    const auto w = f.normalizedWeights();
+    std::printf("%s prior: weight ratio %.4f\n", prior, w[1] / w[0]);
+    if (std::string(prior) == "log")
+      EXPECT_NEAR(w[1] / w[0], 1.0, 0.01) << prior;
+    else
+      EXPECT_NEAR(w[1] / w[0], 2.0, 0.01) << prior;
+  }
+}
+
+// slam_weight_bearing_sigma: the weights use it, the landmark EKF keeps slam_bearing_sigma.
+TEST(SlamFilter, WeightBearingSigmaWeighsWithoutChangingTheEkf) {
+  std::vector<Eigen::Vector3d> means;
+  for (double ws : {0.0, 0.08}) {
+    SlamOptions o = twoParticles(0.05, 0.01);
+    o.slam_weight_bearing_sigma = ws;
+    SlamFilter f(o, MotionOptions{}, 5);
+    const BearingSensor s;
+    f.init(Pose2(0, 0, 0), 0.0);
+    SlamLandmark l = lm(7, -0.5, 3.0);
+    l.cov = 1e-10 * Eigen::Matrix3d::Identity();
+    for (std::size_t i = 0; i < 2; ++i) f.state().maps[i].set(l);
+    const double z = s.bearing(f.state().poses[0], l.mean.head<2>());
+    f.state().poses[1].beta += 0.1;
+    std::vector<int> conv;
+    auto pairs = f.observe({{z, 7}}, s, &conv);
+    ASSERT_EQ(pairs.size(), 1u);
+    EXPECT_EQ(pairs[0].kind, SlamPair::Landmark);
+    const double sw = ws > 0.0 ? ws : 0.05;
+    const double norm = 1.0 / std::sqrt(2.0 * kPi * sw * sw), uniform = 0.01 / (2.0 * s.fov_half_rad);
+    const double expected = (0.99 * norm * std::exp(-0.5 * 0.01 / (sw * sw)) + uniform) /
+                            (0.99 * norm + uniform);
+    const auto w = f.normalizedWeights();
+    EXPECT_NEAR(w[1] / w[0], expected, 1e-4 * expected) << ws;
+    for (std::size_t i = 0; i < 2; ++i) means.push_back(f.state().maps[i].find(7)->mean);
+  }
+  // The EKF updates are the same bits with and without the weights' own sigma.
+  EXPECT_EQ(means[0], means[2]);
+  EXPECT_EQ(means[1], means[3]);
+  EXPECT_NE(means[1], lm(7, -0.5, 3.0).mean);  // particle 1's innovation moved it
 }
 
 // Per-particle candidates on the synthetic log: they convert in each particle's map, resampling

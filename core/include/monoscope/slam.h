@@ -39,6 +39,9 @@
 //   p(e) = (1 - slam_outlier_weight) N(e; 0, S) + slam_outlier_weight / (2 fov_half),
 // e = measured - predicted bearing, S = H P H^T + slam_bearing_sigma^2. An innovation beyond
 // the gate (e^2 / S > slam_gate_chi2) scores the outlier term only and does not update the EKF.
+// slam_weight_bearing_sigma > 0 replaces slam_bearing_sigma in the weights only (here, in the
+// FastSLAM 2.0 weight and in the per-particle candidates' predictive likelihood), as
+// slam_weight_pixel_sigma does on camera logs; the EKFs, the proposal and the gates keep it.
 // Resampling: low-variance (systematic) when N_eff / N < slam_resample_threshold.
 //
 // LANDMARK INITIALIZATION (Davison, ICCV 2003). The first sighting of an id creates a
@@ -60,9 +63,12 @@
 // depth distribution (mean_depth_m, sigma_depth_m, the conversion test, the landmark made) puts
 // the prior slam_hyp_prior on them: "depth" (default) = uniform in depth whatever the spacing
 // (hypothesis k counts with the width of its cell, (d[k+1] - d[k-1]) / 2), so the spacing is
-// only the discretisation; "spacing" = each hypothesis the same mass, which with inverse
-// spacing is a prior uniform in inverse depth, biased to near depths (on camera logs the map
-// then shrank the odometry's scale: docs/slam.md). Each later observation of the id
+// only the discretisation; "log" = uniform in log depth (cell width over depth), the one
+// prior under which a histogram's predictive likelihood does not depend on the map's scale
+// (uniform in depth favours a particle whose map is larger by the factor s by s for each
+// landmark, uniform in inverse depth by 1 / s: docs/slam.md); "spacing" = each hypothesis the
+// same mass, which with inverse spacing is a prior uniform in inverse depth, biased to near
+// depths (on camera logs the map then shrank the odometry's scale: docs/slam.md). Each later observation of the id
 // multiplies each surviving hypothesis' weight by the bearing likelihood N(e; 0, S) of its
 // point seen from the current weighted-mean pose, S = slam_bearing_sigma^2 + J Sigma J^T
 // (Sigma: the particles' pose covariance, J: d bearing / d pose), then renormalises; a
@@ -168,6 +174,10 @@
   INT(slam_particles, 100, 1, 100000, "", "SLAM: number of particles")                         \
   REAL(slam_bearing_sigma, 0.02, 1e-5, 3.0, "rad",                                             \
        "SLAM: standard deviation of a bearing error (bearing-only logs)")                      \
+  REAL(slam_weight_bearing_sigma, 0.0, 0.0, 3.0, "rad",                                        \
+       "SLAM: the bearing standard deviation of the particle weights alone (0 = "               \
+       "slam_bearing_sigma); larger flattens the weights while the landmark EKFs, the FastSLAM " \
+       "2.0 proposal and the histograms keep slam_bearing_sigma")                               \
   REAL(slam_outlier_weight, 0.05, 0.0, 0.999, "",                                              \
        "SLAM: weight of the uniform outlier term mixed with the Gaussian likelihood")          \
   REAL(slam_gate_chi2, 16.0, 0.01, 1e6, "chi2 (1 dof)",                                        \
@@ -181,11 +191,13 @@
   REAL(slam_hyp_max_depth, 5.0, 0.02, 10000.0, "m", "SLAM init: farthest depth hypothesis")   \
   CHOICE(slam_hyp_spacing, "uniform", "uniform|inverse",                                       \
          "SLAM init: hypotheses uniform in depth or uniform in inverse depth")                 \
-  CHOICE(slam_hyp_prior, "depth", "depth|spacing",                                             \
+  CHOICE(slam_hyp_prior, "depth", "depth|log|spacing",                                         \
          "SLAM init: the candidates' depth prior: depth = uniform in depth whatever the spacing "  \
          "(each hypothesis counts with its cell's width in the mean and spread; Davison's), "     \
-         "spacing = every hypothesis weighs the same (with inverse spacing: uniform in inverse "  \
-         "depth, which favours near depths)")                                                     \
+         "log = uniform in log depth (the cell's width over its depth: the scale-invariant "      \
+         "prior, which favours neither a larger nor a smaller map), spacing = every hypothesis "  \
+         "weighs the same (with inverse spacing: uniform in inverse depth, which favours near "   \
+         "depths)")                                                                               \
   REAL(slam_hyp_prune, 0.01, 0.0, 1.0, "",                                                     \
        "SLAM init: a hypothesis whose weight falls below this times the largest is pruned")   \
   REAL(slam_init_ratio, 0.3, 1e-4, 10.0, "",                                                   \
@@ -526,8 +538,16 @@ class SlamFilter {
   // Multiplies c's alive hypotheses by exp(lw) (log-likelihoods, -inf = impossible), prunes,
   // renormalises and updates its statistics; returns whether it meets the conversion rule.
   bool reweight(SlamCandidate& c, const std::vector<double>& lw) const;
-  // Prior mass of c's hypothesis k under slam_hyp_prior (1, or its cell's width in depth).
+  // Prior mass of c's hypothesis k under slam_hyp_prior (1, its cell's width in depth, or that
+  // width over its depth).
   double priorMass(const SlamCandidate& c, std::size_t k) const;
+  // The bearing variance of the particle weights: slam_weight_bearing_sigma^2, or
+  // slam_bearing_sigma^2 when that is 0.
+  double weightSig2() const {
+    const double w = o_.slam_weight_bearing_sigma > 0.0 ? o_.slam_weight_bearing_sigma
+                                                         : o_.slam_bearing_sigma;
+    return w * w;
+  }
   // c's mean_depth_m and sigma_depth_m from its alive hypotheses under slam_hyp_prior.
   void depthStatistics(SlamCandidate& c) const;
 

@@ -387,10 +387,12 @@ double SlamFilter::updateLandmark(std::size_t i, const SlamLandmark& L, double b
   const double pred = s.bearing(s_.poses[i], L.mean.head<2>(), nullptr, &J);
   const double e = wrapPi(b - pred);
   const Eigen::Matrix2d P = L.cov.topLeftCorner<2, 2>();
-  const double S = (J * P * J.transpose())(0, 0) + sig2;
+  const double JPJ = (J * P * J.transpose())(0, 0);
+  const double S = JPJ + sig2;
   const double chi = e * e / S;
   if (weigh) {
-    const double g = (1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(S)));
+    const double Sw = JPJ + weightSig2();
+    const double g = (1.0 - wOut) * std::exp(-0.5 * (e * e / Sw + kLog2Pi + std::log(Sw)));
     s_.logw[i] += std::log(g + wOut / (2.0 * s.fov_half_rad));
   }
   if (chi <= o_.slam_gate_chi2) {
@@ -422,7 +424,7 @@ SlamPair::Kind SlamFilter::observeParticle(std::size_t i, double b, int id,
     cands.push_back(std::make_shared<const SlamCandidate>(makeCandidate(id, b, s, e)));
     return SlamPair::NewCandidate;
   }
-  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
+  const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma, sigW2 = weightSig2();
   const double wOut = o_.slam_outlier_weight;
   const double uniform = wOut / (2.0 * s.fov_half_rad);
   SlamCandidate c = **it;
@@ -438,14 +440,14 @@ SlamPair::Kind SlamFilter::observeParticle(std::size_t i, double b, int id,
     lw[k] = std::log(c.weight[k]) - 0.5 * d * d / sig2;
     const double m = c.weight[k] * priorMass(c, k);
     mass += m;
-    lm[k] = std::log(m) - 0.5 * d * d / sig2;
+    lm[k] = std::log(m) - 0.5 * d * d / sigW2;
     mx = std::max(mx, lm[k]);
   }
   if (mass > 0.0 && std::isfinite(mx)) {
     double sum = 0.0;
     for (std::size_t k = 0; k < H; ++k)
       if (std::isfinite(lm[k])) sum += std::exp(lm[k] - mx);
-    const double lg = mx + std::log(sum / mass) - 0.5 * (kLog2Pi + std::log(sig2));
+    const double lg = mx + std::log(sum / mass) - 0.5 * (kLog2Pi + std::log(sigW2));
     s_.logw[i] += std::log((1.0 - wOut) * std::exp(lg) + uniform);
   }
   ++c.frames;
@@ -669,9 +671,11 @@ void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
       const double pred = s.bearing(mu, L->mean.head<2>(), &Hx, &Hm);
       const double e = wrapPi(z[j].first - pred);
       const Eigen::Matrix2d P = L->cov.topLeftCorner<2, 2>();
-      const double Sz = (Hx * Sigma * Hx.transpose())(0, 0) + (Hm * P * Hm.transpose())(0, 0) + sig2;
+      const double HSH = (Hx * Sigma * Hx.transpose())(0, 0) + (Hm * P * Hm.transpose())(0, 0);
+      const double Sz = HSH + sig2;
       const double chi = e * e / Sz;
-      logw += std::log((1.0 - wOut) * std::exp(-0.5 * (chi + kLog2Pi + std::log(Sz))) + uniform);
+      const double Sw = HSH + weightSig2();
+      logw += std::log((1.0 - wOut) * std::exp(-0.5 * (e * e / Sw + kLog2Pi + std::log(Sw))) + uniform);
       if (chi > o_.slam_gate_chi2) continue;
       const Eigen::Vector3d K = Sigma * Hx.transpose() / Sz;
       mu.x += K.x() * e;

@@ -61,12 +61,14 @@ void SlamFilter::setDepthHypotheses(SlamCandidate* c) const {
 }
 
 double SlamFilter::priorMass(const SlamCandidate& c, std::size_t k) const {
-  // 1 (slam_hyp_prior = spacing, or uniform spacing) or the cell's width in depth (depth: a
-  // prior uniform in depth whatever the spacing).
+  // spacing: 1. depth: the cell's width in depth (a prior uniform in depth whatever the
+  // spacing; 1 with uniform spacing). log: the cell's width over its depth (uniform in log depth).
   const std::size_t H = c.depth_m.size();
-  if (o_.slam_hyp_prior != "depth" || o_.slam_hyp_spacing == "uniform" || H < 2) return 1.0;
+  if (o_.slam_hyp_prior == "spacing" || H < 2) return 1.0;
+  const bool log = o_.slam_hyp_prior == "log";
+  if (!log && o_.slam_hyp_spacing == "uniform") return 1.0;
   const double lo = c.depth_m[k == 0 ? 0 : k - 1], hi = c.depth_m[k + 1 == H ? k : k + 1];
-  return std::fabs(hi - lo);
+  return log ? std::fabs(hi - lo) / c.depth_m[k] : std::fabs(hi - lo);
 }
 
 void SlamFilter::depthStatistics(SlamCandidate& c) const {
