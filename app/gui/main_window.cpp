@@ -15,6 +15,7 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
+#include <QRegularExpression>
 #include <QSettings>
 #include <QSignalBlocker>
 #include <QSplitter>
@@ -311,6 +312,19 @@ void MainWindow::setRerunFromStart(bool on) { rerunMode_->setCurrentIndex(on ? 1
 void MainWindow::openPath(const QString& path) {
   lastError_.clear();
   status_->setText("Opening " + path + " ...");
+  // "MRCLAM#robotN" picks the robot over data_robot: the panel, the autosave and saved
+  // parameter files then say which robot is open. Out of range, the open names the rule.
+  static const QRegularExpression robotSuffix("#robot([0-9]+)$");
+  const QRegularExpressionMatch m = robotSuffix.match(path);
+  if (m.hasMatch()) {
+    ParamSet p = params();
+    std::string why;
+    if (p.set("data_robot", m.captured(1).toDouble(), &why) && p != params()) {
+      panel_->setParams(p);
+      autosave();
+      updateTitle();
+    }
+  }
   controller_->open(path, params());
 }
 

@@ -164,6 +164,9 @@ TEST(GuiSession, OpensRealMrclamDataBearingOnly) {
   EXPECT_TRUE(w->dataset()->info().has_bearings);
   EXPECT_GT(w->dataset()->size(), 1000u);
   EXPECT_EQ(w->mapView()->model().landmarks.size(), 15u);
+  // The suffix picked the robot: the panel shows it (it showed the default, 1).
+  EXPECT_EQ(w->params().raw("data_robot"), 3.0);
+  EXPECT_TRUE(w->paramsModified());
 }
 
 TEST(GuiSession, ParameterChangeReRunsTheSession) {
