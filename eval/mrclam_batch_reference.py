@@ -14,8 +14,8 @@ The objective: poses at every sighting time and every second, 2-D landmarks, and
   heading (the odometry's errors over 5 s windows against Vicon: 0.04 m and 0.057 rad);
 - bearing factors, sigma 0.02 rad, Huber loss at 3 sigma;
 - the first pose held at the run's start.
-Printed: the objective (the Huber cost of the whitened residuals, what the solve minimises) at the FastSLAM estimate, after a
-Levenberg-Marquardt / trust-region solve started there, and after a solve started from the
+Printed: the objective (the Huber cost of the whitened residuals, what the solve minimises) at
+the FastSLAM estimate, after a trust-region solve started there, and after a solve started from the
 ground truth; each with the ATE (rigid alignment) and the median landmark error under that
 alignment, as test_slam_mrclam measures them. --estimate-only prints the first line alone (the
 objective uses no ground truth). A diagnostic: uses python3-scipy; not a test.
@@ -59,7 +59,8 @@ def main():
 
     ids = sorted(int(r[0]) for r in est_map)
     index = {i: k for k, i in enumerate(ids)}
-    sightings = [(t, subject.get(int(b)), be) for t, b, _, be in load(f'Robot{robot}_Measurement.dat')]
+    sightings = [(t, subject.get(int(b)), be)
+                 for t, b, _, be in load(f'Robot{robot}_Measurement.dat')]
     sightings = [(t, s, be) for t, s, be in sightings
                  if s in index and est[0, 0] <= t <= est[-1, 0]]
     times = np.unique(np.r_[[t for t, _, _ in sightings], np.arange(est[0, 0], est[-1, 0], 1.0)])
@@ -85,9 +86,9 @@ def main():
     bearing = np.array([be for _, _, be in sightings])
 
     yaw = np.unwrap(2 * np.arctan2(est[:, 6], est[:, 7]))
+    est_lm = {int(r[0]): r[1:3] for r in est_map}
     fast = np.r_[np.interp(times, est[:, 0], est[:, 1]), np.interp(times, est[:, 0], est[:, 2]),
-                 np.interp(times, est[:, 0], yaw),
-                 np.array([est_map[[int(r[0]) for r in est_map].index(i), 1:3] for i in ids]).ravel()]
+                 np.interp(times, est[:, 0], yaw), np.array([est_lm[i] for i in ids]).ravel()]
     gyaw = np.interp(times, gt[:, 0], np.unwrap(gt[:, 3]))
     gyaw += np.round((yaw[0] - gyaw[0]) / (2 * np.pi)) * 2 * np.pi
     ground = np.r_[np.interp(times, gt[:, 0], gt[:, 1]), np.interp(times, gt[:, 0], gt[:, 2]), gyaw,
@@ -136,10 +137,11 @@ def main():
         t = mq - R @ mp
         ate = np.sqrt((((R @ P.T).T + t - Q) ** 2).sum(1).mean())
         err = [np.linalg.norm(R @ lm[k] + t - truth[i]) for i, k in index.items()]
-        print(f'{label:30s} objective {np.sum(huber(r)):8.0f} (odometry {np.sum(huber(r[:no])):7.0f}, '
-              f'bearings {np.sum(huber(rb)):7.0f}; bearing rms {np.sqrt(np.mean(rb[inl] ** 2)) * SIGMA_BEARING:.4f} rad'
-              f' over {inl.sum()}, {nb - inl.sum()} beyond 3 sigma)  ATE {ate:.3f} m  '
-              f'landmark median {np.median(err):.3f} m')
+        rms = np.sqrt(np.mean(rb[inl] ** 2)) * SIGMA_BEARING
+        print(f'{label:30s} objective {np.sum(huber(r)):8.0f} '
+              f'(odometry {np.sum(huber(r[:no])):7.0f}, bearings {np.sum(huber(rb)):7.0f}; '
+              f'bearing rms {rms:.4f} rad over {inl.sum()}, {nb - inl.sum()} beyond 3 sigma)  '
+              f'ATE {ate:.3f} m  landmark median {np.median(err):.3f} m')
 
     print(f'robot {robot}: {n} poses, {m} landmarks, {len(sightings)} bearings')
     report('FastSLAM estimate', fast)

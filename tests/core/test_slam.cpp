@@ -399,7 +399,8 @@ TEST(SlamFilter, WeightBearingSigmaWeighsWithoutChangingTheEkf) {
     ASSERT_EQ(pairs.size(), 1u);
     EXPECT_EQ(pairs[0].kind, SlamPair::Landmark);
     const double sw = ws > 0.0 ? ws : 0.05;
-    const double norm = 1.0 / std::sqrt(2.0 * kPi * sw * sw), uniform = 0.01 / (2.0 * s.fov_half_rad);
+    const double norm = 1.0 / std::sqrt(2.0 * kPi * sw * sw);
+    const double uniform = 0.01 / (2.0 * s.fov_half_rad);
     const double expected = (0.99 * norm * std::exp(-0.5 * 0.01 / (sw * sw)) + uniform) /
                             (0.99 * norm + uniform);
     const auto w = f.normalizedWeights();

@@ -65,11 +65,11 @@
 // (hypothesis k counts with the width of its cell, (d[k+1] - d[k-1]) / 2), so the spacing is
 // only the discretisation; "log" = uniform in log depth (cell width over depth), the one
 // prior under which a histogram's predictive likelihood does not depend on the map's scale
-// (uniform in depth favours a particle whose map is larger by the factor s by s for each
-// landmark, uniform in inverse depth by 1 / s: docs/slam.md); "spacing" = each hypothesis the
-// same mass, which with inverse spacing is a prior uniform in inverse depth, biased to near
-// depths (on camera logs the map then shrank the odometry's scale: docs/slam.md). Each later observation of the id
-// multiplies each surviving hypothesis' weight by the bearing likelihood N(e; 0, S) of its
+// within the range (uniform in depth favours a particle whose map is larger by the factor s by
+// s for each landmark, uniform in inverse depth by 1 / s: docs/slam.md); "spacing" = each
+// hypothesis the same mass, which with inverse spacing is a prior uniform in inverse depth,
+// biased to near depths (on camera logs the map then shrank the odometry's scale:
+// docs/slam.md). Each later observation of the id multiplies each surviving hypothesis' weight by the bearing likelihood N(e; 0, S) of its
 // point seen from the current weighted-mean pose, S = slam_bearing_sigma^2 + J Sigma J^T
 // (Sigma: the particles' pose covariance, J: d bearing / d pose), then renormalises; a
 // hypothesis whose weight falls below slam_hyp_prune times the largest is pruned for good.

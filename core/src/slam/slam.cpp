@@ -675,7 +675,8 @@ void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
       const double Sz = HSH + sig2;
       const double chi = e * e / Sz;
       const double Sw = HSH + weightSig2();
-      logw += std::log((1.0 - wOut) * std::exp(-0.5 * (e * e / Sw + kLog2Pi + std::log(Sw))) + uniform);
+      logw += std::log((1.0 - wOut) * std::exp(-0.5 * (e * e / Sw + kLog2Pi + std::log(Sw))) +
+                       uniform);
       if (chi > o_.slam_gate_chi2) continue;
       const Eigen::Vector3d K = Sigma * Hx.transpose() / Sz;
       mu.x += K.x() * e;
