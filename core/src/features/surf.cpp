@@ -102,14 +102,26 @@ bool solve3(const double A[3][3], const double b[3], double x[3]) {
 typedef float f32x4v __attribute__((vector_size(16)));
 typedef std::int32_t i32x4v __attribute__((vector_size(16)));
 
-// True when one of p[0..7] exceeds t (a NaN never does).
-inline bool anyAbove8(const float* p, float t) {
-  f32x4v a, b;
-  std::memcpy(&a, p, sizeof a);
-  std::memcpy(&b, p + 4, sizeof b);
+inline f32x4v load4(const float* p) {
+  f32x4v v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// Bit i set when m[i] exceeds t and its eight neighbours in the layer (rows a, m, b; columns
+// i−1, i, i+1), for i = 0..7: the in-layer half of the 3x3x3 test, four lanes at a time.
+// Reads m[-1..8], a[-1..8], b[-1..8]. A NaN never passes.
+inline unsigned inLayerMaxima8(const float* a, const float* m, const float* b, float t) {
+  unsigned bits = 0;
   const f32x4v tv = {t, t, t, t};
-  const i32x4v m = (a > tv) | (b > tv);
-  return (m[0] | m[1] | m[2] | m[3]) != 0;
+  for (int h = 0; h < 8; h += 4) {
+    const f32x4v v = load4(m + h);
+    i32x4v ok = (v > tv) & (v > load4(m + h - 1)) & (v > load4(m + h + 1));
+    ok &= (v > load4(a + h - 1)) & (v > load4(a + h)) & (v > load4(a + h + 1));
+    ok &= (v > load4(b + h - 1)) & (v > load4(b + h)) & (v > load4(b + h + 1));
+    for (int i = 0; i < 4; ++i) bits |= (ok[i] ? 1u : 0u) << (h + i);
+  }
+  return bits;
 }
 
 void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, float threshold,
@@ -143,56 +155,64 @@ void detectBand(const Integral& I, const OctaveLayout& ol, const BandTask& t, fl
     const int ra = std::max(t.r0, dLo), rb = std::min(t.r1 - 1, dHi);
     for (int r = ra; r <= rb; ++r) {
       const float* m0 = row(k, r);
-      for (int c = cLo; c <= cHi; ++c) {
-        // Most responses are below the threshold: skip them eight at a time.
-        if (c + 8 <= cHi + 1 && !anyAbove8(m0 + c, thr)) {
-          c += 7;
-          continue;
+      const float* a = row(k, r - 1);
+      const float* b = row(k, r + 1);
+      for (int c0 = cLo; c0 <= cHi;) {
+        unsigned bits;
+        int width;
+        if (c0 + 8 <= cHi + 1) {
+          bits = inLayerMaxima8(a + c0, m0 + c0, b + c0, thr);
+          width = 8;
+        } else {
+          const float v = m0[c0];
+          bits = (v > thr && v > m0[c0 - 1] && v > m0[c0 + 1] && v > a[c0 - 1] && v > a[c0] &&
+                  v > a[c0 + 1] && v > b[c0 - 1] && v > b[c0] && v > b[c0 + 1])
+                     ? 1u
+                     : 0u;
+          width = 1;
         }
-        const float v = m0[c];
-        if (!(v > thr)) continue;
-        const float* a = row(k, r - 1);
-        const float* b = row(k, r + 1);
-        if (!(v > m0[c - 1] && v > m0[c + 1] && v > a[c - 1] && v > a[c] && v > a[c + 1] &&
-              v > b[c - 1] && v > b[c] && v > b[c + 1]))
-          continue;
-        bool isMax = true;
-        for (int kk = k - 1; kk <= k + 1 && isMax; kk += 2)
-          for (int rr = r - 1; rr <= r + 1 && isMax; ++rr) {
-            const float* q = row(kk, rr);
-            if (!(v > q[c - 1] && v > q[c] && v > q[c + 1])) isMax = false;
+        for (; bits != 0; bits &= bits - 1) {
+          const int c = c0 + __builtin_ctz(bits);
+          const float v = m0[c];
+          bool isMax = true;
+          for (int kk = k - 1; kk <= k + 1 && isMax; kk += 2)
+            for (int rr = r - 1; rr <= r + 1 && isMax; ++rr) {
+              const float* q = row(kk, rr);
+              if (!(v > q[c - 1] && v > q[c] && v > q[c + 1])) isMax = false;
+            }
+          if (!isMax) continue;
+          // Sub-pixel, sub-scale: one Newton step of the quadratic through the 3x3x3 cube.
+          const float* lo = row(k - 1, r);
+          const float* hi = row(k + 1, r);
+          const double gx = 0.5 * (m0[c + 1] - m0[c - 1]);
+          const double gy = 0.5 * (b[c] - a[c]);
+          const double gs = 0.5 * (hi[c] - lo[c]);
+          const double dxx = m0[c + 1] + m0[c - 1] - 2.0 * v;
+          const double dyy = b[c] + a[c] - 2.0 * v;
+          const double dss = hi[c] + lo[c] - 2.0 * v;
+          const double dxy = 0.25 * (b[c + 1] - b[c - 1] - a[c + 1] + a[c - 1]);
+          const double dxs = 0.25 * (hi[c + 1] - hi[c - 1] - lo[c + 1] + lo[c - 1]);
+          const double dys = 0.25 * (row(k + 1, r + 1)[c] - row(k + 1, r - 1)[c] -
+                                     row(k - 1, r + 1)[c] + row(k - 1, r - 1)[c]);
+          const double A[3][3] = {{dxx, dxy, dxs}, {dxy, dyy, dys}, {dxs, dys, dss}};
+          const double g[3] = {-gx, -gy, -gs};
+          double x[3];
+          if (!solve3(A, g, x)) continue;
+          if (!(std::fabs(x[0]) <= 1.0 && std::fabs(x[1]) <= 1.0 && std::fabs(x[2]) <= 1.0))
+            continue;
+          const float px = static_cast<float>((c + x[0]) * ol.step);
+          const float py = static_cast<float>((r + x[1]) * ol.step);
+          if (!mask.empty()) {
+            const int mx = std::clamp(cvRound(px), 0, mask.cols - 1);
+            const int my = std::clamp(cvRound(py), 0, mask.rows - 1);
+            if (mask.at<std::uint8_t>(my, mx) == 0) continue;
           }
-        if (!isMax) continue;
-        // Sub-pixel, sub-scale: one Newton step of the quadratic through the 3x3x3 cube.
-        const float* lo = row(k - 1, r);
-        const float* hi = row(k + 1, r);
-        const double gx = 0.5 * (m0[c + 1] - m0[c - 1]);
-        const double gy = 0.5 * (b[c] - a[c]);
-        const double gs = 0.5 * (hi[c] - lo[c]);
-        const double dxx = m0[c + 1] + m0[c - 1] - 2.0 * v;
-        const double dyy = b[c] + a[c] - 2.0 * v;
-        const double dss = hi[c] + lo[c] - 2.0 * v;
-        const double dxy = 0.25 * (b[c + 1] - b[c - 1] - a[c + 1] + a[c - 1]);
-        const double dxs = 0.25 * (hi[c + 1] - hi[c - 1] - lo[c + 1] + lo[c - 1]);
-        const double dys = 0.25 * (row(k + 1, r + 1)[c] - row(k + 1, r - 1)[c] -
-                                   row(k - 1, r + 1)[c] + row(k - 1, r - 1)[c]);
-        const double A[3][3] = {{dxx, dxy, dxs}, {dxy, dyy, dys}, {dxs, dys, dss}};
-        const double g[3] = {-gx, -gy, -gs};
-        double x[3];
-        if (!solve3(A, g, x)) continue;
-        if (!(std::fabs(x[0]) <= 1.0 && std::fabs(x[1]) <= 1.0 && std::fabs(x[2]) <= 1.0))
-          continue;
-        const float px = static_cast<float>((c + x[0]) * ol.step);
-        const float py = static_cast<float>((r + x[1]) * ol.step);
-        if (!mask.empty()) {
-          const int mx = std::clamp(cvRound(px), 0, mask.cols - 1);
-          const int my = std::clamp(cvRound(py), 0, mask.rows - 1);
-          if (mask.at<std::uint8_t>(my, mx) == 0) continue;
+          const float size = static_cast<float>(ol.layers[k].L + x[2] * ol.inc);
+          const float trace =
+              surf_detail::hessianTrace(I, ol.layers[k], c * ol.step, r * ol.step);
+          out->emplace_back(px, py, size, -1.0f, v, ol.octave, trace >= 0.0f ? 1 : -1);
         }
-        const float size = static_cast<float>(ol.layers[k].L + x[2] * ol.inc);
-        const float trace =
-            surf_detail::hessianTrace(I, ol.layers[k], c * ol.step, r * ol.step);
-        out->emplace_back(px, py, size, -1.0f, v, ol.octave, trace >= 0.0f ? 1 : -1);
+        c0 += width;
       }
     }
   }
