@@ -15,7 +15,6 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
-#include <QRegularExpression>
 #include <QSettings>
 #include <QSignalBlocker>
 #include <QSplitter>
@@ -314,12 +313,11 @@ void MainWindow::openPath(const QString& path) {
   status_->setText("Opening " + path + " ...");
   // "MRCLAM#robotN" picks the robot over data_robot: the panel, the autosave and saved
   // parameter files then say which robot is open. Out of range, the open names the rule.
-  static const QRegularExpression robotSuffix("#robot([0-9]+)$");
-  const QRegularExpressionMatch m = robotSuffix.match(path);
-  if (m.hasMatch()) {
+  const int robot = splitRobotSuffix(path.toStdString()).second;
+  if (robot > 0) {
     ParamSet p = params();
     std::string why;
-    if (p.set("data_robot", m.captured(1).toDouble(), &why) && p != params()) {
+    if (p.set("data_robot", robot, &why) && p != params()) {
       panel_->setParams(p);
       autosave();
       updateTitle();

@@ -3,6 +3,7 @@
 // the landmark map are consistent with the ground truth.
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -133,4 +134,9 @@ TEST(Mrclam, FactoryPicksReaderAndRobotSuffix) {
   const auto d = openDataset(dir() + "#robot3");
   EXPECT_NE(d->name().find("robot 3"), std::string::npos);
   EXPECT_THROW(readMrclam(dir(), 6), Error);
+  // The suffix the GUI also reads: split without throwing, even for an absurd N.
+  EXPECT_EQ(splitRobotSuffix("/x/MRCLAM#robot4"), std::make_pair(std::string("/x/MRCLAM"), 4));
+  EXPECT_EQ(splitRobotSuffix("/x/MRCLAM").second, 0);
+  EXPECT_EQ(splitRobotSuffix("/x#robot99999999999999").second, std::numeric_limits<int>::max());
+  EXPECT_THROW(openDataset(dir() + "#robot99999999999999"), Error);
 }

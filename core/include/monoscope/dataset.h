@@ -24,6 +24,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -242,5 +243,7 @@ std::unique_ptr<Dataset> readCarmenLog(const std::string& path, const DatasetOpt
 std::unique_ptr<Dataset> openDataset(const std::string& path, const DatasetOptions& o = {});
 // The format openDataset would pick ("native", "mrclam", "tum", "carmen"), or "" if none.
 std::string detectDatasetFormat(const std::string& path);
+// "PATH#robotN" -> (PATH, N), the suffix openDataset reads; (spec, 0) when there is none.
+std::pair<std::string, int> splitRobotSuffix(const std::string& spec);
 
 }  // namespace monoscope

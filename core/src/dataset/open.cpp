@@ -1,5 +1,8 @@
 // The factory: opens a path and picks the reader.
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <regex>
 
 #include "dataset/text_table.h"
@@ -8,15 +11,14 @@
 
 namespace monoscope {
 
-namespace {
-// "PATH#robotN" -> (PATH, N); N = 0 when there is no suffix.
 std::pair<std::string, int> splitRobotSuffix(const std::string& spec) {
   static const std::regex re("^(.*)#robot([0-9]+)$");
   std::smatch m;
-  if (std::regex_match(spec, m, re)) return {m[1].str(), std::stoi(m[2].str())};
-  return {spec, 0};
+  if (!std::regex_match(spec, m, re)) return {spec, 0};
+  // Saturated, never thrown: an absurd N gets readMrclam's "must be 1..5".
+  const long long n = std::strtoll(m[2].str().c_str(), nullptr, 10);
+  return {m[1].str(), static_cast<int>(std::min<long long>(n, std::numeric_limits<int>::max()))};
 }
-}  // namespace
 
 std::string detectDatasetFormat(const std::string& spec) {
   namespace fs = std::filesystem;
