@@ -44,7 +44,7 @@ int runSlamCommand(const Args& a) {
   std::filesystem::create_directories(out);
   std::ofstream csv = openOut(out / "frames.csv");
   csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
-         "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms\n";
+         "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,best_island\n";
   const std::size_t n = d.size();
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
@@ -61,7 +61,7 @@ int runSlamCommand(const Args& a) {
         << ',' << r.n_eff_ratio << ',' << (r.resampled ? 1 : 0) << ',' << r.observations << ','
         << r.pairs.size() << ',' << r.landmark_count << ',' << r.candidate_count << ','
         << r.timing.predict_ms << ',' << r.timing.update_ms << ',' << r.timing.resample_ms << ','
-        << r.timing.total_ms << '\n';
+        << r.timing.total_ms << ',' << r.log_evidence << ',' << r.best_island << '\n';
     const std::size_t pct = (r.frame + 1) * 100 / n;
     if (pct != lastPct && pct % 5 == 0) {
       std::cerr << "\rslam: " << pct << "% (" << r.frame + 1 << "/" << n << " frames, "
@@ -84,7 +84,13 @@ int runSlamCommand(const Args& a) {
   }
   p.save((out / "params.json").string());
   if (!csv) throw Error(out.string() + ": write failed");
-  std::fprintf(stdout, "frames %zu  landmarks %zu", sum.frames, sum.map.size());
+  std::fprintf(stdout, "frames %zu  landmarks %zu  log evidence %.3f", sum.frames, sum.map.size(),
+               runner.filter().state().log_evidence);
+  if (runner.filter().options().slam_islands > 1) {
+    const auto ev = runner.filter().islandLogEvidence();
+    const auto best = static_cast<std::size_t>(std::max_element(ev.begin(), ev.end()) - ev.begin());
+    std::fprintf(stdout, " (island %zu of %zu: %.3f)", best, ev.size(), ev[best]);
+  }
   if (!d.groundTruthTrack().empty()) {
     const EvaluationOptions eo = EvaluationOptions::fromParams(p);
     const EvaluationResult eb = evaluateTrajectory(d.groundTruthTrack(), sum.best_path, eo);
@@ -161,7 +167,7 @@ Command makeCommand() {
       "  best.tum     the final best particle's path (TUM, yaw = beta + pi/2)\n"
       "  mean.tum     the weighted-mean pose per frame (TUM)\n"
       "  map.txt      the best particle's landmarks with covariances\n"
-      "  frames.csv   N_eff, landmark and candidate counts, timing per frame\n"
+      "  frames.csv   N_eff, landmark and candidate counts, timing, log evidence per frame\n"
       "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
       "               objective per frame (docs/odometry.md)\n"
       "  params.json  the parameters used\n"

@@ -2,6 +2,7 @@
 // exact data, the filter on the synthetic bearing log, determinism, snapshot/restore through a
 // Session, memory at 100 particles x 10^4 landmarks, parameter rules and the CLI.
 // The MRCLAM numbers are in test_slam_mrclam.cpp.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -38,6 +39,17 @@ SlamOptions twoParticles(double bearingSigma, double outlierWeight) {
   return o;
 }
 
+// Starts f's two particles at the origin with landmark 7 at (-0.5, 3) of covariance var * I
+// in both maps and turns particle 1 by 0.1 rad; returns the landmark.
+SlamLandmark twoViewsOfSeven(SlamFilter& f, double var) {
+  f.init(Pose2(0, 0, 0), 0.0);
+  SlamLandmark l = lm(7, -0.5, 3.0);
+  l.cov = var * Eigen::Matrix3d::Identity();
+  for (std::size_t i = 0; i < 2; ++i) f.state().maps[i].set(l);
+  f.state().poses[1].beta += 0.1;
+  return l;
+}
+
 ParamSet demoParams(int particles = 100) {
   ParamSet p;
   p.setOrThrow("slam_particles", static_cast<double>(particles));
@@ -50,6 +62,31 @@ ParamSet demoParams(int particles = 100) {
   p.setOrThrow("slam_time_sigma_xy", 0.005);
   p.setOrThrow("slam_time_sigma_beta", 0.005);
   return p;
+}
+
+// The 60 s synthetic log, run with 40 particles and per-particle candidates (plus `islands`).
+std::unique_ptr<MemoryDataset> shortLog() {
+  SyntheticLogOptions so;
+  so.duration_s = 60;
+  return makeSyntheticBearingLog(so);
+}
+ParamSet perParticleParams(int islands) {
+  ParamSet p = demoParams(40);
+  p.setOrThrow("slam_candidates", std::string("particle"));
+  p.setOrThrow("slam_islands", static_cast<double>(islands));
+  return p;
+}
+// Two runs of d with the same parameters gave the same bits; the first mapped every landmark
+// and halved dead reckoning's ATE.
+void expectRepeatsAndMaps(const Dataset& d, const SlamRunSummary& sa, const SlamRunSummary& sb) {
+  ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
+  for (std::size_t k = 0; k < sa.best_path.size(); ++k)
+    ASSERT_EQ(sa.best_path[k].pose, sb.best_path[k].pose) << k;
+  EXPECT_EQ(sa.map.size(), d.landmarks()->size());
+  const auto eb = evaluateTrajectory(d.groundTruthTrack(), sa.best_path);
+  std::vector<TimedPose> odo = d.odometryTrack();
+  const auto eo = evaluateTrajectory(d.groundTruthTrack(), odo);
+  EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse);
 }
 
 // A session seeks to `frame`, on to `beyond` and back; a fresh one seeks to `beyond` and then
@@ -157,6 +194,11 @@ TEST(SlamParams, RegisteredAndChecked) {
   SlamOptions o;
   o.slam_init_min_hyps = 200;  // > slam_hyp_count
   EXPECT_THROW(SlamFilter(o, MotionOptions{}, 1), Error);
+  SlamOptions q;
+  q.slam_particles = 3;
+  q.slam_islands = 4;
+  EXPECT_FALSE(q.IsValid(&why));
+  EXPECT_NE(why.find("slam_islands"), std::string::npos) << why;
 }
 
 // Exact motion and bearings: a robot driving past a landmark sideways. The candidate's
@@ -388,12 +430,8 @@ TEST(SlamFilter, WeightBearingSigmaWeighsWithoutChangingTheEkf) {
     o.slam_weight_bearing_sigma = ws;
     SlamFilter f(o, MotionOptions{}, 5);
     const BearingSensor s;
-    f.init(Pose2(0, 0, 0), 0.0);
-    SlamLandmark l = lm(7, -0.5, 3.0);
-    l.cov = 1e-10 * Eigen::Matrix3d::Identity();
-    for (std::size_t i = 0; i < 2; ++i) f.state().maps[i].set(l);
+    const SlamLandmark l = twoViewsOfSeven(f, 1e-10);
     const double z = s.bearing(f.state().poses[0], l.mean.head<2>());
-    f.state().poses[1].beta += 0.1;
     std::vector<int> conv;
     auto pairs = f.observe({{z, 7}}, s, &conv);
     ASSERT_EQ(pairs.size(), 1u);
@@ -413,24 +451,96 @@ TEST(SlamFilter, WeightBearingSigmaWeighsWithoutChangingTheEkf) {
   EXPECT_NE(means[1], lm(7, -0.5, 3.0).mean);  // particle 1's innovation moved it
 }
 
+// The evidence is the marginal likelihood of the observations: with two particles, the log of
+// the mean of their robust likelihoods; with two islands of one particle, each island's is its
+// particle's. It survives resampling (a second observation adds the log of the mean again).
+TEST(SlamFilter, LogEvidenceIsTheMarginalLikelihood) {
+  for (int islands : {1, 2}) {
+    SlamOptions o = twoParticles(0.05, 0.01);
+    o.slam_islands = islands;
+    o.slam_resample_threshold = 1.0;
+    SlamFilter f(o, MotionOptions{}, 5);
+    const BearingSensor s;
+    const SlamLandmark l = twoViewsOfSeven(f, 1e-12);
+    const auto likelihood = [&](std::size_t i, double z) {
+      const double e = wrapPi(z - s.bearing(f.state().poses[i], l.mean.head<2>()));
+      return 0.99 * std::exp(-0.5 * e * e / 0.0025) / std::sqrt(2.0 * kPi * 0.0025) +
+             0.01 / (2.0 * s.fov_half_rad);
+    };
+    const double z = s.bearing(f.state().poses[0], l.mean.head<2>());
+    const double p0 = likelihood(0, z), p1 = likelihood(1, z);
+    std::vector<int> conv;
+    ASSERT_EQ(f.observe({{z, 7}}, s, &conv).size(), 1u);
+    const double expected = std::log(0.5 * p0 + 0.5 * p1);
+    EXPECT_NEAR(f.state().log_evidence, expected, 1e-9) << islands;
+    const auto ev = f.islandLogEvidence();
+    ASSERT_EQ(ev.size(), static_cast<std::size_t>(islands));
+    if (islands == 2) {
+      EXPECT_NEAR(ev[0], std::log(p0), 1e-9);
+      EXPECT_NEAR(ev[1], std::log(p1), 1e-9);
+      EXPECT_EQ(f.bestParticle(), 0u);
+      EXPECT_FALSE(f.maybeResample());  // an island of one particle never needs to
+    } else {
+      EXPECT_EQ(ev[0], f.state().log_evidence);
+      ASSERT_TRUE(f.maybeResample());  // N_eff / N = 0.63 < 1
+      EXPECT_EQ(f.state().logw, std::vector<double>(2, 0.0));
+    }
+    const double z2 = z + 0.03;
+    const double q0 = likelihood(0, z2), q1 = likelihood(1, z2);
+    const auto w = f.normalizedWeights();
+    ASSERT_EQ(f.observe({{z2, 7}}, s, &conv).size(), 1u);
+    EXPECT_NEAR(f.state().log_evidence, expected + std::log(w[0] * q0 + w[1] * q1), 1e-6)
+        << islands;
+  }
+}
+
+// Islands resample among their own particles and keep their total weight.
+TEST(SlamFilter, IslandsResampleWithinThemselvesAndKeepTheirWeight) {
+  SlamOptions o;
+  o.slam_particles = 6;
+  o.slam_islands = 2;
+  o.slam_resample_threshold = 1.0;
+  SlamFilter f(o, MotionOptions{}, 3);
+  f.init(Pose2(0, 0, 0), 0.0);
+  for (std::size_t i = 0; i < 6; ++i) {
+    f.state().maps[i].set(lm(1, static_cast<double>(i), 0));
+    f.state().poses[i].x = static_cast<double>(i);
+  }
+  EXPECT_EQ(f.islandOf(2), 0u);
+  EXPECT_EQ(f.islandOf(3), 1u);
+  f.state().logw = {-60.0, 0.0, -50.0, -3.0, -2.0, -70.0};
+  f.recordPaths(0.0);
+  const auto before = f.islandLogEvidence();
+  ASSERT_TRUE(f.maybeResample());
+  const auto& st = f.state();
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(st.poses[i].x, 1.0) << i;  // island 0: all from particle 1
+    EXPECT_EQ(st.maps[i].find(1)->mean.x(), 1.0);
+    EXPECT_EQ(st.logw[i], st.logw[0]);
+  }
+  for (std::size_t i = 3; i < 6; ++i) {
+    EXPECT_TRUE(st.poses[i].x == 3.0 || st.poses[i].x == 4.0) << i;  // never from island 0
+    EXPECT_EQ(st.logw[i], st.logw[3]);
+  }
+  EXPECT_EQ(*std::max_element(st.logw.begin(), st.logw.end()), 0.0);
+  // Each island's weight, log(3 exp(logw)), is what it was: log(e^-60 + 1 + e^-50) against
+  // log(e^-3 + e^-2 + e^-70).
+  EXPECT_NEAR(st.logw[0] - st.logw[3], std::log(1.0 + std::exp(-50.0)) -
+                                           std::log(std::exp(-3.0) + std::exp(-2.0)),
+              1e-12);
+  const auto after = f.islandLogEvidence();
+  EXPECT_NEAR(after[0], before[0], 1e-9);
+  EXPECT_NEAR(after[1], before[1], 1e-9);
+  EXPECT_EQ(f.islandOf(f.bestParticle()), 0u);
+}
+
 // Per-particle candidates on the synthetic log: they convert in each particle's map, resampling
 // shares them, and the run is bit-for-bit repeatable and steps back exactly through snapshots.
 TEST(SlamRunner, PerParticleCandidatesMapRepeatAndStepBack) {
-  SyntheticLogOptions so;
-  so.duration_s = 60;
-  auto d = makeSyntheticBearingLog(so);
-  ParamSet p = demoParams(40);
-  p.setOrThrow("slam_candidates", std::string("particle"));
+  const auto d = shortLog();
+  const ParamSet p = perParticleParams(1);
   SlamRunner a(*d, p), b(*d, p);
-  const auto sa = runSlam(a), sb = runSlam(b);
-  EXPECT_EQ(sa.map.size(), d->landmarks()->size());
-  ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
-  for (std::size_t k = 0; k < sa.best_path.size(); ++k)
-    ASSERT_EQ(sa.best_path[k].pose, sb.best_path[k].pose) << k;
-  const auto eb = evaluateTrajectory(d->groundTruthTrack(), sa.best_path);
-  std::vector<TimedPose> odo = d->odometryTrack();
-  const auto eo = evaluateTrajectory(d->groundTruthTrack(), odo);
-  EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse);
+  expectRepeatsAndMaps(*d, runSlam(a), runSlam(b));
   const StepBack steps = stepBack(*d, p, 50, 120);
   const auto* f50 = dynamic_cast<const SlamFrameResult*>(steps.first.get());
   ASSERT_NE(f50, nullptr);
@@ -579,6 +689,31 @@ TEST(SlamRunner, SameSeedSameBitsOtherSeedDiffers) {
   SlamRunner c(*d, p);
   const auto sc = runSlam(c);
   EXPECT_NE(sc.mean_track.back().pose, sa.mean_track.back().pose);
+}
+
+// Islands on the synthetic log: the run maps and beats dead reckoning, repeats bit for bit, and
+// the frame result names the best particle's island.
+TEST(SlamRunner, IslandsMapRepeatAndNameTheBestIsland) {
+  const auto d = shortLog();
+  const ParamSet p = perParticleParams(4);
+  SlamRunner a(*d, p), b(*d, p);
+  std::vector<std::size_t> islands;
+  std::vector<double> evidence;
+  const auto sa = runSlam(a, [&](const SlamFrameResult& r) {
+    islands.push_back(r.best_island);
+    evidence.push_back(r.log_evidence);
+    EXPECT_EQ(r.best_island, a.filter().islandOf(r.best));
+  });
+  expectRepeatsAndMaps(*d, sa, runSlam(b));
+  EXPECT_LT(*std::max_element(islands.begin(), islands.end()), 4u);
+  EXPECT_TRUE(std::isfinite(evidence.back()));
+  EXPECT_NE(evidence.back(), 0.0);
+  const auto ev = a.filter().islandLogEvidence();
+  ASSERT_EQ(ev.size(), 4u);
+  // The whole filter's evidence is the mixture of the islands', each with prior mass 1/4.
+  double m = *std::max_element(ev.begin(), ev.end()), sum = 0.0;
+  for (double e : ev) sum += 0.25 * std::exp(e - m);
+  EXPECT_NEAR(a.filter().state().log_evidence, m + std::log(sum), 1e-6);
 }
 
 TEST(SlamRunner, SessionStepsBackExactly) {

@@ -1,6 +1,6 @@
 // FastSLAM on MRCLAM Dataset 6, bearing-only, known ids, no map given (eval/slam_mrclam.json:
-// FastSLAM 2.0, 1000 particles, per-particle candidates, bounded conversion): the numbers
-// docs/slam.md reports, asserted where they were measured (with a margin), against dead
+// FastSLAM 2.0, 2000 particles in 4 islands, per-particle candidates, bounded conversion): the
+// numbers docs/slam.md reports, asserted against the goals and, per robot, against dead
 // reckoning; and bit-for-bit determinism on real data.
 #include <algorithm>
 #include <cmath>
@@ -35,6 +35,7 @@ TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
   MONOSCOPE_REQUIRE_SHARED_DATA(kData);
   const ParamSet p = tuned();
   double sum = 0, worst = 0;
+  std::size_t mapped = 0;
   std::vector<double> lmErr;
   for (int r = 1; r <= 5; ++r) {
     auto d = robot(r, p);
@@ -48,8 +49,10 @@ TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
     std::printf("robot %d: ATE aligned %.3f m (dead reckoning %.3f m), landmarks %zu, median "
                 "landmark error %.3f m\n",
                 r, eb.ate_aligned_m.rmse, eo.ate_aligned_m.rmse, e.size(), es[es.size() / 2]);
-    // A landmark seen only without parallax may stay a candidate (slam_init_bounded).
-    EXPECT_GE(s.map.size(), 14u) << "robot " << r;
+    // A landmark whose histogram stays open to the far end stays a candidate
+    // (slam_init_bounded): robot 1 maps 13 of its 15 here.
+    EXPECT_GE(s.map.size(), 13u) << "robot " << r;
+    mapped += s.map.size();
     EXPECT_LT(eb.ate_aligned_m.rmse, 0.6) << "robot " << r;
     EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse) << "robot " << r;
     sum += eb.ate_aligned_m.rmse;
@@ -60,13 +63,14 @@ TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
   const double med = lmErr[lmErr.size() / 2];
   std::printf("mean ATE %.3f m, worst %.3f m, median landmark error (%zu landmarks) %.3f m\n",
               sum / 5, worst, lmErr.size(), med);
-  // Measured (seed 42) 0.257 / 0.357 / 0.328 m (docs/slam.md; shared candidates, the session-3
-  // preset eval/slam_mrclam_shared.json: 0.438 / 0.758 / 0.451). The goals are 0.30 /
-  // 0.45 / 0.30: the first two hold here (not at every seed: docs/slam.md), the landmark median
-  // does not. The first two bounds are the goals; the third guards what is reached.
+  // Measured (seed 42) 0.240 / 0.304 / 0.299 m with 72 of the 75 landmarks mapped (docs/slam.md;
+  // one filter of 1000 particles: 0.257 / 0.357 / 0.328; the session-3 preset
+  // eval/slam_mrclam_shared.json: 0.438 / 0.758 / 0.451). The bounds are the goals; over
+  // 15 seeds all three hold at 7 (docs/slam.md, "Islands").
+  EXPECT_GE(mapped, 70u);
   EXPECT_LT(sum / 5, 0.30);
   EXPECT_LT(worst, 0.45);
-  EXPECT_LT(med, 0.38);
+  EXPECT_LT(med, 0.30);
 }
 
 TEST(SlamMrclam, SameSeedSameBits) {

@@ -43,6 +43,21 @@
 // FastSLAM 2.0 weight and in the per-particle candidates' predictive likelihood), as
 // slam_weight_pixel_sigma does on camera logs; the EKFs, the proposal and the gates keep it.
 // Resampling: low-variance (systematic) when N_eff / N < slam_resample_threshold.
+// ISLANDS (slam_islands = K > 1; an island particle filter without interaction, Verge et al.,
+// Statistics and Computing 2015): particles [k N / K, (k + 1) N / K) form island k, which tests
+// N_eff and resamples among its own particles only; after resampling its particles share the
+// island's total weight equally, so an island's weight is the filter's estimate of the data's
+// marginal likelihood under it. The weights stay comparable across islands: the best particle
+// (the output path and map), the weighted mean and N_eff are over all particles, and so come
+// from the island the data favour. Why: resampling leaves one ancestor for the old part of the
+// path, so a single filter commits to one early path whatever N; K islands keep K ancestries.
+// The per-frame cost is that of N particles. Every island starts from the same pose. What is
+// computed from the weighted mean (shared candidates, the camera logs' one association per
+// frame) is then the leading island's, so islands are independent filters only with
+// slam_candidates = particle (MRCLAM); on camera logs they ran but did not help (docs/slam.md).
+// log_evidence (SlamState): the log of the estimated marginal likelihood of the data, summed
+// over the weight updates: log(sum_i wbar_i p(z | particle i)), wbar the normalised weights
+// before the update (with islands: of the mixture of the islands, each with prior mass 1 / K).
 //
 // LANDMARK INITIALIZATION (Davison, ICCV 2003). The first sighting of an id creates a
 // IDS DROPPED (slam_association = hungarian; the log's ids are kept only for evaluation, in
@@ -172,6 +187,11 @@
 
 #define MONOSCOPE_SLAM_PARAMS(REAL, INT, BOOL, CHOICE)                                         \
   INT(slam_particles, 100, 1, 100000, "", "SLAM: number of particles")                         \
+  INT(slam_islands, 1, 1, 1000, "",                                                            \
+      "SLAM: the particles form this many islands that resample only among themselves (each "   \
+      "an independent filter of slam_particles / slam_islands); an island's particles keep "    \
+      "its marginal likelihood in their weights, so the best particle and the mean come from "  \
+      "the islands the data favour")                                                          \
   REAL(slam_bearing_sigma, 0.02, 1e-5, 3.0, "rad",                                             \
        "SLAM: standard deviation of a bearing error (bearing-only logs)")                      \
   REAL(slam_weight_bearing_sigma, 0.0, 0.0, 3.0, "rad",                                        \
@@ -372,6 +392,10 @@ struct SlamState {
   std::vector<std::shared_ptr<const SlamAppearance>> appearance;
   std::vector<int> attempts, hits;
   Rng rng{42};
+  // The log of the data's marginal likelihood as the filter estimates it (WEIGHTS above), and
+  // log(sum_i exp(logw_i)) of the weights as they stood when it was last brought up to date.
+  double log_evidence = 0.0;
+  double log_weight_sum = 0.0;
   std::uint64_t steps = 0;
   // Runner bookkeeping.
   double t = 0.0;
@@ -427,7 +451,9 @@ struct SlamFrameResult : FrameResult {
   std::vector<Pose2> particles;   // after the update, before resampling
   std::vector<double> weights;    // normalised
   double n_eff = 0.0, n_eff_ratio = 0.0;
-  bool resampled = false;
+  bool resampled = false;         // any island resampled
+  double log_evidence = 0.0;      // SlamState::log_evidence after this frame
+  std::size_t best_island = 0;    // the island of the best particle (slam_islands)
   std::size_t best = 0;           // index of the best particle (before resampling)
   Pose2 best_pose;
   SlamPath best_path;             // the best particle's whole path (shared nodes)
@@ -477,6 +503,10 @@ class SlamFilter {
   std::vector<double> normalizedWeights() const;
   SlamEstimate estimate() const;
   std::size_t bestParticle() const;
+  // Islands (slam_islands): the island of particle i, and each island's log marginal
+  // likelihood (log_evidence when there is one island).
+  std::size_t islandOf(std::size_t i) const;
+  std::vector<double> islandLogEvidence() const;
   // The candidates of particle i (slam_candidates = particle) or the shared ones.
   std::vector<SlamCandidate> candidatesOf(std::size_t i) const;
   // Resamples when N_eff / N is below the threshold; returns whether it did.
@@ -489,6 +519,8 @@ class SlamFilter {
 
  private:
   void normalize();
+  // The first particle of island k (k = slam_islands: the particle count).
+  std::size_t islandBegin(std::size_t k) const;
   // FastSLAM 2.0: re-draws every pose given the observations z[j] (j in known) of mapped
   // landmarks and adds their log-likelihoods to the weights.
   // Ids dropped (slam_association = hungarian): see the top of this file.

@@ -69,6 +69,10 @@ bool SlamOptions::IsValid(std::string* why_) const {
     if (why_) *why_ = "parameter 'slam_candidates' = particle needs slam_association = ids";
     return false;
   }
+  if (slam_islands > slam_particles) {
+    if (why_) *why_ = "parameter 'slam_islands' must not exceed slam_particles";
+    return false;
+  }
   if (slam_init_min_hyps > slam_hyp_count) {
     if (why_) *why_ = "parameter 'slam_init_min_hyps' must not exceed slam_hyp_count";
     return false;
@@ -194,6 +198,8 @@ void SlamFilter::init(const Pose2& start, double t) {
   const auto n = static_cast<std::size_t>(o_.slam_particles);
   s_.poses.assign(n, start);
   s_.logw.assign(n, 0.0);
+  s_.log_evidence = 0.0;
+  s_.log_weight_sum = std::log(static_cast<double>(n));
   s_.maps.assign(n, SlamMap());
   s_.paths.assign(n, nullptr);
   s_.candidates.clear();
@@ -225,10 +231,16 @@ void SlamFilter::normalize() {
   if (s_.logw.empty()) return;
   const double m = *std::max_element(s_.logw.begin(), s_.logw.end());
   if (!std::isfinite(m)) {
+    s_.log_evidence = -std::numeric_limits<double>::infinity();
     std::fill(s_.logw.begin(), s_.logw.end(), 0.0);
+    s_.log_weight_sum = std::log(static_cast<double>(s_.logw.size()));
     return;
   }
-  for (auto& w : s_.logw) w -= m;
+  double sum = 0.0;
+  for (auto& w : s_.logw) sum += std::exp(w -= m);
+  const double lse = std::log(sum);
+  s_.log_evidence += m + lse - s_.log_weight_sum;
+  s_.log_weight_sum = lse;
 }
 
 std::vector<double> SlamFilter::normalizedWeights() const {
@@ -744,36 +756,115 @@ void SlamFilter::convertInto(std::size_t i, const SlamCandidate& c, const Bearin
   s_.maps[i].set(L);
 }
 
+std::size_t SlamFilter::islandBegin(std::size_t k) const {
+  const std::size_t n = s_.poses.size();
+  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
+  return K == 0 ? 0 : k * n / K;
+}
+
+std::size_t SlamFilter::islandOf(std::size_t i) const {
+  const std::size_t n = s_.poses.size();
+  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
+  if (K <= 1 || n == 0) return 0;
+  // The largest k with k n / K <= i.
+  std::size_t k = std::min(K - 1, (i * K) / n);
+  while (k + 1 < K && islandBegin(k + 1) <= i) ++k;
+  while (k > 0 && islandBegin(k) > i) --k;
+  return k;
+}
+
+std::vector<double> SlamFilter::islandLogEvidence() const {
+  const std::size_t n = s_.poses.size();
+  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
+  if (K <= 1) return {s_.log_evidence};
+  // The whole mass, sum_i exp(logw_i), stands for exp(log_evidence) when it equals
+  // exp(log_weight_sum) (a weight change not yet booked shows in both), and island k's mass for
+  // (n_k / n) exp(E_k): E_k = log_evidence + lse_k - log_weight_sum - log(n_k / n).
+  std::vector<double> lk(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::size_t b = islandBegin(k), e = islandBegin(k + 1);
+    const double m = *std::max_element(s_.logw.begin() + static_cast<std::ptrdiff_t>(b),
+                                       s_.logw.begin() + static_cast<std::ptrdiff_t>(e));
+    if (!std::isfinite(m)) {
+      lk[k] = -std::numeric_limits<double>::infinity();
+      continue;
+    }
+    double sum = 0.0;
+    for (std::size_t i = b; i < e; ++i) sum += std::exp(s_.logw[i] - m);
+    const double share = static_cast<double>(e - b) / static_cast<double>(n);
+    lk[k] = s_.log_evidence + m + std::log(sum) - s_.log_weight_sum - std::log(share);
+  }
+  return lk;
+}
+
 bool SlamFilter::maybeResample() {
   const std::size_t n = s_.poses.size();
   if (n == 0) return false;
-  if (nEff() / static_cast<double>(n) >= o_.slam_resample_threshold) return false;
-  const auto w = normalizedWeights();
-  std::vector<Pose2> poses(n);
-  std::vector<SlamMap> maps(n);
-  std::vector<SlamPath> paths(n);
-  const bool pc = s_.particle_candidates.size() == n;
-  std::vector<std::vector<std::shared_ptr<const SlamCandidate>>> cands(pc ? n : 0);
-  const bool anchors = s_.anchor.size() == n;
-  std::vector<Pose2> anchor(anchors ? n : 0);
-  const double step = 1.0 / static_cast<double>(n);
-  double u = s_.rng.uniform() * step, c = w[0];
-  std::size_t i = 0;
-  for (std::size_t m = 0; m < n; ++m) {
-    while (u > c && i + 1 < n) c += w[++i];
-    poses[m] = s_.poses[i];
-    maps[m] = deepCopy_ ? s_.maps[i].deepCopy() : s_.maps[i];
-    paths[m] = s_.paths[i];
-    if (pc) cands[m] = s_.particle_candidates[i];
-    if (anchors) anchor[m] = s_.anchor[i];
-    u += step;
+  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
+  if (K <= 1) {
+    if (nEff() / static_cast<double>(n) >= o_.slam_resample_threshold) return false;
   }
-  if (anchors) s_.anchor = std::move(anchor);
-  s_.poses = std::move(poses);
-  s_.maps = std::move(maps);
-  s_.paths = std::move(paths);
-  if (pc) s_.particle_candidates = std::move(cands);
-  std::fill(s_.logw.begin(), s_.logw.end(), 0.0);
+  normalize();  // books every weight change since the last normalisation into the evidence
+  const bool pc = s_.particle_candidates.size() == n;
+  const bool anchors = s_.anchor.size() == n;
+  bool any = false;
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::size_t b = islandBegin(k), e = islandBegin(k + 1), nk = e - b;
+    // The island's own normalised weights (one island: exactly normalizedWeights()).
+    std::vector<double> w;
+    double lmax = 0.0, lsum = 0.0;
+    if (K <= 1) {
+      w = normalizedWeights();
+    } else {
+      lmax = *std::max_element(s_.logw.begin() + static_cast<std::ptrdiff_t>(b),
+                               s_.logw.begin() + static_cast<std::ptrdiff_t>(e));
+      if (!std::isfinite(lmax)) continue;  // an island without mass stays as it is
+      w.resize(nk);
+      double sum = 0.0, s2 = 0.0;
+      for (std::size_t i = 0; i < nk; ++i) sum += (w[i] = std::exp(s_.logw[b + i] - lmax));
+      for (auto& x : w) {
+        x /= sum;
+        s2 += x * x;
+      }
+      if (1.0 / s2 / static_cast<double>(nk) >= o_.slam_resample_threshold) continue;
+      lsum = lmax + std::log(sum);
+    }
+    std::vector<Pose2> poses(nk);
+    std::vector<SlamMap> maps(nk);
+    std::vector<SlamPath> paths(nk);
+    std::vector<std::vector<std::shared_ptr<const SlamCandidate>>> cands(pc ? nk : 0);
+    std::vector<Pose2> anchor(anchors ? nk : 0);
+    const double step = 1.0 / static_cast<double>(nk);
+    double u = s_.rng.uniform() * step, c = w[0];
+    std::size_t i = 0;
+    for (std::size_t m = 0; m < nk; ++m) {
+      while (u > c && i + 1 < nk) c += w[++i];
+      poses[m] = s_.poses[b + i];
+      maps[m] = deepCopy_ ? s_.maps[b + i].deepCopy() : s_.maps[b + i];
+      paths[m] = s_.paths[b + i];
+      if (pc) cands[m] = s_.particle_candidates[b + i];
+      if (anchors) anchor[m] = s_.anchor[b + i];
+      u += step;
+    }
+    for (std::size_t m = 0; m < nk; ++m) {
+      s_.poses[b + m] = poses[m];
+      s_.maps[b + m] = std::move(maps[m]);
+      s_.paths[b + m] = std::move(paths[m]);
+      if (pc) s_.particle_candidates[b + m] = std::move(cands[m]);
+      if (anchors) s_.anchor[b + m] = anchor[m];
+    }
+    // The island keeps its total weight, shared equally (one island: all 0).
+    const double lw = K <= 1 ? 0.0 : lsum - std::log(static_cast<double>(nk));
+    std::fill(s_.logw.begin() + static_cast<std::ptrdiff_t>(b),
+              s_.logw.begin() + static_cast<std::ptrdiff_t>(e), lw);
+    any = true;
+  }
+  if (!any) return false;
+  if (K <= 1) {
+    s_.log_weight_sum = std::log(static_cast<double>(n));
+  } else {
+    normalize();  // the masses are unchanged: this only re-bases the weights (max 0)
+  }
   return true;
 }
 
@@ -999,6 +1090,8 @@ SlamFrameResult SlamRunner::stepNext() {
 
   t0 = Clock::now();
   res.resampled = filter_.maybeResample();
+  res.log_evidence = s.log_evidence;
+  res.best_island = filter_.islandOf(res.best);
   res.timing.resample_ms = msSince(t0);
   ++s.steps;
   s.next_frame = k + 1;
@@ -1009,7 +1102,8 @@ SlamFrameResult SlamRunner::stepNext() {
   if (cameraMode()) res.timings_ms.push_back({"extract", res.timing.extract_ms});
   res.metrics = {{"neff_ratio", res.n_eff_ratio},
                  {"landmarks", static_cast<double>(res.landmark_count)},
-                 {"candidates", static_cast<double>(res.candidate_count)}};
+                 {"candidates", static_cast<double>(res.candidate_count)},
+                 {"log_evidence", res.log_evidence}};
   appendOdometryMetrics(res.odometry_correction, &res.metrics);
   return res;
 }
