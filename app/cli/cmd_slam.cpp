@@ -44,7 +44,8 @@ int runSlamCommand(const Args& a) {
   std::filesystem::create_directories(out);
   std::ofstream csv = openOut(out / "frames.csv");
   csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
-         "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,best_island\n";
+         "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,"
+         "best_island\n";
   const std::size_t n = d.size();
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;

@@ -49,12 +49,14 @@
 // island's total weight equally, so an island's weight is the filter's estimate of the data's
 // marginal likelihood under it. The weights stay comparable across islands: the best particle
 // (the output path and map), the weighted mean and N_eff are over all particles, and so come
-// from the island the data favour. Why: resampling leaves one ancestor for the old part of the
-// path, so a single filter commits to one early path whatever N; K islands keep K ancestries.
-// The per-frame cost is that of N particles. Every island starts from the same pose. What is
-// computed from the weighted mean (shared candidates, the camera logs' one association per
-// frame) is then the leading island's, so islands are independent filters only with
-// slam_candidates = particle (MRCLAM); on camera logs they ran but did not help (docs/slam.md).
+// from the island the data favour (the frame's N_eff is then mostly the leading island's, at
+// most about N / K once the islands' evidence differs). Why: resampling leaves one ancestor
+// for the old part of the path, so a single filter commits to one early path whatever N; K
+// islands keep K ancestries. The per-frame cost is that of N particles. Every island starts
+// from the same pose. What is computed from the weighted mean (shared candidates, the camera
+// logs' one association per frame) is then the leading island's, so islands are independent
+// filters only with slam_candidates = particle (MRCLAM); on camera logs they ran but did not
+// help (docs/slam.md).
 // log_evidence (SlamState): the log of the estimated marginal likelihood of the data, summed
 // over the weight updates: log(sum_i wbar_i p(z | particle i)), wbar the normalised weights
 // before the update (with islands: of the mixture of the islands, each with prior mass 1 / K).
