@@ -66,7 +66,7 @@ TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
   // Measured (seed 42) 0.240 / 0.304 / 0.299 m with 72 of the 75 landmarks mapped (docs/slam.md;
   // one filter of 1000 particles: 0.257 / 0.357 / 0.328; the session-3 preset
   // eval/slam_mrclam_shared.json: 0.438 / 0.758 / 0.451). The bounds are the goals; over
-  // 15 seeds all three hold at 7 (docs/slam.md, "Islands").
+  // 20 seeds all three hold at 7 (docs/slam.md, "Islands").
   EXPECT_GE(mapped, 70u);
   EXPECT_LT(sum / 5, 0.30);
   EXPECT_LT(worst, 0.45);
