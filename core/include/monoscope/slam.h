@@ -521,7 +521,9 @@ class SlamFilter {
 
  private:
   void normalize();
-  // The first particle of island k (k = slam_islands: the particle count).
+  // The islands in use (slam_islands, at most the particle count) and the first particle of
+  // island k (k = that count: the particle count).
+  std::size_t islandCount() const;
   std::size_t islandBegin(std::size_t k) const;
   // FastSLAM 2.0: re-draws every pose given the observations z[j] (j in known) of mapped
   // landmarks and adds their log-likelihoods to the weights.

@@ -756,26 +756,24 @@ void SlamFilter::convertInto(std::size_t i, const SlamCandidate& c, const Bearin
   s_.maps[i].set(L);
 }
 
+std::size_t SlamFilter::islandCount() const {
+  return std::min(s_.poses.size(), static_cast<std::size_t>(o_.slam_islands));
+}
+
 std::size_t SlamFilter::islandBegin(std::size_t k) const {
-  const std::size_t n = s_.poses.size();
-  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
-  return K == 0 ? 0 : k * n / K;
+  const std::size_t K = islandCount();
+  return K == 0 ? 0 : k * s_.poses.size() / K;
 }
 
 std::size_t SlamFilter::islandOf(std::size_t i) const {
-  const std::size_t n = s_.poses.size();
-  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
-  if (K <= 1 || n == 0) return 0;
-  // The largest k with k n / K <= i.
-  std::size_t k = std::min(K - 1, (i * K) / n);
-  while (k + 1 < K && islandBegin(k + 1) <= i) ++k;
-  while (k > 0 && islandBegin(k) > i) --k;
-  return k;
+  const std::size_t n = s_.poses.size(), K = islandCount();
+  if (K <= 1) return 0;
+  // The largest k with floor(k n / K) <= i, i.e. k n < (i + 1) K.
+  return std::min(K - 1, ((i + 1) * K - 1) / n);
 }
 
 std::vector<double> SlamFilter::islandLogEvidence() const {
-  const std::size_t n = s_.poses.size();
-  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
+  const std::size_t n = s_.poses.size(), K = islandCount();
   if (K <= 1) return {s_.log_evidence};
   // The whole mass, sum_i exp(logw_i), stands for exp(log_evidence) when it equals
   // exp(log_weight_sum) (a weight change not yet booked shows in both), and island k's mass for
@@ -800,7 +798,7 @@ std::vector<double> SlamFilter::islandLogEvidence() const {
 bool SlamFilter::maybeResample() {
   const std::size_t n = s_.poses.size();
   if (n == 0) return false;
-  const std::size_t K = std::min(n, static_cast<std::size_t>(o_.slam_islands));
+  const std::size_t K = islandCount();
   if (K <= 1) {
     if (nEff() / static_cast<double>(n) >= o_.slam_resample_threshold) return false;
   }
