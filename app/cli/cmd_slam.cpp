@@ -5,11 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "cli.h"
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
 #include "monoscope/evaluation.h"
+#include "monoscope/slam_refine.h"
 #include "monoscope/localization.h"
 #include "monoscope/odometry_correction.h"
 #include "monoscope/simulator.h"
@@ -50,8 +52,11 @@ int runSlamCommand(const Args& a) {
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
   SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
+  const bool refine = runner.cameraMode() && p.flag("slam_refine");
+  std::vector<SlamObservation> pixels;  // slam_refine: the pixel factors
   const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
     if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
+    if (refine) appendSlamObservations(r, &pixels);
     if (r.odometry_correction.enabled) {
       odo.t.push_back(r.time_s);
       odo.results.push_back(r.odometry_correction);
@@ -74,14 +79,26 @@ int runSlamCommand(const Args& a) {
   writeTumTrajectory((out / "best.tum").string(), sum.best_path);
   writeTumTrajectory((out / "mean.tum").string(), sum.mean_track);
   if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
-  {
-    std::ofstream m = openOut(out / "map.txt");
-    m << "# monoscope slam map (best particle): id x y z cxx cxy cxz cyy cyz czz observations\n";
-    for (const auto& l : sum.map)
+  auto writeMap = [&](const std::string& name, const std::string& what,
+                      const std::vector<SlamLandmark>& map) {
+    std::ofstream m = openOut(out / name);
+    m << "# monoscope slam map (" << what << "): id x y z cxx cxy cxz cyy cyz czz observations\n";
+    for (const auto& l : map)
       m << l.id << ' ' << l.mean.x() << ' ' << l.mean.y() << ' ' << l.mean.z() << ' '
         << l.cov(0, 0) << ' ' << l.cov(0, 1) << ' ' << l.cov(0, 2) << ' ' << l.cov(1, 1) << ' '
         << l.cov(1, 2) << ' ' << l.cov(2, 2) << ' ' << l.observations << '\n';
-    if (!m) throw Error((out / "map.txt").string() + ": write failed");
+    if (!m) throw Error((out / name).string() + ": write failed");
+  };
+  writeMap("map.txt", "best particle", sum.map);
+  std::optional<SlamRefineSummary> refined;
+  if (refine) {
+    refined = refineSlamRun(d, p, sum, pixels, [](int it, double cost) {
+      std::cerr << "\rslam refine: iteration " << it << ", cost " << cost << "        ";
+      return true;
+    });
+    std::cerr << "\n";
+    writeTumTrajectory((out / "refined.tum").string(), refined->path);
+    writeMap("map_refined.txt", "bundle-adjusted", refined->map);
   }
   p.save((out / "params.json").string());
   if (!csv) throw Error(out.string() + ": write failed");
@@ -122,8 +139,21 @@ int runSlamCommand(const Args& a) {
                    len, len > 0 ? 100.0 * eb.ate_aligned_m.rmse / len : 0.0, median(e), e.size(),
                    so ? "feature rays from the true poses cast into the simulated scene"
                       : "triangulated from the true poses");
+      std::vector<double> e2;
+      if (refined) {
+        const EvaluationResult er = evaluateTrajectory(d.groundTruthTrack(), refined->path, eo);
+        e2 = landmarkErrors3d(refined->map, ref, er.align_rotation_rad, er.align_translation_m);
+        std::fprintf(stdout,
+                     "  refined (slam_refine): ATE %.4f m (%.2f%% of the path), map median %.4f m "
+                     "(%zu pixel factors, %zu beyond the Huber threshold, cost %.1f -> %.1f in %d "
+                     "iterations, %s)",
+                     er.ate_aligned_m.rmse, len > 0 ? 100.0 * er.ate_aligned_m.rmse / len : 0.0,
+                     median(e2), refined->observations, refined->outliers, refined->initial_cost,
+                     refined->final_cost, refined->iterations, refined->termination.c_str());
+      }
       std::ofstream le = openOut(out / "landmark_errors.csv");
-      le << "id,observations,x,y,z,ref_x,ref_y,ref_z,error_m\n";
+      le << "id,observations,x,y,z,ref_x,ref_y,ref_z,error_m" << (refined ? ",refined_error_m" : "")
+         << "\n";
       std::vector<const SlamLandmark*> refById;
       for (const auto& l : ref) {
         if (refById.size() <= static_cast<std::size_t>(l.id)) refById.resize(l.id + 1u);
@@ -136,7 +166,10 @@ int runSlamCommand(const Args& a) {
         const SlamLandmark& r = *refById[static_cast<std::size_t>(l.id)];
         le << l.id << ',' << l.observations << ',' << l.mean.x() << ',' << l.mean.y() << ','
            << l.mean.z() << ',' << r.mean.x() << ',' << r.mean.y() << ',' << r.mean.z() << ','
-           << e[q++] << '\n';
+           << e[q];
+        if (refined) le << ',' << e2[q];
+        le << '\n';
+        ++q;
       }
     } else if (d.landmarks()) {
       const bool noIds = p.choice("slam_association") == "hungarian";

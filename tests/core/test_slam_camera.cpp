@@ -17,9 +17,11 @@
 #include "monoscope/evaluation.h"
 #include "monoscope/simulator.h"
 #include "monoscope/slam.h"
+#include "monoscope/slam_refine.h"
 #include "test_support.h"
 
 using namespace monoscope;
+using monoscope::test::expectError;
 
 namespace {
 
@@ -61,17 +63,6 @@ ParamSet smallCameraSlam() {
   ParamSet p = cameraSlam();
   p.setOrThrow("slam_particles", 20.0);
   return p;
-}
-
-// f() must throw Error with `part` in its message.
-template <class F>
-void expectError(F f, const std::string& part) {
-  try {
-    f();
-    ADD_FAILURE() << "no error (expected one mentioning '" << part << "')";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace
@@ -134,9 +125,11 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
   int earlyIdsEnd = -1;     // landmark/candidate ids made in the first 20 frames are < this
   std::size_t earlyMatchedAtEnd = 0;
   std::size_t candidateRows = 0, rays = 0;
+  std::vector<SlamObservation> pixels;
   const SlamRunSummary sum = runSlam(r, [&](const SlamFrameResult& f) {
     ASSERT_TRUE(f.ground_truth);
     tracks.add(*f.ground_truth, f.pairs);
+    appendSlamObservations(f, &pixels);
     if (frame == 0) {
       ASSERT_EQ(f.keypoints.size(), 300u);
       EXPECT_EQ(f.landmark_count, 0u);
@@ -175,6 +168,23 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
   EXPECT_GT(e.size(), 0.9 * static_cast<double>(sum.map.size()));
   EXPECT_LE(median(e), 0.10);
   EXPECT_GT(earlyMatchedAtEnd, 20u) << "the loop did not close: the first landmarks are not seen again";
+
+  // The bundle adjustment of the run (slam_refine): every pixel the filter associated and the
+  // odometry, from the filter's estimate. It closes the loop on the whole path, not only on
+  // the particles': the map's median error falls by a third (0.086 -> 0.055 m at seed 42).
+  const SlamRefineSummary rf = refineSlamRun(*d, p, sum, pixels);
+  const EvaluationResult er = evaluateTrajectory(d->groundTruthTrack(), rf.path, EvaluationOptions());
+  const auto e2 = landmarkErrors3d(rf.map, ref, er.align_rotation_rad, er.align_translation_m);
+  std::printf("refined: ATE %.4f m, median landmark error %.4f m, %zu pixel factors, %zu "
+              "landmarks refined, cost %.1f -> %.1f in %d iterations (%s)\n",
+              er.ate_aligned_m.rmse, median(e2), rf.observations, rf.landmarks_refined,
+              rf.initial_cost, rf.final_cost, rf.iterations, rf.termination.c_str());
+  EXPECT_EQ(rf.termination, "converged");
+  EXPECT_EQ(rf.map.size(), sum.map.size());
+  EXPECT_GT(rf.landmarks_refined, 0.9 * static_cast<double>(sum.map.size()));
+  EXPECT_LE(median(e2), 0.08);
+  EXPECT_LT(median(e2), 0.8 * median(e));
+  EXPECT_LE(er.ate_aligned_m.rmse, ev.ate_aligned_m.rmse);
 
   // Same seed, same bits (the first 40 frames).
   SlamRunner a(*d, p), b(*d, p);

@@ -5,7 +5,20 @@
 
 #include <gtest/gtest.h>
 
+#include "monoscope/error.h"
+
 namespace monoscope::test {
+
+// Expects f() to throw monoscope::Error with `part` in its message.
+template <class F>
+void expectError(F f, const std::string& part) {
+  try {
+    f();
+    ADD_FAILURE() << "no error (expected one mentioning '" << part << "')";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
 
 // ../shared/data (or MONOSCOPE_SHARED_DATA_DIR): read-only, never copied into the repo.
 std::string sharedDataDir();

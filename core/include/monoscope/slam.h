@@ -154,7 +154,9 @@
 // slam_cand_max_missed consecutive frames, or observed slam_cand_max_frames times without
 // converging, is dropped. The strongest slam_camera_new_max unmatched features start new
 // candidates (rays from the mean pose's camera through the undistorted pixel). The proposal is
-// FastSLAM 1.0 (fastslam2 and slam_association do not apply to camera logs).
+// FastSLAM 1.0, or with slam_proposal = fastslam2 each pose re-drawn given the matched pixels
+// (slam_association does not apply to camera logs). After the run, slam_refine.h bundle-adjusts
+// the best particle's path and map over the same associations (slam_refine).
 //
 // DETERMINISM. Every draw comes from the state's Rng (seeded from `seed`), in particle order.
 // Single-threaded. Same seed, same bits.
@@ -279,7 +281,13 @@
       "SLAM camera logs: at most this many unmatched features (the strongest) start new "       \
       "candidates per frame")                                                                    \
   INT(slam_cand_max_missed, 5, 1, 100000, "",                                                    \
-      "SLAM camera logs: a candidate not matched in this many consecutive frames is dropped")
+      "SLAM camera logs: a candidate not matched in this many consecutive frames is dropped")    \
+  BOOL(slam_refine, true,                                                                       \
+       "SLAM camera logs: after the run, bundle-adjust the best particle's path and map over "    \
+       "every pixel the filter associated and the odometry (slam_refine.h); the CLI writes "     \
+       "refined.tum and map_refined.txt beside the filter's outputs")                            \
+  INT(slam_refine_iterations, 30, 1, 1000, "",                                                   \
+      "SLAM camera logs: Levenberg-Marquardt iterations of slam_refine")
 
 namespace monoscope {
 

@@ -1,0 +1,113 @@
+// Bundle adjustment of a finished camera-log SLAM run (slam_refine).
+//
+// WHAT. FastSLAM's output is a filter's: every landmark is an EKF conditioned on the best
+// particle's path as it was when the landmark was seen, and that path is never revised except by
+// choosing among particles. On a camera loop the map then carries the path's drift: the error of
+// the first landmarks (a degree of heading in the first metres) is still in them when the loop
+// closes. refineSlam() takes the run's own estimate as the starting point and minimises, over
+// every frame pose and every landmark, the full-SLAM objective of the same data:
+// - pixel factors: each feature the filter associated with a landmark (the first sighting and
+//   the candidate sightings included), residual (measured - projected) / pixel_sigma_px per
+//   axis, Huber loss with threshold huber_k (in sigmas) on the norm of the 2-D residual;
+// - odometry factors between consecutive frames: the forward-sideward-rotate increment of the
+//   two poses minus the odometry's, each component divided by the motion model's standard
+//   deviation for that step (alpha_side |side|, alpha_for |forward|,
+//   hypot(alpha_rot |rot|, alpha_rot_for |forward|)), floored at odometry_floor_m / _rad;
+// - a weak prior on each landmark at its filter estimate (landmark_prior_sigma_m), so a landmark
+//   whose rays are nearly parallel stays where the filter put it instead of drifting in depth;
+// - the first pose held fixed (the start is given, as in the filter).
+// The associations are the filter's: nothing is matched again.
+//
+// HOW. Levenberg-Marquardt with the landmarks eliminated (Schur complement): per iteration the
+// Huber weights are taken at the current estimate (iteratively reweighted least squares), the
+// reduced pose system (3 (K - 1) unknowns for K frames; sparse: two frames couple only through
+// a landmark both see, or as neighbours) is solved by sparse Cholesky (Eigen's SimplicialLDLT)
+// and the landmarks are back-substituted. A step is kept when it lowers the cost. Deterministic: no
+// random draw, single-threaded.
+//
+// OUTPUT. The refined path (one pose per frame), the refined map (each landmark's covariance is
+// the inverse of its 3x3 information block given the refined poses: it ignores their
+// uncertainty) and a summary. A landmark with fewer than min_observations pixel factors keeps
+// its filter estimate.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "monoscope/camera.h"
+#include "monoscope/dataset.h"
+#include "monoscope/geometry.h"
+#include "monoscope/motion.h"
+#include "monoscope/slam.h"
+
+namespace monoscope {
+
+struct SlamRefineOptions {
+  int max_iterations = 30;              // Levenberg-Marquardt iterations, >= 1
+  double pixel_sigma_px = 2.0;          // image-position standard deviation per axis (px), > 0
+  double huber_k = 3.0;                 // Huber threshold in sigmas of a 2-D residual, > 0
+  double odometry_floor_m = 0.002;      // least standard deviation of a step's translation (m), > 0
+  double odometry_floor_rad = 0.002;    // least standard deviation of a step's rotation (rad), > 0
+  double landmark_prior_sigma_m = 1.0;  // weak prior at the filter's landmark (m), > 0
+  int min_observations = 2;             // pixel factors a landmark needs to be refined, >= 2
+  double relative_tolerance = 1e-6;     // stop when a kept step lowers the cost by less (0..1)
+  bool IsValid(std::string* why) const;
+};
+
+// One pixel factor: frame index (into the path), landmark id, measured position (px).
+struct SlamObservation {
+  std::size_t frame = 0;
+  int landmark_id = -1;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+};
+
+struct SlamRefineSummary {
+  std::vector<TimedPose> path;       // one pose per frame
+  std::vector<SlamLandmark> map;     // same landmarks and order as the input map
+  double initial_cost = 0.0;         // the objective at the filter's estimate
+  double final_cost = 0.0;
+  int iterations = 0;                // Levenberg-Marquardt iterations run
+  int steps_kept = 0;
+  std::size_t observations = 0;      // pixel factors used
+  std::size_t outliers = 0;          // of them beyond the Huber threshold at the end
+  std::size_t landmarks_refined = 0; // landmarks with >= min_observations factors
+  std::string termination;           // "converged", "max iterations", "no decrease", "aborted"
+};
+
+// Progress: (iteration, cost); return false to stop (termination "aborted", the best estimate
+// so far is returned).
+using SlamRefineProgress = std::function<bool(int iteration, double cost)>;
+
+// path[k] is frame k's pose, odometry[k] its odometry pose (same size, >= 2). Throws Error on
+// invalid options, mismatched sizes, or an observation naming a frame beyond the path.
+SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vector<Pose2>& odometry,
+                             const std::vector<SlamLandmark>& map,
+                             const std::vector<SlamObservation>& observations,
+                             const PinholeCamera& cam, const CameraMount& mount,
+                             const MotionOptions& motion, const SlamRefineOptions& options,
+                             const SlamRefineProgress& progress = {});
+
+// The pixel factors of one frame's result: its landmark and candidate sightings, the features
+// that started candidates included (SlamFrameResult::pairs with their measured pixel).
+void appendSlamObservations(const SlamFrameResult& f, std::vector<SlamObservation>* out);
+
+// refineSlam for a run of runSlam over camera log d with parameters p: the path is the run's
+// best path, the odometry d's at each frame time minus slam_odom_delay_s, through
+// slam_odom_scale_for / _rot (the odometry correction's estimate is not applied), the motion
+// noise p's, pixel_sigma_px = slam_pixel_sigma, max_iterations = slam_refine_iterations.
+// observations: appendSlamObservations of every frame. Throws Error when the run's path and
+// the log's frames differ in number.
+SlamRefineSummary refineSlamRun(const Dataset& d, const ParamSet& p, const SlamRunSummary& run,
+                                const std::vector<SlamObservation>& observations,
+                                const SlamRefineProgress& progress = {});
+
+// The forward-sideward-rotate increment (side, forward, rot) from pose a to pose b, and its
+// optional Jacobians with respect to (x, y, beta) of a and of b (for the tests).
+Eigen::Vector3d fsrIncrement(const Pose2& a, const Pose2& b, Eigen::Matrix3d* J_a = nullptr,
+                             Eigen::Matrix3d* J_b = nullptr);
+
+}  // namespace monoscope

@@ -1,0 +1,369 @@
+// Bundle adjustment of a finished camera-log SLAM run (slam_refine.h).
+#include "monoscope/slam_refine.h"
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include "monoscope/error.h"
+#include "monoscope/odometry_correction.h"
+
+namespace monoscope {
+
+bool SlamRefineOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(pixel_sigma_px > 0.0) || !std::isfinite(pixel_sigma_px))
+    return fail("pixel_sigma_px must be a finite number > 0");
+  if (!(huber_k > 0.0) || !std::isfinite(huber_k)) return fail("huber_k must be a finite number > 0");
+  if (!(odometry_floor_m > 0.0) || !std::isfinite(odometry_floor_m))
+    return fail("odometry_floor_m must be a finite number > 0");
+  if (!(odometry_floor_rad > 0.0) || !std::isfinite(odometry_floor_rad))
+    return fail("odometry_floor_rad must be a finite number > 0");
+  if (!(landmark_prior_sigma_m > 0.0) || !std::isfinite(landmark_prior_sigma_m))
+    return fail("landmark_prior_sigma_m must be a finite number > 0");
+  if (min_observations < 2) return fail("min_observations must be >= 2");
+  if (!(relative_tolerance >= 0.0 && relative_tolerance <= 1.0))
+    return fail("relative_tolerance must be in [0, 1]");
+  return true;
+}
+
+Eigen::Vector3d fsrIncrement(const Pose2& a, const Pose2& b, Eigen::Matrix3d* J_a,
+                             Eigen::Matrix3d* J_b) {
+  // Pose2::compose(side, forward, rot): position += side (c, s) + forward (-s, c).
+  const double c = std::cos(a.beta), s = std::sin(a.beta);
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double side = c * dx + s * dy;
+  const double fwd = -s * dx + c * dy;
+  const double rot = wrapPi(b.beta - a.beta);
+  if (J_a) *J_a << -c, -s, fwd, s, -c, -side, 0.0, 0.0, -1.0;
+  if (J_b) *J_b << c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0;
+  return {side, fwd, rot};
+}
+
+namespace {
+
+using Mat23 = Eigen::Matrix<double, 2, 3>;
+
+struct Problem {
+  const PinholeCamera& cam;
+  const CameraMount& mount;
+  const SlamRefineOptions& o;
+  std::vector<Eigen::Vector3d> odoInc;    // per step k -> k+1
+  std::vector<Eigen::Vector3d> odoSigma;
+  std::vector<Eigen::Vector3d> prior;     // landmark prior means
+  // Factors grouped by landmark (only refined landmarks).
+  std::vector<std::vector<std::pair<std::size_t, Eigen::Vector2d>>> obs;  // (frame, uv)
+};
+
+double huberCost(double r2, double k) {
+  const double r = std::sqrt(r2);
+  return r <= k ? 0.5 * r2 : k * (r - 0.5 * k);
+}
+
+// The objective at (poses, points).
+double cost(const Problem& P, const std::vector<Pose2>& poses,
+            const std::vector<Eigen::Vector3d>& pts, std::size_t* outliers) {
+  const double k = P.o.huber_k, isig = 1.0 / P.o.pixel_sigma_px;
+  const double ip = 1.0 / P.o.landmark_prior_sigma_m;
+  double c = 0.0;
+  std::size_t out = 0;
+  for (std::size_t j = 0; j < pts.size(); ++j) {
+    for (const auto& [f, uv] : P.obs[j]) {
+      Eigen::Vector2d pr;
+      double r2;
+      if (!projectWorldPoint(P.cam, P.mount, poses[f], pts[j], &pr)) {
+        r2 = 100.0 * k * k;  // behind the camera: an outlier at 10 sigma
+      } else {
+        r2 = ((uv - pr) * isig).squaredNorm();
+      }
+      if (r2 > k * k) ++out;
+      c += huberCost(r2, k);
+    }
+    c += 0.5 * ((pts[j] - P.prior[j]) * ip).squaredNorm();
+  }
+  for (std::size_t s = 0; s + 1 < poses.size(); ++s) {
+    Eigen::Vector3d r = fsrIncrement(poses[s], poses[s + 1]) - P.odoInc[s];
+    r.z() = wrapPi(r.z());
+    c += 0.5 * r.cwiseQuotient(P.odoSigma[s]).squaredNorm();
+  }
+  if (outliers) *outliers = out;
+  return c;
+}
+
+}  // namespace
+
+SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vector<Pose2>& odometry,
+                             const std::vector<SlamLandmark>& map,
+                             const std::vector<SlamObservation>& observations,
+                             const PinholeCamera& cam, const CameraMount& mount,
+                             const MotionOptions& motion, const SlamRefineOptions& o,
+                             const SlamRefineProgress& progress) {
+  std::string why;
+  if (!o.IsValid(&why)) throw Error("slam refine: " + why);
+  if (path.size() != odometry.size())
+    throw Error("slam refine: " + std::to_string(path.size()) + " path poses but " +
+                std::to_string(odometry.size()) + " odometry poses");
+  SlamRefineSummary out;
+  out.path = path;
+  out.map = map;
+  const std::size_t K = path.size();
+  if (K < 2) {
+    out.termination = "converged";
+    return out;
+  }
+  Problem P{cam, mount, o, {}, {}, {}, {}};
+  for (std::size_t s = 0; s + 1 < K; ++s) {
+    const Eigen::Vector3d d = fsrIncrement(odometry[s], odometry[s + 1]);
+    P.odoInc.push_back(d);
+    const double sSide = std::max(motion.alpha_side * std::fabs(d.x()), o.odometry_floor_m);
+    const double sFor = std::max(motion.alpha_for * std::fabs(d.y()), o.odometry_floor_m);
+    const double sRot = std::max(std::hypot(motion.alpha_rot * std::fabs(d.z()),
+                                            motion.alpha_rot_for * std::fabs(d.y())),
+                                 o.odometry_floor_rad);
+    P.odoSigma.emplace_back(sSide, sFor, sRot);
+  }
+  // Landmarks by id; factors grouped per landmark.
+  std::unordered_map<int, std::size_t> byId;
+  for (std::size_t j = 0; j < map.size(); ++j) byId.emplace(map[j].id, j);
+  std::vector<std::vector<std::pair<std::size_t, Eigen::Vector2d>>> perMap(map.size());
+  for (const SlamObservation& z : observations) {
+    if (z.frame >= K)
+      throw Error("slam refine: an observation of landmark " + std::to_string(z.landmark_id) +
+                  " names frame " + std::to_string(z.frame) + " of a " + std::to_string(K) +
+                  "-frame path");
+    if (!z.uv.allFinite()) continue;
+    const auto it = byId.find(z.landmark_id);
+    if (it != byId.end()) perMap[it->second].emplace_back(z.frame, z.uv);
+  }
+  std::vector<std::size_t> lmIndex;  // problem landmark -> map index
+  std::vector<Eigen::Vector3d> pts;
+  for (std::size_t j = 0; j < map.size(); ++j) {
+    if (static_cast<int>(perMap[j].size()) < o.min_observations || !map[j].mean.allFinite())
+      continue;
+    lmIndex.push_back(j);
+    pts.push_back(map[j].mean);
+    P.prior.push_back(map[j].mean);
+    out.observations += perMap[j].size();
+    P.obs.push_back(std::move(perMap[j]));
+  }
+  out.landmarks_refined = pts.size();
+  std::vector<Pose2> poses(K);
+  for (std::size_t k = 0; k < K; ++k) poses[k] = path[k].pose;
+
+  const std::size_t np = 3 * (K - 1);  // pose 0 held
+  const double k = o.huber_k, isig = 1.0 / o.pixel_sigma_px, isig2 = isig * isig;
+  const double ip2 = 1.0 / (o.landmark_prior_sigma_m * o.landmark_prior_sigma_m);
+  double cur = cost(P, poses, pts, nullptr);
+  out.initial_cost = cur;
+  double lambda = 1e-4;
+  out.termination = "max iterations";
+  for (int it = 0; it < o.max_iterations; ++it) {
+    ++out.iterations;
+    // Normal equations at the current estimate: H dx = g (g = -J^T W r). The pose part is kept
+    // as 3x3 blocks keyed by (row frame, column frame), frames from 1 (frame 0 is held).
+    std::unordered_map<std::uint64_t, Eigen::Matrix3d> Hpp;
+    Eigen::VectorXd gp = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(np));
+    auto key = [K](std::size_t a, std::size_t b) { return static_cast<std::uint64_t>(a) * K + b; };
+    auto addPose = [&](std::size_t a, std::size_t b, const Eigen::Matrix3d& B) {
+      if (a == 0 || b == 0) return;
+      auto ins = Hpp.emplace(key(a, b), B);
+      if (!ins.second) ins.first->second += B;
+    };
+    auto addG = [&](std::size_t a, const Eigen::Vector3d& v) {
+      if (a == 0) return;
+      gp.segment<3>(static_cast<Eigen::Index>(3 * (a - 1))) += v;
+    };
+    for (std::size_t s = 0; s + 1 < K; ++s) {
+      Eigen::Matrix3d Ja, Jb;
+      Eigen::Vector3d r = fsrIncrement(poses[s], poses[s + 1], &Ja, &Jb) - P.odoInc[s];
+      r.z() = wrapPi(r.z());
+      const Eigen::Vector3d w = P.odoSigma[s].cwiseInverse().cwiseAbs2();
+      const Eigen::Matrix3d W = w.asDiagonal();
+      addPose(s, s, Ja.transpose() * W * Ja);
+      addPose(s, s + 1, Ja.transpose() * W * Jb);
+      addPose(s + 1, s, Jb.transpose() * W * Ja);
+      addPose(s + 1, s + 1, Jb.transpose() * W * Jb);
+      addG(s, -Ja.transpose() * W * r);
+      addG(s + 1, -Jb.transpose() * W * r);
+    }
+    // Landmarks: their blocks, eliminated into the pose system (Schur complement).
+    struct LmBlock {
+      Eigen::Matrix3d Hll_inv;
+      Eigen::Vector3d gl;
+      std::vector<std::pair<std::size_t, Eigen::Matrix3d>> Hpl;  // (frame, Jp^T W Jl)
+    };
+    std::vector<LmBlock> L(pts.size());
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      Eigen::Matrix3d Hll = ip2 * Eigen::Matrix3d::Identity();
+      Eigen::Vector3d gl = -ip2 * (pts[j] - P.prior[j]);
+      for (const auto& [f, uv] : P.obs[j]) {
+        Eigen::Vector2d pr;
+        Mat23 Jp, Jl;
+        if (!projectWorldPoint(cam, mount, poses[f], pts[j], &pr, &Jp, &Jl)) continue;
+        const Eigen::Vector2d e = uv - pr;  // the residual (projected - measured) is -e
+        const double r = e.norm() * isig;
+        const double w = (r <= k ? 1.0 : k / r) * isig2;  // Huber IRLS weight
+        addPose(f, f, w * Jp.transpose() * Jp);
+        addG(f, w * Jp.transpose() * e);
+        Hll += w * Jl.transpose() * Jl;
+        gl += w * Jl.transpose() * e;
+        if (f == 0) continue;
+        const Eigen::Matrix3d B = w * Jp.transpose() * Jl;
+        auto& hpl = L[j].Hpl;
+        if (!hpl.empty() && hpl.back().first == f)
+          hpl.back().second += B;  // the same frame twice in a row
+        else
+          hpl.emplace_back(f, B);
+      }
+      Hll.diagonal() *= 1.0 + lambda;
+      L[j].Hll_inv = Hll.inverse();
+      L[j].gl = gl;
+    }
+    Eigen::VectorXd rhs = gp;
+    for (const LmBlock& b : L) {
+      for (const auto& [fa, Ba] : b.Hpl) {
+        const Eigen::Matrix3d BaHi = Ba * b.Hll_inv;
+        rhs.segment<3>(static_cast<Eigen::Index>(3 * (fa - 1))) -= BaHi * b.gl;
+        for (const auto& [fb, Bb] : b.Hpl) addPose(fa, fb, -BaHi * Bb.transpose());
+      }
+    }
+    // Damping, then the sparse reduced system (frames co-visible through a landmark couple).
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(9 * Hpp.size());
+    for (const auto& [kk, B] : Hpp) {
+      const std::size_t a = static_cast<std::size_t>(kk / K), b = static_cast<std::size_t>(kk % K);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          double v = B(r, c);
+          if (a == b && r == c) v = v * (1.0 + lambda) + 1e-9;
+          trip.emplace_back(static_cast<int>(3 * (a - 1)) + r, static_cast<int>(3 * (b - 1)) + c, v);
+        }
+    }
+    Eigen::SparseMatrix<double> S(static_cast<Eigen::Index>(np), static_cast<Eigen::Index>(np));
+    S.setFromTriplets(trip.begin(), trip.end());
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(S);
+    const Eigen::VectorXd dp = ldlt.info() == Eigen::Success ? Eigen::VectorXd(ldlt.solve(rhs))
+                                                              : Eigen::VectorXd();
+    if (ldlt.info() != Eigen::Success || !dp.allFinite()) {
+      lambda *= 10.0;
+      if (lambda > 1e8) {
+        out.termination = "no decrease";
+        break;
+      }
+      continue;
+    }
+    std::vector<Pose2> np2 = poses;
+    for (std::size_t q = 1; q < K; ++q) {
+      const auto i = static_cast<Eigen::Index>(3 * (q - 1));
+      np2[q].x += dp(i);
+      np2[q].y += dp(i + 1);
+      np2[q].beta = wrapTwoPi(np2[q].beta + dp(i + 2));
+    }
+    std::vector<Eigen::Vector3d> npts = pts;
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      Eigen::Vector3d g = L[j].gl;
+      for (const auto& [f, B] : L[j].Hpl) g -= B.transpose() * dp.segment<3>(static_cast<Eigen::Index>(3 * (f - 1)));
+      npts[j] += L[j].Hll_inv * g;
+    }
+    const double nc = cost(P, np2, npts, nullptr);
+    if (std::isfinite(nc) && nc < cur) {
+      const double rel = (cur - nc) / std::max(cur, 1e-300);
+      poses = std::move(np2);
+      pts = std::move(npts);
+      cur = nc;
+      ++out.steps_kept;
+      lambda = std::max(lambda / 3.0, 1e-9);
+      if (progress && !progress(out.iterations, cur)) {
+        out.termination = "aborted";
+        break;
+      }
+      if (rel < o.relative_tolerance) {
+        out.termination = "converged";
+        break;
+      }
+    } else {
+      lambda *= 4.0;
+      if (progress && !progress(out.iterations, cur)) {
+        out.termination = "aborted";
+        break;
+      }
+      if (lambda > 1e8) {
+        out.termination = "no decrease";
+        break;
+      }
+    }
+  }
+  out.final_cost = cost(P, poses, pts, &out.outliers);
+  for (std::size_t q = 0; q < K; ++q) out.path[q].pose = poses[q];
+  // Covariances given the refined poses.
+  for (std::size_t j = 0; j < pts.size(); ++j) {
+    Eigen::Matrix3d Hll = ip2 * Eigen::Matrix3d::Identity();
+    for (const auto& [f, uv] : P.obs[j]) {
+      Eigen::Vector2d pr;
+      Mat23 Jl;
+      if (!projectWorldPoint(cam, mount, poses[f], pts[j], &pr, nullptr, &Jl)) continue;
+      const double r = (uv - pr).norm() * isig;
+      Hll += (r <= k ? 1.0 : k / r) * isig2 * Jl.transpose() * Jl;
+    }
+    SlamLandmark& l = out.map[lmIndex[j]];
+    l.mean = pts[j];
+    const Eigen::Matrix3d C = Hll.inverse();
+    l.cov = 0.5 * (C + C.transpose());
+  }
+  return out;
+}
+
+void appendSlamObservations(const SlamFrameResult& f, std::vector<SlamObservation>* out) {
+  for (const SlamPair& q : f.pairs) {
+    if (q.landmark_id < 0) continue;
+    if (q.kind != SlamPair::Landmark && q.kind != SlamPair::Candidate &&
+        q.kind != SlamPair::NewCandidate)
+      continue;
+    out->push_back({f.frame, q.landmark_id, q.measured_px});
+  }
+}
+
+SlamRefineSummary refineSlamRun(const Dataset& d, const ParamSet& p, const SlamRunSummary& run,
+                                const std::vector<SlamObservation>& observations,
+                                const SlamRefineProgress& progress) {
+  if (!d.camera()) throw Error("slam refine: the log has no camera");
+  if (run.best_path.size() != d.size())
+    throw Error("slam refine: the run's path has " + std::to_string(run.best_path.size()) +
+                " poses, the log " + std::to_string(d.size()) + " frames");
+  const SlamOptions so = SlamOptions::fromParams(p);
+  std::vector<double> times;
+  std::vector<Pose2> odom;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    times.push_back(d.frame(k).t);
+    odom.push_back(d.frame(k).odometry);
+  }
+  std::vector<Pose2> chain(d.size());
+  Pose2 prev = interpolateOdometry(times, odom, times[0] - so.slam_odom_delay_s);
+  chain[0] = prev;
+  for (std::size_t k = 1; k < d.size(); ++k) {
+    const Pose2 cur = interpolateOdometry(times, odom, times[k] - so.slam_odom_delay_s);
+    const Pose2 target =
+        odometryTarget(prev, cur, nullptr, so.slam_odom_scale_for, so.slam_odom_scale_rot);
+    const Eigen::Vector3d inc = fsrIncrement(prev, target);
+    chain[k] = chain[k - 1].compose(inc.x(), inc.y(), inc.z());
+    prev = cur;
+  }
+  SlamRefineOptions o;
+  o.pixel_sigma_px = so.slam_pixel_sigma;
+  o.max_iterations = so.slam_refine_iterations;
+  return refineSlam(run.best_path, chain, run.map, observations, *d.camera(), d.mount(),
+                    MotionOptions::fromParams(p), o, progress);
+}
+
+}  // namespace monoscope
