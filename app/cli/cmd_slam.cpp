@@ -52,11 +52,8 @@ int runSlamCommand(const Args& a) {
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
   SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
-  const bool refine = runner.cameraMode() && p.flag("slam_refine");
-  std::vector<SlamObservation> pixels;  // slam_refine: the pixel factors
   const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
     if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
-    if (refine) appendSlamObservations(r, &pixels);
     if (r.odometry_correction.enabled) {
       odo.t.push_back(r.time_s);
       odo.results.push_back(r.odometry_correction);
@@ -90,13 +87,9 @@ int runSlamCommand(const Args& a) {
     if (!m) throw Error((out / name).string() + ": write failed");
   };
   writeMap("map.txt", "best particle", sum.map);
-  std::optional<SlamRefineSummary> refined;
-  if (refine) {
-    refined = refineSlamRun(d, p, sum, pixels, [](int it, double cost) {
-      std::cerr << "\rslam refine: iteration " << it << ", cost " << cost << "        ";
-      return true;
-    });
-    std::cerr << "\n";
+  // Camera logs with slam_refine: the last frame's bundle adjustment of the run.
+  const std::shared_ptr<const SlamRefineSummary> refined = sum.refined;
+  if (refined) {
     writeTumTrajectory((out / "refined.tum").string(), refined->path);
     writeMap("map_refined.txt", "bundle-adjusted", refined->map);
   }

@@ -7,6 +7,7 @@
 #include "monoscope/estimators.h"
 #include "monoscope/replay.h"
 #include "monoscope/slam.h"
+#include "monoscope/slam_refine.h"
 
 namespace monoscope::gui {
 
@@ -371,6 +372,13 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
     }
     for (const auto& c : sr->candidates)
       if (c.alive > 0) m.candidates.push_back(c.point(c.mean_depth_m));
+    // The last frame of a camera run with slam_refine: the bundle-adjusted path and map.
+    if (sr->refined) {
+      widgets::MapTrajectory rt{"refined", {}, 200, 40, 200};
+      for (const auto& q : sr->refined->path) rt.poses.push_back(q.pose);
+      m.trajectories.push_back(rt);
+      for (const auto& l : sr->refined->map) m.refined_landmarks.push_back(l.mean);
+    }
   } else if (d.landmarks())
     for (const auto& l : d.landmarks()->landmarks) {
       widgets::MapLandmark ml;

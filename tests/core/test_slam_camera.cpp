@@ -180,6 +180,13 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
               er.ate_aligned_m.rmse, median(e2), rf.observations, rf.landmarks_refined,
               rf.initial_cost, rf.final_cost, rf.iterations, rf.termination.c_str());
   EXPECT_EQ(rf.termination, "converged");
+  // The runner ran the same solve at the last frame (slam_refine is on by default), from its
+  // own log of the pixel factors.
+  ASSERT_TRUE(sum.refined);
+  EXPECT_EQ(sum.refined->final_cost, rf.final_cost);
+  EXPECT_EQ(sum.refined->observations, rf.observations);
+  ASSERT_EQ(sum.refined->map.size(), rf.map.size());
+  for (std::size_t j = 0; j < rf.map.size(); ++j) ASSERT_EQ(sum.refined->map[j].mean, rf.map[j].mean);
   EXPECT_EQ(rf.map.size(), sum.map.size());
   EXPECT_GT(rf.landmarks_refined, 0.9 * static_cast<double>(sum.map.size()));
   EXPECT_LE(median(e2), 0.08);
@@ -298,6 +305,35 @@ TEST(SlamCamera, SnapshotRestoreRepeatsTheRunAndBlankFramesAreHarmless) {
     for (std::size_t i = 0; i < f.map.size(); ++i) ASSERT_EQ(f.map[i].mean, g.map[i].mean) << k;
   }
   EXPECT_GT(first.back().landmark_count, 10u);
+  // To the end: only the last frame carries the bundle adjustment (slam_refine), and a run
+  // restored from the snapshot reaches the same one, bit for bit (the pixel log is state).
+  auto toEnd = [&] {
+    SlamFrameResult f;
+    while (!r.done()) {
+      f = r.stepNext();
+      if (!r.done()) {
+        EXPECT_FALSE(f.refined) << f.frame;
+      }
+    }
+    return f;
+  };
+  const SlamFrameResult endA = toEnd();
+  r.restore(*snap);
+  const SlamFrameResult endB = toEnd();
+  ASSERT_TRUE(endA.refined);
+  ASSERT_TRUE(endB.refined);
+  EXPECT_EQ(endA.refined->path.size(), d->size());
+  EXPECT_GT(endA.refined->observations, 500u);
+  EXPECT_LT(endA.refined->final_cost, endA.refined->initial_cost);
+  EXPECT_EQ(endA.refined->final_cost, endB.refined->final_cost);
+  for (std::size_t q = 0; q < d->size(); ++q)
+    ASSERT_EQ(endA.refined->path[q].pose, endB.refined->path[q].pose) << q;
+  p.setOrThrow("slam_refine", "false");
+  SlamRunner off(*d, p);
+  SlamFrameResult last;
+  while (!off.done()) last = off.stepNext();
+  EXPECT_FALSE(last.refined);
+  EXPECT_EQ(last.best_pose, endA.best_pose);  // the filter itself is unchanged
 
   // A blank frame: no keypoints, no pairs, the filter goes on.
   SlamFilter flt(SlamOptions::fromParams(p), MotionOptions::fromParams(p), 42);

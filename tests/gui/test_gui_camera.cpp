@@ -11,8 +11,10 @@
 #include "main_window.h"
 #include "monoscope/estimators.h"
 #include "monoscope/slam.h"
+#include "monoscope/slam_refine.h"
 #include "monoscope_widgets/assignment_view.h"
 #include "monoscope_widgets/image_view.h"
+#include "monoscope_widgets/map_view.h"
 #include "test_support.h"
 
 using namespace monoscope;
@@ -111,4 +113,27 @@ TEST(GuiCamera, SlamAssociationReachesTheViews) {
   const widgets::AssignmentViewModel& am = w->assignmentView()->model();
   ASSERT_EQ(am.cost.size(), static_cast<std::size_t>(mr.landmarks));
   EXPECT_EQ(am.row_ids, r->match.row_ids);
+  auto hasRefined = [&] {
+    for (const auto& t : w->mapView()->model().trajectories)
+      if (t.name == "refined") return true;
+    return false;
+  };
+  EXPECT_FALSE(hasRefined());
+  EXPECT_TRUE(w->mapView()->model().refined_landmarks.empty());
+
+  // The last frame carries the bundle adjustment of the run (slam_refine): the map view draws
+  // the refined path and map beside the filter's.
+  w->seek(29);
+  w->waitIdle();
+  const auto* last = dynamic_cast<const SlamFrameResult*>(w->result().get());
+  ASSERT_NE(last, nullptr);
+  ASSERT_TRUE(last->refined) << "no bundle adjustment at the last frame";
+  EXPECT_EQ(last->refined->path.size(), 30u);
+  EXPECT_TRUE(hasRefined());
+  EXPECT_EQ(w->mapView()->model().refined_landmarks.size(), last->refined->map.size());
+  EXPECT_GT(last->refined->map.size(), 20u);
+  // Back one frame: the filter's alone again.
+  w->seek(28);
+  w->waitIdle();
+  EXPECT_FALSE(hasRefined());
 }

@@ -73,6 +73,8 @@ MapView::MapView(QWidget* parent) : VtkView(parent) {
   attach(particles_, particleActor_, renderer())->GetProperty()->SetPointSize(2);
   attach(landmarks_, landmarkActor_, renderer())->GetProperty()->SetPointSize(7);
   attach(candidates_, candidateActor_, renderer())->GetProperty()->SetColor(0.9, 0.5, 0.1);
+  attach(refined_, refinedActor_, renderer())->GetProperty()->SetPointSize(4);
+  refinedActor_->GetProperty()->SetColor(0.8, 0.1, 0.8);
   attach(estimate_, estimateActor_, renderer())->GetProperty()->SetLineWidth(3);
   estimateActor_->GetProperty()->SetColor(0.8, 0.1, 0.1);
   renderer()->GetActiveCamera()->ParallelProjectionOn();
@@ -176,6 +178,17 @@ void MapView::rebuildScene() {
       cr.add({{c.x(), c.y() - s, z}, {c.x(), c.y() + s, z}}, 230, 130, 30);
     }
     cr.into(candidates_);
+  }
+  {  // The second point set (the refined map).
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkCellArray> verts;
+    for (const auto& q : m.refined_landmarks) {
+      const vtkIdType id = pts->InsertNextPoint(q.x(), q.y(), threeD_ ? q.z() : 0.0);
+      verts->InsertNextCell(1, &id);
+    }
+    refined_->SetPoints(pts);
+    refined_->SetVerts(verts);
+    refined_->Modified();
   }
   {  // Trajectories.
     Lines tr;

@@ -384,6 +384,16 @@ struct SlamAppearance {
   int sign = 0;
 };
 
+// One pixel factor of a camera run (slam_refine.h): frame index, landmark id, measured
+// position (px).
+struct SlamObservation {
+  std::size_t frame = 0;
+  int landmark_id = -1;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+};
+
+struct SlamRefineSummary;  // slam_refine.h
+
 struct SlamState {
   std::vector<Pose2> poses;
   std::vector<double> logw;  // max 0 after normalisation
@@ -401,6 +411,8 @@ struct SlamState {
   // landmark was predicted in view / matched (the association is common to every particle).
   std::vector<std::shared_ptr<const SlamAppearance>> appearance;
   std::vector<int> attempts, hits;
+  // Camera logs: each processed frame's pixel factors (shared, immutable), for slam_refine.
+  std::vector<std::shared_ptr<const std::vector<SlamObservation>>> pixel_log;
   Rng rng{42};
   // The log of the data's marginal likelihood as the filter estimates it (WEIGHTS above), and
   // log(sum_i exp(logw_i)) of the weights as they stood when it was last brought up to date.
@@ -480,6 +492,9 @@ struct SlamFrameResult : FrameResult {
   // Camera logs only (empty otherwise): the frame's keypoints and the association's detail.
   std::vector<cv::KeyPoint> keypoints;
   SlamMatchDetail match;
+  // Camera logs with slam_refine on, the last frame only: the bundle adjustment of the whole
+  // run (slam_refine.h), from this frame's best path and map.
+  std::shared_ptr<const SlamRefineSummary> refined;
   // The odometry correction's estimate after this frame (enabled = odometry_correction on);
   // also in metrics as odo_turn_scale, odo_drift_rad_per_m, odo_objective when on.
   OdometryCorrectionResult odometry_correction;
@@ -642,6 +657,7 @@ class SlamRunner final : public SteppableFilter {
   PinholeCamera camera_;
   CameraMount mount_;
   MatchOptions match_;
+  ParamSet params_;  // for slam_refine at the last frame
 };
 
 // A whole run, for the CLI, tests and docs.
@@ -649,6 +665,7 @@ struct SlamRunSummary {
   std::vector<TimedPose> mean_track;   // weighted mean per frame
   std::vector<TimedPose> best_path;    // the final best particle's path
   std::vector<SlamLandmark> map;       // the final best particle's map
+  std::shared_ptr<const SlamRefineSummary> refined;  // the last frame's (slam_refine), or null
   std::size_t frames = 0;
 };
 SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameResult&)>& each = {});

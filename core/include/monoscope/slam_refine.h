@@ -58,13 +58,6 @@ struct SlamRefineOptions {
   bool IsValid(std::string* why) const;
 };
 
-// One pixel factor: frame index (into the path), landmark id, measured position (px).
-struct SlamObservation {
-  std::size_t frame = 0;
-  int landmark_id = -1;
-  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
-};
-
 struct SlamRefineSummary {
   std::vector<TimedPose> path;       // one pose per frame
   std::vector<SlamLandmark> map;     // same landmarks and order as the input map
@@ -95,6 +88,8 @@ SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vect
 // that started candidates included (SlamFrameResult::pairs with their measured pixel).
 void appendSlamObservations(const SlamFrameResult& f, std::vector<SlamObservation>* out);
 
+// SlamRunner runs this at the last frame of a camera log when slam_refine is on
+// (SlamFrameResult::refined, SlamRunSummary::refined), from SlamState::pixel_log.
 // refineSlam for a run of runSlam over camera log d with parameters p: the path is the run's
 // best path, the odometry d's at each frame time minus slam_odom_delay_s, through
 // slam_odom_scale_for / _rot (the odometry correction's estimate is not applied), the motion

@@ -1,5 +1,6 @@
 // FastSLAM with Davison's histogram landmark initialization (slam.h).
 #include "monoscope/slam.h"
+#include "monoscope/slam_refine.h"
 
 #include <Eigen/Cholesky>
 
@@ -908,7 +909,7 @@ SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
     : data_(d), o_(SlamOptions::fromParams(p)),
       filter_(o_, MotionOptions::fromParams(p), p.seed()),
       corrector_(OdometryCorrectionOptions::fromParams(p), correctorSensor(d)),
-      match_(MatchOptions::fromParams(p)) {
+      match_(MatchOptions::fromParams(p)), params_(p) {
   if (d.empty()) throw Error(d.name() + ": the log has no frames");
   if (d.bearingSensor()) {
     sensor_ = *d.bearingSensor();
@@ -931,6 +932,7 @@ SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
 }
 
 void SlamRunner::reset(const ParamSet& p) {
+  params_ = p;
   o_ = SlamOptions::fromParams(p);
   filter_ = SlamFilter(o_, MotionOptions::fromParams(p), p.seed());
   corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
@@ -939,6 +941,7 @@ void SlamRunner::reset(const ParamSet& p) {
 }
 
 void SlamRunner::setParams(const ParamSet& p) {
+  params_ = p;
   o_ = SlamOptions::fromParams(p);
   filter_.setOptions(o_, MotionOptions::fromParams(p));
   corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
@@ -1093,11 +1096,28 @@ SlamFrameResult SlamRunner::stepNext() {
   res.timing.resample_ms = msSince(t0);
   ++s.steps;
   s.next_frame = k + 1;
+  double refineMs = 0.0;
+  if (cameraMode()) {
+    auto px = std::make_shared<std::vector<SlamObservation>>();
+    appendSlamObservations(res, px.get());
+    s.pixel_log.push_back(std::move(px));
+    if (done() && o_.slam_refine) {
+      t0 = Clock::now();
+      std::vector<SlamObservation> all;
+      for (const auto& v : s.pixel_log) all.insert(all.end(), v->begin(), v->end());
+      SlamRunSummary run;
+      run.best_path = slamPathPoses(res.best_path);
+      run.map = res.map;
+      res.refined = std::make_shared<const SlamRefineSummary>(refineSlamRun(data_, params_, run, all));
+      refineMs = msSince(t0);
+    }
+  }
   res.timing.total_ms = msSince(tStart);
   res.timings_ms = {{"predict", res.timing.predict_ms},
                     {"update", res.timing.update_ms},
                     {"resample", res.timing.resample_ms}};
   if (cameraMode()) res.timings_ms.push_back({"extract", res.timing.extract_ms});
+  if (res.refined) res.timings_ms.push_back({"refine", refineMs});
   res.metrics = {{"neff_ratio", res.n_eff_ratio},
                  {"landmarks", static_cast<double>(res.landmark_count)},
                  {"candidates", static_cast<double>(res.candidate_count)},
@@ -1113,7 +1133,10 @@ SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameRe
     SlamFrameResult f = r.stepNext();
     out.mean_track.push_back({f.time_s, f.estimate});
     best = f.best_path;
-    if (r.done()) out.map = f.map;
+    if (r.done()) {
+      out.map = f.map;
+      out.refined = f.refined;
+    }
     if (each) each(f);
     ++out.frames;
   }

@@ -1,6 +1,7 @@
 // The map view: particles (with headings), landmarks with their covariance ellipses (1-sigma
-// and 3-sigma; 3-D ellipsoids are drawn as their horizontal section), candidate landmarks, and
-// trajectories (odometry, estimate, ground truth). 2-D top view by default; set3d(true) tilts
+// and 3-sigma; 3-D ellipsoids are drawn as their horizontal section), candidate landmarks, a
+// second point set (e.g. the bundle-adjusted map, magenta) and trajectories (odometry,
+// estimate, ground truth, refined). 2-D top view by default; set3d(true) tilts
 // the camera to show landmark heights. World frame, metres.
 #pragma once
 
@@ -35,6 +36,7 @@ struct MapModel {
   std::vector<double> weights;  // optional; the heaviest particles are drawn darker
   std::vector<MapLandmark> landmarks;
   std::vector<Eigen::Vector3d> candidates;  // e.g. candidate means; drawn as small crosses
+  std::vector<Eigen::Vector3d> refined_landmarks;  // e.g. the bundle-adjusted map; small dots
   std::vector<MapTrajectory> trajectories;
   bool has_estimate = false;
   Pose2 estimate;
@@ -58,9 +60,10 @@ class MapView : public VtkView {
  private:
   MapModel model_;
   bool threeD_ = false;
-  vtkNew<vtkPolyData> particles_, landmarks_, ellipses_, trajectories_, estimate_, candidates_;
+  vtkNew<vtkPolyData> particles_, landmarks_, ellipses_, trajectories_, estimate_, candidates_,
+      refined_;
   vtkNew<vtkActor> particleActor_, landmarkActor_, ellipseActor_, trajectoryActor_,
-      estimateActor_, candidateActor_;
+      estimateActor_, candidateActor_, refinedActor_;
 };
 
 // Points of the ellipse {p : (p-c)^T C^-1 (p-c) = k^2} of a 2x2 covariance, `n` samples.
