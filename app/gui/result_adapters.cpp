@@ -374,7 +374,7 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
       if (c.alive > 0) m.candidates.push_back(c.point(c.mean_depth_m));
     // The last frame of a camera run with slam_refine: the bundle-adjusted path and map.
     if (sr->refined) {
-      widgets::MapTrajectory rt{"refined", {}, 200, 40, 200};
+      widgets::MapTrajectory rt{"refined", {}, 0, 150, 150};
       for (const auto& q : sr->refined->path) rt.poses.push_back(q.pose);
       m.trajectories.push_back(rt);
       for (const auto& l : sr->refined->map) m.refined_landmarks.push_back(l.mean);

@@ -74,7 +74,7 @@ MapView::MapView(QWidget* parent) : VtkView(parent) {
   attach(landmarks_, landmarkActor_, renderer())->GetProperty()->SetPointSize(7);
   attach(candidates_, candidateActor_, renderer())->GetProperty()->SetColor(0.9, 0.5, 0.1);
   attach(refined_, refinedActor_, renderer())->GetProperty()->SetPointSize(4);
-  refinedActor_->GetProperty()->SetColor(0.8, 0.1, 0.8);
+  refinedActor_->GetProperty()->SetColor(0.0, 0.6, 0.6);
   attach(estimate_, estimateActor_, renderer())->GetProperty()->SetLineWidth(3);
   estimateActor_->GetProperty()->SetColor(0.8, 0.1, 0.1);
   renderer()->GetActiveCamera()->ParallelProjectionOn();

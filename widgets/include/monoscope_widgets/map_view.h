@@ -1,6 +1,6 @@
 // The map view: particles (with headings), landmarks with their covariance ellipses (1-sigma
 // and 3-sigma; 3-D ellipsoids are drawn as their horizontal section), candidate landmarks, a
-// second point set (e.g. the bundle-adjusted map, magenta) and trajectories (odometry,
+// second point set (e.g. the bundle-adjusted map, teal) and trajectories (odometry,
 // estimate, ground truth, refined). 2-D top view by default; set3d(true) tilts
 // the camera to show landmark heights. World frame, metres.
 #pragma once
