@@ -11,11 +11,11 @@
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
 #include "monoscope/evaluation.h"
-#include "monoscope/slam_refine.h"
 #include "monoscope/localization.h"
 #include "monoscope/odometry_correction.h"
 #include "monoscope/simulator.h"
 #include "monoscope/slam.h"
+#include "monoscope/slam_refine.h"
 
 namespace monoscope::cli {
 namespace {

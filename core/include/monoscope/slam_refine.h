@@ -12,7 +12,8 @@
 // - odometry factors between consecutive frames: the forward-sideward-rotate increment of the
 //   two poses minus the odometry's, each component divided by the motion model's standard
 //   deviation for that step (alpha_side |side|, alpha_for |forward|,
-//   hypot(alpha_rot |rot|, alpha_rot_for |forward|)), floored at odometry_floor_m / _rad;
+//   hypot(alpha_rot |rot|, alpha_rot_for |forward|): the FSR model's, whatever motion_model),
+//   floored at odometry_floor_m / _rad;
 // - a weak prior on each landmark at its filter estimate (landmark_prior_sigma_m), so a landmark
 //   whose rays are nearly parallel stays where the filter put it instead of drifting in depth;
 // - the first pose held fixed (the start is given, as in the filter).
