@@ -548,6 +548,9 @@ class SlamFilter {
   // island k (k = that count: the particle count).
   std::size_t islandCount() const;
   std::size_t islandBegin(std::size_t k) const;
+  // Particles [b, e): the largest log-weight (*lmax) and sum_i exp(logw_i - *lmax) (*sum);
+  // returns false (nothing set) when no particle there has mass.
+  bool logMass(std::size_t b, std::size_t e, double* lmax, double* sum) const;
   // FastSLAM 2.0: re-draws every pose given the observations z[j] (j in known) of mapped
   // landmarks and adds their log-likelihoods to the weights.
   // Ids dropped (slam_association = hungarian): see the top of this file.

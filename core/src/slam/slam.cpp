@@ -773,6 +773,17 @@ std::size_t SlamFilter::islandOf(std::size_t i) const {
   return std::min(K - 1, ((i + 1) * K - 1) / n);
 }
 
+bool SlamFilter::logMass(std::size_t b, std::size_t e, double* lmax, double* sum) const {
+  const double m = *std::max_element(s_.logw.begin() + static_cast<std::ptrdiff_t>(b),
+                                     s_.logw.begin() + static_cast<std::ptrdiff_t>(e));
+  if (!std::isfinite(m)) return false;
+  double t = 0.0;
+  for (std::size_t i = b; i < e; ++i) t += std::exp(s_.logw[i] - m);
+  *lmax = m;
+  *sum = t;
+  return true;
+}
+
 std::vector<double> SlamFilter::islandLogEvidence() const {
   const std::size_t n = s_.poses.size(), K = islandCount();
   if (K <= 1) return {s_.log_evidence};
@@ -782,14 +793,11 @@ std::vector<double> SlamFilter::islandLogEvidence() const {
   std::vector<double> lk(K);
   for (std::size_t k = 0; k < K; ++k) {
     const std::size_t b = islandBegin(k), e = islandBegin(k + 1);
-    const double m = *std::max_element(s_.logw.begin() + static_cast<std::ptrdiff_t>(b),
-                                       s_.logw.begin() + static_cast<std::ptrdiff_t>(e));
-    if (!std::isfinite(m)) {
+    double m = 0.0, sum = 0.0;
+    if (!logMass(b, e, &m, &sum)) {
       lk[k] = -std::numeric_limits<double>::infinity();
       continue;
     }
-    double sum = 0.0;
-    for (std::size_t i = b; i < e; ++i) sum += std::exp(s_.logw[i] - m);
     const double share = static_cast<double>(e - b) / static_cast<double>(n);
     lk[k] = s_.log_evidence + m + std::log(sum) - s_.log_weight_sum - std::log(share);
   }
@@ -815,12 +823,10 @@ bool SlamFilter::maybeResample() {
     if (K <= 1) {
       w = normalizedWeights();
     } else {
-      lmax = *std::max_element(s_.logw.begin() + static_cast<std::ptrdiff_t>(b),
-                               s_.logw.begin() + static_cast<std::ptrdiff_t>(e));
-      if (!std::isfinite(lmax)) continue;  // an island without mass stays as it is
-      w.resize(nk);
       double sum = 0.0, s2 = 0.0;
-      for (std::size_t i = 0; i < nk; ++i) sum += (w[i] = std::exp(s_.logw[b + i] - lmax));
+      if (!logMass(b, e, &lmax, &sum)) continue;  // an island without mass stays as it is
+      w.resize(nk);
+      for (std::size_t i = 0; i < nk; ++i) w[i] = std::exp(s_.logw[b + i] - lmax);
       for (auto& x : w) {
         x /= sum;
         s2 += x * x;
