@@ -187,7 +187,9 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
   EXPECT_EQ(sum.refined->observations, rf.observations);
   ASSERT_EQ(sum.refined->map.size(), rf.map.size());
   for (std::size_t j = 0; j < rf.map.size(); ++j) ASSERT_EQ(sum.refined->map[j].mean, rf.map[j].mean);
-  EXPECT_EQ(rf.map.size(), sum.map.size());
+  // The refined map keeps the filter's landmarks, in order (landmark_errors.csv pairs them).
+  ASSERT_EQ(rf.map.size(), sum.map.size());
+  for (std::size_t j = 0; j < rf.map.size(); ++j) EXPECT_EQ(rf.map[j].id, sum.map[j].id) << j;
   EXPECT_GT(rf.landmarks_refined, 0.9 * static_cast<double>(sum.map.size()));
   EXPECT_LE(median(e2), 0.08);
   EXPECT_LT(median(e2), 0.8 * median(e));
