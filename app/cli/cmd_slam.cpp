@@ -88,7 +88,7 @@ int runSlamCommand(const Args& a) {
   };
   writeMap("map.txt", "best particle", sum.map);
   // Camera logs with slam_refine: the last frame's bundle adjustment of the run.
-  const std::shared_ptr<const SlamRefineSummary> refined = sum.refined;
+  const std::shared_ptr<const SlamRefineSummary>& refined = sum.refined;
   if (refined) {
     writeTumTrajectory((out / "refined.tum").string(), refined->path);
     writeMap("map_refined.txt", "bundle-adjusted", refined->map);

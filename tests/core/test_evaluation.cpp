@@ -144,12 +144,7 @@ TEST(Evaluation, BadTrajectoryFiles) {
   const std::string dir = test::tempDir("eval-bad");
   auto expectError = [&](const std::string& text, const std::string& needle) {
     write(dir + "/x.txt", text);
-    try {
-      readTrajectory(dir + "/x.txt");
-      ADD_FAILURE() << "no error for " << needle;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    test::expectError([&] { readTrajectory(dir + "/x.txt"); }, needle);
   };
   expectError("0 1 2 0\n1 1 2\n", "x.txt:2");
   expectError("0 1 2 0 0 0 0 1\n1 1 nan 0 0 0 0 1\n", "x.txt:2: value is NaN");

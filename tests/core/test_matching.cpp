@@ -130,12 +130,7 @@ TEST(Matching, NonMatchCostLeavesExpensivePairsUnmatched) {
 
 TEST(Matching, BadInputGivesClearErrors) {
   auto expectError = [](const MatchInput& in, const std::string& matcher, const std::string& part) {
-    try {
-      matchFeatures(in, withMatcher(matcher));
-      ADD_FAILURE() << "accepted: " << part;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-    }
+    test::expectError([&] { matchFeatures(in, withMatcher(matcher)); }, part);
   };
   MatchInput a = twinInput();
   a.innovation_cov_px2[1] << 1.0, 2.0, 2.0, 1.0;  // indefinite
