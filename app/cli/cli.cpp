@@ -154,4 +154,20 @@ void printHelp(const Command& c, std::ostream& os) {
   if (!c.details.empty()) os << "\n" << c.details << "\n";
 }
 
+std::ofstream openOutput(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw Error(p.string() + ": cannot open for writing");
+  f.precision(10);
+  return f;
+}
+
+std::ostream& operator<<(std::ostream& os, LogTime t) {
+  const std::ios::fmtflags flags = os.flags();
+  const std::streamsize prec = os.precision();
+  os << std::fixed << std::setprecision(6) << t.t_s;
+  os.flags(flags);
+  os.precision(prec);
+  return os;
+}
+
 }  // namespace monoscope::cli

@@ -1,6 +1,8 @@
 // monoscope-cli: the command registry and the small argument parser every command shares.
 #pragma once
 
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <memory>
@@ -77,5 +79,15 @@ ParamSet paramsFromArgs(const Args& a);
 std::unique_ptr<Dataset> openCommandLog(const Args& a, ParamSet* p, bool allowDemo);
 
 void printHelp(const Command& c, std::ostream& os);
+
+// An output file of a command, numbers written with 10 significant digits; throws Error naming
+// the file when it cannot be opened.
+std::ofstream openOutput(const std::filesystem::path& p);
+// Writes a log time (s) with 6 decimals, whatever the stream's precision: logs stamp in Unix
+// seconds (MRCLAM: 1.2e9), which 10 significant digits would cut to the whole second.
+struct LogTime {
+  double t_s;
+};
+std::ostream& operator<<(std::ostream& os, LogTime t);
 
 }  // namespace monoscope::cli

@@ -14,13 +14,6 @@
 namespace monoscope::cli {
 namespace {
 
-std::ofstream openOut(const std::filesystem::path& p) {
-  std::ofstream f(p);
-  if (!f) throw Error(p.string() + ": cannot open for writing");
-  f.precision(10);
-  return f;
-}
-
 int runLocalize(const Args& a) {
   ParamSet p = paramsFromArgs(a);
   if (a.has("dataset") == a.has("demo")) throw UsageError("give exactly one of --dataset, --demo");
@@ -32,8 +25,8 @@ int runLocalize(const Args& a) {
 
   const std::filesystem::path out(a.value("out"));
   std::filesystem::create_directories(out);
-  std::ofstream tum = openOut(out / "trajectory.tum");
-  std::ofstream csv = openOut(out / "frames.csv");
+  std::ofstream tum = openOutput(out / "trajectory.tum");
+  std::ofstream csv = openOutput(out / "frames.csv");
   tum << "# monoscope localize: " << d.name() << (global ? " (global)" : " (tracking)")
       << "\n# timestamp tx ty tz qx qy qz qw  (yaw about z = theta = beta + pi/2)\n";
   csv << "frame,t,x,y,beta,n_eff,n_eff_ratio,particles,resampled,injected,observations,pairs,"
@@ -51,7 +44,7 @@ int runLocalize(const Args& a) {
     }
     const Pose2& m = r.estimate.mean;
     const double th = thetaFromBeta(m.beta);
-    tum << r.t << ' ' << m.x << ' ' << m.y << " 0 0 0 " << std::sin(th / 2) << ' '
+    tum << LogTime{r.t} << ' ' << m.x << ' ' << m.y << " 0 0 0 " << std::sin(th / 2) << ' '
         << std::cos(th / 2) << '\n';
     double e = std::nan("");
     if (r.ground_truth) {
@@ -63,8 +56,8 @@ int runLocalize(const Args& a) {
       ++pairs;
       if (q.landmark_id == q.true_landmark_id) ++correct;
     }
-    csv << r.frame << ',' << r.t << ',' << m.x << ',' << m.y << ',' << m.beta << ',' << r.n_eff
-        << ',' << r.n_eff_ratio << ',' << r.particle_count << ',' << (r.resampled ? 1 : 0) << ','
+    csv << r.frame << ',' << LogTime{r.t} << ',' << m.x << ',' << m.y << ',' << m.beta << ','
+        << r.n_eff << ',' << r.n_eff_ratio << ',' << r.particle_count << ',' << (r.resampled ? 1 : 0) << ','
         << r.injected << ',' << r.observations << ',' << r.pairs.size() << ',' << e << ','
         << r.timing.predict_ms << ',' << r.timing.associate_ms << ',' << r.timing.update_ms << ','
         << r.timing.resample_ms << ',' << r.timing.total_ms << ',' << r.timing.extract_ms << '\n';

@@ -20,13 +20,6 @@
 namespace monoscope::cli {
 namespace {
 
-std::ofstream openOut(const std::filesystem::path& p) {
-  std::ofstream f(p);
-  if (!f) throw Error(p.string() + ": cannot open for writing");
-  f.precision(10);
-  return f;
-}
-
 double median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -44,10 +37,21 @@ int runSlamCommand(const Args& a) {
 
   const std::filesystem::path out(a.value("out"));
   std::filesystem::create_directories(out);
-  std::ofstream csv = openOut(out / "frames.csv");
+  std::ofstream csv = openOutput(out / "frames.csv");
   csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
          "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,"
          "best_island\n";
+  // With islands: each island's log evidence per frame (wide: one column per island).
+  const SlamOptions& slamOpts = runner.filter().options();
+  const std::size_t islands =
+      static_cast<std::size_t>(std::min(slamOpts.slam_islands, slamOpts.slam_particles));
+  std::ofstream icsv;
+  if (islands > 1) {
+    icsv = openOutput(out / "islands.csv");
+    icsv << "frame,t,best_island";
+    for (std::size_t k = 0; k < islands; ++k) icsv << ",log_evidence_" << k;
+    icsv << '\n';
+  }
   const std::size_t n = d.size();
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
@@ -59,12 +63,17 @@ int runSlamCommand(const Args& a) {
       odo.results.push_back(r.odometry_correction);
     }
     const Pose2& m = r.estimate;
-    csv << r.frame << ',' << r.time_s << ',' << m.x << ',' << m.y << ',' << m.beta << ','
+    csv << r.frame << ',' << LogTime{r.time_s} << ',' << m.x << ',' << m.y << ',' << m.beta << ','
         << r.best_pose.x << ',' << r.best_pose.y << ',' << r.best_pose.beta << ',' << r.n_eff
         << ',' << r.n_eff_ratio << ',' << (r.resampled ? 1 : 0) << ',' << r.observations << ','
         << r.pairs.size() << ',' << r.landmark_count << ',' << r.candidate_count << ','
         << r.timing.predict_ms << ',' << r.timing.update_ms << ',' << r.timing.resample_ms << ','
         << r.timing.total_ms << ',' << r.log_evidence << ',' << r.best_island << '\n';
+    if (icsv.is_open()) {
+      icsv << r.frame << ',' << LogTime{r.time_s} << ',' << r.best_island;
+      for (double e : r.island_log_evidence) icsv << ',' << e;
+      icsv << '\n';
+    }
     const std::size_t pct = (r.frame + 1) * 100 / n;
     if (pct != lastPct && pct % 5 == 0) {
       std::cerr << "\rslam: " << pct << "% (" << r.frame + 1 << "/" << n << " frames, "
@@ -78,7 +87,7 @@ int runSlamCommand(const Args& a) {
   if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
   auto writeMap = [&](const std::string& name, const std::string& what,
                       const std::vector<SlamLandmark>& map) {
-    std::ofstream m = openOut(out / name);
+    std::ofstream m = openOutput(out / name);
     m << "# monoscope slam map (" << what << "): id x y z cxx cxy cxz cyy cyz czz observations\n";
     for (const auto& l : map)
       m << l.id << ' ' << l.mean.x() << ' ' << l.mean.y() << ' ' << l.mean.z() << ' '
@@ -87,6 +96,24 @@ int runSlamCommand(const Args& a) {
     if (!m) throw Error((out / name).string() + ": write failed");
   };
   writeMap("map.txt", "best particle", sum.map);
+  // With islands: each island's heaviest particle's path, to compare the islands' hypotheses
+  // (after the last frame's update and any resampling: a resampled island's particles weigh
+  // alike, and its first particle is then a draw from its weighted set).
+  if (islands > 1) {
+    const SlamState& st = runner.filter().state();
+    std::vector<std::size_t> heaviest(islands, st.poses.size());
+    for (std::size_t i = 0; i < st.poses.size(); ++i) {
+      std::size_t& h = heaviest[runner.filter().islandOf(i)];
+      if (h == st.poses.size() || st.logw[i] > st.logw[h]) h = i;
+    }
+    for (std::size_t k = 0; k < islands; ++k) {
+      if (heaviest[k] == st.poses.size()) continue;
+      const std::string stem = "island_" + std::to_string(k);
+      writeTumTrajectory((out / (stem + ".tum")).string(), slamPathPoses(st.paths[heaviest[k]]));
+      writeMap(stem + "_map.txt", "island " + std::to_string(k) + "'s heaviest particle",
+               runner.mapOf(heaviest[k]));
+    }
+  }
   // Camera logs with slam_refine: the last frame's bundle adjustment of the run.
   const std::shared_ptr<const SlamRefineSummary>& refined = sum.refined;
   if (refined) {
@@ -94,7 +121,8 @@ int runSlamCommand(const Args& a) {
     writeMap("map_refined.txt", "bundle-adjusted", refined->map);
   }
   p.save((out / "params.json").string());
-  if (!csv) throw Error(out.string() + ": write failed");
+  if (!csv) throw Error((out / "frames.csv").string() + ": write failed");
+  if (icsv.is_open() && !icsv) throw Error((out / "islands.csv").string() + ": write failed");
   std::fprintf(stdout, "frames %zu  landmarks %zu  log evidence %.3f", sum.frames, sum.map.size(),
                runner.filter().state().log_evidence);
   if (runner.filter().options().slam_islands > 1) {
@@ -144,7 +172,7 @@ int runSlamCommand(const Args& a) {
                      median(e2), refined->observations, refined->outliers, refined->initial_cost,
                      refined->final_cost, refined->iterations, refined->termination.c_str());
       }
-      std::ofstream le = openOut(out / "landmark_errors.csv");
+      std::ofstream le = openOutput(out / "landmark_errors.csv");
       le << "id,observations,x,y,z,ref_x,ref_y,ref_z,error_m" << (refined ? ",refined_error_m" : "")
          << "\n";
       std::vector<const SlamLandmark*> refById;
@@ -195,6 +223,10 @@ Command makeCommand() {
       "  mean.tum     the weighted-mean pose per frame (TUM)\n"
       "  map.txt      the best particle's landmarks with covariances\n"
       "  frames.csv   N_eff, landmark and candidate counts, timing, log evidence per frame\n"
+      "  islands.csv  with slam_islands > 1: the best particle's island and each island's log\n"
+      "               evidence (nats) per frame\n"
+      "  island_K.tum, island_K_map.txt  with slam_islands > 1: the path and map of island K's\n"
+      "               heaviest particle at the end\n"
       "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
       "               objective per frame (docs/odometry.md)\n"
       "  params.json  the parameters used\n"

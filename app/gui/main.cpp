@@ -24,7 +24,7 @@ const char* kUsage =
     "usage: monoscope [--dataset PATH | --demo] [--params FILE] [--set NAME=VALUE ...]\n"
     "       monoscope --offscreen --screenshot OUT.png [--dataset PATH | --demo] [--frame N]\n"
     "                 [--view window|image|assignment|particles|landmark-histogram|map|\n"
-    "                         correction|preview]\n"
+    "                         correction|islands|preview]\n"
     "                 [--size WxH] [--params FILE] [--set NAME=VALUE ...]\n"
     "\n"
     "options:\n"

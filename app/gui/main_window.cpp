@@ -77,7 +77,7 @@ MainWindow::~MainWindow() = default;
 
 QStringList MainWindow::viewNames() {
   return {"window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
-          "preview"};
+          "islands", "preview"};
 }
 
 const ParamSet& MainWindow::params() const { return panel_->params(); }
@@ -121,6 +121,9 @@ void MainWindow::buildUi() {
   correctionView_ = new widgets::SeriesView(views_);
   correctionView_->setObjectName("correctionView");
   correctionView_->setModel(correctionModel({}, -1));
+  islandView_ = new widgets::SeriesView(views_);
+  islandView_->setObjectName("islandView");
+  islandView_->setModel(islandModel({}, -1));
   preview_ = new widgets::MotionPreviewView(views_);
   preview_->setObjectName("motionPreview");
   views_->addTab(preview_, "Motion preview");
@@ -129,6 +132,7 @@ void MainWindow::buildUi() {
   views_->addTab(depthPage_, "Landmark histogram");
   views_->addTab(assignmentView_, "Assignment");
   views_->addTab(correctionView_, "Odometry correction");
+  views_->addTab(islandView_, "Islands");
   split->addWidget(left);
   split->addWidget(views_);
   split->setStretchFactor(0, 1);
@@ -244,6 +248,7 @@ void MainWindow::buildMenus() {
     else if (cur == depthPage_) name = "landmark-histogram";
     else if (cur == assignmentView_) name = "assignment";
     else if (cur == correctionView_) name = "correction";
+    else if (cur == islandView_) name = "islands";
     else if (cur == preview_) name = "preview";
     if (!grabView(name).save(path, "PNG")) QMessageBox::warning(this, "Screenshot", "Cannot write " + path);
   });
@@ -376,6 +381,7 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   fillCandidateBox();
   assignmentView_->setModel(assignmentModel(*r));
   correctionView_->setModel(correctionModel(*track_, static_cast<long>(r->frame)));
+  islandView_->setModel(islandModel(*track_, static_cast<long>(r->frame)));
   timeline_->setCurrent(static_cast<long>(r->frame));
 }
 
@@ -545,6 +551,7 @@ QImage MainWindow::grabView(const QString& view) {
   if (view == "landmark-histogram") return grabTab(depthView_);
   if (view == "map") return grabTab(mapView_);
   if (view == "correction") return grabTab(correctionView_);
+  if (view == "islands") return grabTab(islandView_);
   if (view == "preview") return grabTab(preview_);
   return grab().toImage();
 }

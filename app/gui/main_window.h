@@ -61,6 +61,7 @@ class MainWindow : public QMainWindow {
   // until the user picks another, also after it converts (the view then says so).
   void selectCandidate(int id);
   widgets::SeriesView* correctionView() const { return correctionView_; }
+  widgets::SeriesView* islandView() const { return islandView_; }
   widgets::Timeline* timeline() const { return timeline_; }
   const ParamSet& params() const;
   void setParams(const ParamSet& p);
@@ -87,7 +88,7 @@ class MainWindow : public QMainWindow {
 
   // Finishes pending work and renders, then grabs the whole window or one view
   // ("window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
-  // "preview").
+  // "islands", "preview").
   QImage grabView(const QString& view = "window");
   static QStringList viewNames();
 
@@ -131,6 +132,7 @@ class MainWindow : public QMainWindow {
   void fillCandidateBox();
   widgets::AssignmentView* assignmentView_ = nullptr;
   widgets::SeriesView* correctionView_ = nullptr;
+  widgets::SeriesView* islandView_ = nullptr;
   widgets::Timeline* timeline_ = nullptr;
   QTabWidget* views_ = nullptr;
   QComboBox* rerunMode_ = nullptr;

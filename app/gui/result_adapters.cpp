@@ -1,6 +1,8 @@
 #include "result_adapters.h"
 
 #include <algorithm>
+#include <sstream>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -430,6 +432,82 @@ widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, lon
       m.has_cursor = true;
       m.cursor_t = f.time_s - t0;
     }
+  return m;
+}
+
+widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long current) {
+  widgets::SeriesModel m;
+  m.x_label = "t [s]";
+  // Distinct colours for the islands, repeated after eight.
+  static const unsigned char kColours[8][3] = {{30, 80, 200},  {200, 110, 20}, {40, 150, 60},
+                                               {190, 40, 40},  {130, 70, 170}, {120, 90, 60},
+                                               {210, 90, 170}, {90, 90, 90}};
+  const double t0 = track.empty() ? 0.0 : track.front().time_s;
+  std::vector<widgets::Series> bf;  // island_bf_<k>, by k
+  widgets::Series best{"best particle's island", {}, {}, 30, 30, 30, 1};
+  widgets::Series margin{"leader's margin", {}, {}, 40, 150, 60, 2};
+  const std::string bfPrefix = "island_bf_";
+  const FrameSummary* cur = nullptr;
+  for (const auto& f : track) {
+    const double t = f.time_s - t0;
+    if (static_cast<long>(f.frame) == current) cur = &f;
+    for (const auto& [name, v] : f.metrics) {
+      if (name == "best_island") {
+        // Drawn as steps: the island holds until the frame it changes.
+        if (!best.v.empty() && best.v.back() != v) {
+          best.t.push_back(t);
+          best.v.push_back(best.v.back());
+        }
+        best.t.push_back(t);
+        best.v.push_back(v);
+      } else if (name == "island_margin") {
+        margin.t.push_back(t);
+        margin.v.push_back(v);
+      } else if (name.compare(0, bfPrefix.size(), bfPrefix) == 0) {
+        const std::size_t k = std::stoul(name.substr(bfPrefix.size()));
+        if (k >= 1000) continue;  // slam_islands is at most 1000
+        while (bf.size() <= k) {
+          const std::size_t i = bf.size();
+          const auto* c = kColours[i % 8];
+          bf.push_back({"island " + std::to_string(i), {}, {}, c[0], c[1], c[2], 0});
+        }
+        bf[k].t.push_back(t);
+        bf[k].v.push_back(std::max(v, kIslandFloorNats));
+      }
+    }
+  }
+  if (best.t.empty()) {
+    m.title = "no islands in this run (slam_islands = 1, or not a SLAM run)";
+    return m;
+  }
+  m.y_label = "vs leader [nats]";
+  m.panel_y_labels = {"best island", "margin [nats]"};
+  for (auto& s : bf)
+    if (!s.t.empty()) m.series.push_back(std::move(s));
+  m.series.push_back(std::move(best));
+  if (!margin.t.empty()) m.series.push_back(std::move(margin));
+  std::ostringstream title;
+  title << "islands";
+  if (cur) {
+    m.has_cursor = true;
+    m.cursor_t = cur->time_s - t0;
+    long bestIsland = -1, leader = -1;
+    double lead = -1.0;
+    for (const auto& [name, v] : cur->metrics) {
+      if (name == "best_island") bestIsland = static_cast<long>(v);
+      if (name == "island_margin") lead = v;
+      if (name.compare(0, bfPrefix.size(), bfPrefix) == 0 && v == 0.0 && leader < 0)
+        leader = std::stol(name.substr(bfPrefix.size()));
+    }
+    if (bestIsland >= 0) title << ": best particle in " << bestIsland;
+    if (leader >= 0) title << ", leader " << leader;
+    if (lead >= 0.0) {
+      title.setf(std::ios::fixed);
+      title.precision(1);
+      title << " by " << lead << " nats";
+    }
+  }
+  m.title = title.str();
   return m;
 }
 

@@ -67,6 +67,16 @@ widgets::AssignmentViewModel assignmentModel(const FrameResult& r);
 // per-frame metrics "odo_turn_scale", "odo_drift_rad_per_m", "odo_objective"; no series when
 // the run has no odometry correction. `current`: the frame of the cursor (-1: none).
 widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, long current);
+// The islands of a SLAM run (slam_islands > 1) over time, from the frames' metrics
+// (SlamFrameResult::island_log_evidence documents them): panel 0, each island's log evidence
+// minus the leader's ("island_bf_<k>", nats, drawn no lower than kIslandFloorNats); panel 1,
+// the best particle's island ("best_island", drawn as steps: a change at frame k adds the point
+// (t_k, previous island) before (t_k, new island)); panel 2, the leader's margin over the
+// runner-up ("island_margin", nats). The title names the current frame's best island, the
+// leading island and its margin ("islands: best particle in 1, leader 2 by 1.8 nats"). No
+// series (and a title that says why) for runs without islands.
+inline constexpr double kIslandFloorNats = -30.0;
+widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long current);
 widgets::BearingStripModel bearingModel(const Dataset& d, const FrameResult& r);
 // `track`: the session's summaries of the frames computed so far, in frame order.
 widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -691,8 +693,45 @@ TEST(SlamRunner, SameSeedSameBitsOtherSeedDiffers) {
   EXPECT_NE(sc.mean_track.back().pose, sa.mean_track.back().pose);
 }
 
+// A frame's island_log_evidence and the metrics the GUI's islands chart reads from it: one
+// entry per island whose mixture (prior mass 1 / K each) is log_evidence; best_island; each
+// island's log Bayes factor against the leader (the leader's 0); the leader's margin over the
+// runner-up. Without islands: log_evidence alone and none of those metrics.
+void expectIslandMetrics(const SlamFrameResult& r, std::size_t K) {
+  const auto& ev = r.island_log_evidence;
+  ASSERT_EQ(ev.size(), K) << "frame " << r.frame;
+  auto metric = [&](const std::string& name) -> std::optional<double> {
+    for (const auto& [n, v] : r.metrics)
+      if (n == name) return v;
+    return std::nullopt;
+  };
+  if (K == 1) {
+    EXPECT_EQ(ev[0], r.log_evidence);
+    EXPECT_FALSE(metric("best_island"));
+    EXPECT_FALSE(metric("island_margin"));
+    EXPECT_FALSE(metric("island_bf_0"));
+    return;
+  }
+  std::vector<double> sorted = ev;
+  std::sort(sorted.rbegin(), sorted.rend());
+  double mix = 0.0;
+  for (double e : ev) mix += std::exp(e - sorted[0]) / static_cast<double>(K);
+  EXPECT_NEAR(sorted[0] + std::log(mix), r.log_evidence, 1e-9 * (1.0 + std::abs(r.log_evidence)))
+      << "frame " << r.frame;
+  ASSERT_TRUE(metric("best_island")) << "frame " << r.frame;
+  EXPECT_EQ(*metric("best_island"), static_cast<double>(r.best_island));
+  ASSERT_TRUE(metric("island_margin"));
+  EXPECT_EQ(*metric("island_margin"), sorted[0] - sorted[1]);
+  for (std::size_t k = 0; k < K; ++k) {
+    const auto bf = metric("island_bf_" + std::to_string(k));
+    ASSERT_TRUE(bf) << k;
+    EXPECT_EQ(*bf, ev[k] - sorted[0]);
+  }
+  EXPECT_FALSE(metric("island_bf_" + std::to_string(K)));
+}
+
 // Islands on the synthetic log: the run maps and beats dead reckoning, repeats bit for bit, and
-// the frame result names the best particle's island.
+// the frame result names the best particle's island and carries each island's evidence.
 TEST(SlamRunner, IslandsMapRepeatAndNameTheBestIsland) {
   const auto d = shortLog();
   const ParamSet p = perParticleParams(4);
@@ -703,6 +742,7 @@ TEST(SlamRunner, IslandsMapRepeatAndNameTheBestIsland) {
     islands.push_back(r.best_island);
     evidence.push_back(r.log_evidence);
     EXPECT_EQ(r.best_island, a.filter().islandOf(r.best));
+    expectIslandMetrics(r, 4);
   });
   expectRepeatsAndMaps(*d, sa, runSlam(b));
   EXPECT_LT(*std::max_element(islands.begin(), islands.end()), 4u);
@@ -787,6 +827,102 @@ TEST(SlamMemory, HundredParticlesTenThousandLandmarks) {
   std::printf("resident growth %.1f MB\n", static_cast<double>(grown) / 1e6);
   EXPECT_EQ(f.state().maps[0].size(), 10000u);
   EXPECT_LT(grown, 200l * 1000 * 1000);
+}
+
+// One island: no island metrics (the islands chart then says so).
+TEST(SlamRunner, OneIslandHasNoIslandMetrics) {
+  const auto d = shortLog();
+  SlamRunner a(*d, perParticleParams(1));
+  for (int k = 0; k < 50 && !a.done(); ++k) expectIslandMetrics(a.stepNext(), 1);
+}
+
+// With islands the CLI writes islands.csv: the best island and each island's log evidence per
+// frame, the last row the evidence the summary line prints. Times keep their fractions on a log
+// stamped in Unix seconds (as MRCLAM is), in islands.csv, frames.csv and localize's outputs.
+TEST(SlamCli, IslandsCsvAndTimesInUnixSeconds) {
+  auto d = shortLog();
+  const double t0 = 1248444189.0;
+  for (auto& f : d->frames) {
+    f.t += t0;
+    for (auto& b : f.bearings) b.t += t0;
+  }
+  for (auto& g : d->ground_truth_track) g.t += t0;
+  d->finalize();
+  const std::string log = test::tempDir("slam_unix_log"), dir = test::tempDir("slam_islands_cli");
+  writeNativeLog(*d, log);
+  const auto r = test::runCommand(test::cliPath() + " slam --dataset " + log +
+                                  " --set slam_particles=40 --set slam_candidates=particle"
+                                  " --set slam_islands=4 --out " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::ifstream in(dir + "/islands.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "frame,t,best_island,log_evidence_0,log_evidence_1,log_evidence_2,log_evidence_3");
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) row.push_back(std::stod(c));
+    ASSERT_EQ(row.size(), 7u) << line;
+    rows.push_back(row);
+  }
+  ASSERT_EQ(rows.size(), d->size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    ASSERT_NEAR(rows[k][1], d->frame(k).t, 1e-5) << "frame " << k;
+    EXPECT_LT(rows[k][2], 4.0);
+  }
+  const auto& last = rows.back();
+  const auto best = std::max_element(last.begin() + 3, last.end()) - (last.begin() + 3);
+  char want[64];
+  std::snprintf(want, sizeof want, "(island %td of 4: %.3f)", best, last[3 + best]);
+  EXPECT_NE(r.out.find(want), std::string::npos) << r.out << " lacks " << want;
+  // Each island's heaviest path. Unless the last frame resampled, the best particle is the
+  // heaviest of its island, so that island's path is best.tum.
+  std::vector<std::vector<TimedPose>> paths;
+  for (int k = 0; k < 4; ++k) {
+    paths.push_back(readTrajectory(dir + "/island_" + std::to_string(k) + ".tum"));
+    ASSERT_EQ(paths.back().size(), d->size()) << k;
+  }
+  EXPECT_NE(paths[0].back().pose, paths[1].back().pose);
+  const auto bestPath = readTrajectory(dir + "/best.tum");
+  const std::string frames = test::readFile(dir + "/frames.csv");
+  const std::string lastFrame = frames.substr(frames.rfind('\n', frames.size() - 2) + 1);
+  std::vector<std::string> cols;
+  std::stringstream fs(lastFrame);
+  for (std::string c; std::getline(fs, c, ',');) cols.push_back(c);
+  ASSERT_EQ(cols.size(), 21u) << lastFrame;
+  std::cerr << "last frame resampled: " << cols[10] << ", best island " << last[2] << "\n";
+  if (cols[10] == "0") {
+    const auto& mine = paths[static_cast<std::size_t>(last[2])];
+    for (std::size_t k = 0; k < mine.size(); ++k) ASSERT_EQ(mine[k].pose, bestPath[k].pose) << k;
+    // And its map is map.txt (the files differ in their header line only).
+    auto body = [](const std::string& t) { return t.substr(t.find('\n') + 1); };
+    const std::string mapTxt = test::readFile(dir + "/map.txt");
+    EXPECT_GT(std::count(mapTxt.begin(), mapTxt.end(), '\n'), 10);
+    EXPECT_EQ(body(test::readFile(dir + "/island_" + std::to_string(static_cast<int>(last[2])) +
+                                  "_map.txt")),
+              body(mapTxt));
+  }
+  for (int k = 0; k < 4; ++k)
+    EXPECT_FALSE(test::readFile(dir + "/island_" + std::to_string(k) + "_map.txt").empty()) << k;
+  // frames.csv: the same times.
+  std::ifstream fr(dir + "/frames.csv");
+  std::getline(fr, line);
+  for (std::size_t k = 0; k < 3 && std::getline(fr, line); ++k)
+    EXPECT_NEAR(std::stod(line.substr(line.find(',') + 1)), d->frame(k).t, 1e-5) << line;
+  // localize: trajectory.tum and frames.csv.
+  const std::string loc = test::tempDir("localize_unix_cli");
+  const auto lr = test::runCommand(test::cliPath() + " localize --dataset " + log +
+                                   " --set mcl_particles=500 --out " + loc);
+  ASSERT_EQ(lr.exitCode, 0) << lr.err;
+  const auto tum = readTrajectory(loc + "/trajectory.tum");
+  ASSERT_EQ(tum.size(), d->size());
+  EXPECT_NEAR(tum[1].t, d->frame(1).t, 1e-5);
+  std::ifstream lf(loc + "/frames.csv");
+  std::getline(lf, line);
+  std::getline(lf, line);
+  std::getline(lf, line);
+  EXPECT_NEAR(std::stod(line.substr(line.find(',') + 1)), d->frame(1).t, 1e-5) << line;
 }
 
 TEST(SlamCli, DemoWritesOutputs) {

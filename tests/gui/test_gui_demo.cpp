@@ -16,6 +16,7 @@
 #include "image_compare.h"
 #include "main_window.h"
 #include "monoscope/estimators.h"
+#include "monoscope/slam.h"
 #include "monoscope_widgets/assignment_view.h"
 #include "monoscope_widgets/chart_views.h"
 #include "monoscope_widgets/image_view.h"
@@ -94,6 +95,38 @@ TEST(GuiDemo, LandmarkHistogramWithSlamMatchesBaseline) {
   QString msg;
   EXPECT_TRUE(test::matchesBaseline(w->grabView("landmark-histogram"), "demo_landmark-histogram", kTolerance, &msg))
       << msg.toStdString();
+}
+
+// SLAM with islands on the demo: the islands tab charts every island and names the frame's best
+// one (the frame result's); without islands (MCL above) the tab says there are none.
+TEST(GuiDemo, IslandsViewWithSlamIslandsMatchesBaseline) {
+  ParamSet p = demoParams("slam");
+  p.setOrThrow("slam_islands", 4.0);
+  auto w = demoWindow(p);
+  ASSERT_TRUE(w->dataset());
+  w->seek(kFrame);
+  w->waitIdle();
+  const auto* r = dynamic_cast<const SlamFrameResult*>(w->result().get());
+  ASSERT_TRUE(r) << w->lastError().toStdString();
+  ASSERT_EQ(r->island_log_evidence.size(), 4u);
+  const auto& m = w->islandView()->model();
+  std::size_t panel0 = 0;
+  for (const auto& s : m.series) {
+    if (s.panel != 0) continue;
+    ++panel0;
+    EXPECT_EQ(s.t.size(), static_cast<std::size_t>(kFrame + 1)) << s.name;  // every frame
+  }
+  EXPECT_EQ(panel0, 4u);
+  const std::string want = "best particle in " + std::to_string(r->best_island) + ",";
+  EXPECT_NE(m.title.find(want), std::string::npos) << m.title;
+  std::cerr << "islands at frame " << kFrame << ": " << m.title << "\n";
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("islands"), "demo_islands", kTolerance, &msg))
+      << msg.toStdString();
+  auto mcl = demoWindow(demoParams("mcl"));
+  mcl->seek(5);
+  mcl->waitIdle();
+  EXPECT_TRUE(mcl->islandView()->model().series.empty());
 }
 
 // The landmark-histogram view shows the candidate picked in its box, frame after frame, and

@@ -1,6 +1,7 @@
 // The adapters from core's results to the views' models, on hand-built results: MCL's camera
 // fields (keypoints, the matcher's input and result) -> the image and assignment views, with
-// the main window's wiring between them; the odometry-correction metrics -> the series view.
+// the main window's wiring between them; the odometry-correction and the islands metrics -> the
+// series view.
 #include <cmath>
 
 #include <QApplication>
@@ -205,6 +206,27 @@ TEST(ResultAdapters, AssignmentCellClickHighlightsThePairInTheImage) {
 }
 
 namespace {
+// A 560 x 420 series view of `m` matches `baseline`; the view of `none` differs from it visibly
+// and matches `noneBaseline` (when not empty).
+void expectSeriesView(const widgets::SeriesModel& m, const QString& baseline,
+                      const widgets::SeriesModel& none, const QString& noneBaseline) {
+  widgets::SeriesView v;
+  v.resize(560, 420);
+  v.setAttribute(Qt::WA_DontShowOnScreen);
+  v.show();
+  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  v.setModel(m);
+  const QImage img = v.grabView();
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(img, baseline, 0.0005, &msg)) << msg.toStdString();
+  v.setModel(none);
+  const QImage message = v.grabView();
+  EXPECT_GT(test::compareImages(message, img).fractionDifferent, 0.01);
+  if (!noneBaseline.isEmpty()) {
+    EXPECT_TRUE(test::matchesBaseline(message, noneBaseline, 0.0005, &msg)) << msg.toStdString();
+  }
+}
+
 std::vector<FrameSummary> correctionTrack(int frames) {
   std::vector<FrameSummary> track;
   for (int k = 0; k < frames; ++k) {
@@ -239,18 +261,75 @@ TEST(ResultAdapters, CorrectionSeriesFromTheMetricsAndItsBaseline) {
   const auto none = gui::correctionModel(plain, 30);
   EXPECT_TRUE(none.series.empty());
   EXPECT_EQ(none.title, "no odometry correction in this run");
+  expectSeriesView(m, "correction_view", none, "correction_view_none");
+}
 
-  widgets::SeriesView v;
-  v.resize(560, 420);
-  v.setAttribute(Qt::WA_DontShowOnScreen);
-  v.show();
-  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
-  v.setModel(m);
-  const QImage img = v.grabView();
-  QString msg;
-  EXPECT_TRUE(test::matchesBaseline(img, "correction_view", 0.0005, &msg)) << msg.toStdString();
-  v.setModel(none);
-  const QImage message = v.grabView();
-  EXPECT_GT(test::compareImages(message, img).fractionDifferent, 0.01);
-  EXPECT_TRUE(test::matchesBaseline(message, "correction_view_none", 0.0005, &msg)) << msg.toStdString();
+namespace {
+// Four islands: island 0 leads until frame 19, island 2 from frame 20 on, island 3 falls far
+// behind (below the floor); the best particle sits in the leader, except in island 1 at frames
+// 30-34.
+std::vector<FrameSummary> islandTrack(int frames) {
+  std::vector<FrameSummary> track;
+  for (int k = 0; k < frames; ++k) {
+    FrameSummary s;
+    s.frame = static_cast<std::size_t>(k);
+    s.time_s = 1248444189.5 + 0.25 * k;
+    const double e[4] = {-0.01 * k, -0.02 * k, k >= 20 ? 0.1 * (k - 20) - 0.19 : -0.03 * k,
+                         -2.0 * k};
+    const double lead = *std::max_element(e, e + 4);
+    double second = -1e300;
+    for (double x : e)
+      if (x < lead) second = std::max(second, x);
+    const int leader = static_cast<int>(std::max_element(e, e + 4) - e);
+    const int best = k >= 30 && k < 35 ? 1 : leader;
+    s.metrics = {{"neff_ratio", 0.5}, {"log_evidence", lead}, {"best_island", double(best)}};
+    if (k > 0) s.metrics.push_back({"island_margin", lead - second});
+    for (int i = 0; i < 4; ++i) s.metrics.push_back({"island_bf_" + std::to_string(i), e[i] - lead});
+    track.push_back(s);
+  }
+  return track;
+}
+}  // namespace
+
+TEST(ResultAdapters, IslandSeriesFromTheMetricsAndItsBaseline) {
+  const auto track = islandTrack(60);
+  const auto m = gui::islandModel(track, 32);
+  // Four log Bayes factor series (panel 0), the best island (1), the margin (2).
+  ASSERT_EQ(m.series.size(), 6u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(m.series[i].name, "island " + std::to_string(i));
+    EXPECT_EQ(m.series[i].panel, 0);
+    ASSERT_EQ(m.series[i].v.size(), 60u);
+  }
+  EXPECT_EQ(m.series[4].panel, 1);
+  EXPECT_EQ(m.series[5].panel, 2);
+  ASSERT_EQ(m.series[5].t.size(), 59u);  // no margin at frame 0 (all islands tie)
+  EXPECT_DOUBLE_EQ(m.series[0].t[10], 2.5);
+  // The leader is at 0; island 3 is drawn no lower than the floor.
+  EXPECT_DOUBLE_EQ(m.series[2].v[40], 0.0);
+  EXPECT_DOUBLE_EQ(m.series[0].v[10], 0.0);
+  EXPECT_DOUBLE_EQ(m.series[1].v[10], -0.2 - (-0.1));
+  EXPECT_DOUBLE_EQ(m.series[3].v[40], gui::kIslandFloorNats);
+  // The best island as steps: island 0 until frame 20, then 2 (one extra point at each change:
+  // 0 -> 2 at frame 20, 2 -> 1 at 30, 1 -> 2 at 35).
+  const auto& best = m.series[4];
+  ASSERT_EQ(best.v.size(), 63u);
+  EXPECT_DOUBLE_EQ(best.t[20], best.t[21]);
+  EXPECT_DOUBLE_EQ(best.v[20], 0.0);
+  EXPECT_DOUBLE_EQ(best.v[21], 2.0);
+  EXPECT_DOUBLE_EQ(best.t[31], best.t[32]);
+  EXPECT_DOUBLE_EQ(best.v[31], 2.0);
+  EXPECT_DOUBLE_EQ(best.v[34], 1.0);  // frame 32
+  EXPECT_DOUBLE_EQ(best.v.back(), 2.0);
+  EXPECT_TRUE(m.has_cursor);
+  EXPECT_DOUBLE_EQ(m.cursor_t, 8.0);
+  // Frame 32: island 2 (0.1 * 12 - 0.19 = 1.01) leads island 0 (-0.32) by 1.33 nats.
+  EXPECT_EQ(m.title, "islands: best particle in 1, leader 2 by 1.3 nats");
+  // A run without islands: no series, and the view says so.
+  std::vector<FrameSummary> plain = track;
+  for (auto& s : plain) s.metrics.resize(2);
+  const auto none = gui::islandModel(plain, 30);
+  EXPECT_TRUE(none.series.empty());
+  EXPECT_EQ(none.title, "no islands in this run (slam_islands = 1, or not a SLAM run)");
+  expectSeriesView(m, "island_view", none, "");
 }

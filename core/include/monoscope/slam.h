@@ -468,6 +468,9 @@ struct SlamMatchDetail {
   std::vector<std::uint8_t> row_is_candidate;
 };
 
+// The most islands whose log Bayes factors go into a frame's metrics (island_bf_<k>).
+inline constexpr std::size_t kSlamIslandMetricsMax = 16;
+
 // Per-frame result for the GUI and the CLI.
 struct SlamFrameResult : FrameResult {
   std::vector<Pose2> particles;   // after the update, before resampling
@@ -476,6 +479,15 @@ struct SlamFrameResult : FrameResult {
   bool resampled = false;         // any island resampled
   double log_evidence = 0.0;      // SlamState::log_evidence after this frame
   std::size_t best_island = 0;    // the island of the best particle (slam_islands)
+  // Each island's log marginal likelihood after this frame (SlamFilter::islandLogEvidence; one
+  // entry, log_evidence, without islands); -inf for an island whose particles have no mass.
+  // With islands (K > 1) the frame's metrics also carry, for the GUI's islands chart:
+  //   best_island      the island of the best particle (0 .. K - 1);
+  //   island_margin    nats by which the leading island's log evidence exceeds the
+  //                    runner-up's (>= 0; +inf when only one island has mass: not added then);
+  //   island_bf_<k>    for K <= kSlamIslandMetricsMax: island k's log evidence minus the
+  //                    leader's, a log Bayes factor in nats (<= 0; not added when -inf).
+  std::vector<double> island_log_evidence;
   std::size_t best = 0;           // index of the best particle (before resampling)
   Pose2 best_pose;
   SlamPath best_path;             // the best particle's whole path (shared nodes)
@@ -640,6 +652,9 @@ class SlamRunner final : public SteppableFilter {
   // Processes the next frame.
   SlamFrameResult stepNext();
   const SlamFilter& filter() const { return filter_; }
+  // Particle i's map as a frame result gives it (SlamFrameResult::map for the best particle):
+  // its landmarks in id order, without those a camera log has deleted.
+  std::vector<SlamLandmark> mapOf(std::size_t i) const;
   // Benchmark peer: resampling deep-copies every map (SlamFilter::setDeepCopyOnResample).
   void setDeepCopyOnResample(bool on) { filter_.setDeepCopyOnResample(on); }
 

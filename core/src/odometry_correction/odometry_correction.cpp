@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
 #include <map>
 
 #include <Eigen/Dense>
@@ -573,7 +574,9 @@ void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectio
   f << "t,turn_scale,drift_rad_per_m,objective,window_sightings,window_landmarks,iterations\n";
   for (std::size_t k = 0; k < run.t.size(); ++k) {
     const OdometryCorrectionResult& r = run.results[k];
-    f << run.t[k] << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
+    // Times with 6 decimals: logs stamp in Unix seconds, which 10 digits cut to the second.
+    f << std::fixed << std::setprecision(6) << run.t[k] << std::defaultfloat << std::setprecision(10)
+      << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
       << r.window_sightings << ',' << r.window_landmarks << ',' << r.iterations << '\n';
   }
   if (!f) throw Error(path + ": write failed");

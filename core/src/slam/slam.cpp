@@ -909,6 +909,28 @@ std::shared_ptr<const FeatureExtractor> slamExtractor(const ParamSet& p, const S
     q.setOrThrow("surf_max_keypoints", static_cast<double>(cap));
   return makeFeatureExtractor("usurf", q);
 }
+
+// The islands' metrics of a frame (SlamFrameResult::island_log_evidence documents them).
+void appendIslandMetrics(const SlamFrameResult& r,
+                         std::vector<std::pair<std::string, double>>* metrics) {
+  const auto& ev = r.island_log_evidence;
+  if (ev.size() <= 1) return;
+  metrics->push_back({"best_island", static_cast<double>(r.best_island)});
+  double lead = -std::numeric_limits<double>::infinity(), second = lead;
+  for (double e : ev) {
+    if (e > lead) {
+      second = lead;
+      lead = e;
+    } else if (e > second) {
+      second = e;
+    }
+  }
+  if (!std::isfinite(lead)) return;
+  if (std::isfinite(second)) metrics->push_back({"island_margin", lead - second});
+  if (ev.size() > kSlamIslandMetricsMax) return;
+  for (std::size_t k = 0; k < ev.size(); ++k)
+    if (std::isfinite(ev[k])) metrics->push_back({"island_bf_" + std::to_string(k), ev[k] - lead});
+}
 }  // namespace
 
 SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
@@ -1024,6 +1046,19 @@ void SlamRunner::propagateTo(double t) {
   }
 }
 
+std::vector<SlamLandmark> SlamRunner::mapOf(std::size_t i) const {
+  const SlamState& s = filter_.state();
+  std::vector<SlamLandmark> map;
+  s.maps.at(i).forEach([&](const SlamLandmark& l) {
+    // Camera logs: a deleted landmark (no appearance any more) is not part of the map.
+    if (cameraMode() && (static_cast<std::size_t>(l.id) >= s.appearance.size() ||
+                         !s.appearance[static_cast<std::size_t>(l.id)]))
+      return;
+    map.push_back(l);
+  });
+  return map;
+}
+
 SlamFrameResult SlamRunner::stepNext() {
   if (done()) throw Error("slam: no frame left to process");
   const auto tStart = Clock::now();
@@ -1084,13 +1119,7 @@ SlamFrameResult SlamRunner::stepNext() {
   res.mean = filter_.estimate();
   res.has_estimate = true;
   res.estimate = res.mean.mean;
-  s.maps[res.best].forEach([&](const SlamLandmark& l) {
-    // Camera logs: a deleted landmark (no appearance any more) is not part of the map.
-    if (cameraMode() && (static_cast<std::size_t>(l.id) >= s.appearance.size() ||
-                         !s.appearance[static_cast<std::size_t>(l.id)]))
-      return;
-    res.map.push_back(l);
-  });
+  res.map = mapOf(res.best);
   res.landmark_count = res.map.size();
   res.candidates = filter_.candidatesOf(res.best);
   res.candidate_count = res.candidates.size();
@@ -1099,6 +1128,7 @@ SlamFrameResult SlamRunner::stepNext() {
   res.resampled = filter_.maybeResample();
   res.log_evidence = s.log_evidence;
   res.best_island = filter_.islandOf(res.best);
+  res.island_log_evidence = filter_.islandLogEvidence();
   res.timing.resample_ms = msSince(t0);
   ++s.steps;
   s.next_frame = k + 1;
@@ -1128,6 +1158,7 @@ SlamFrameResult SlamRunner::stepNext() {
                  {"landmarks", static_cast<double>(res.landmark_count)},
                  {"candidates", static_cast<double>(res.candidate_count)},
                  {"log_evidence", res.log_evidence}};
+  appendIslandMetrics(res, &res.metrics);
   appendOdometryMetrics(res.odometry_correction, &res.metrics);
   return res;
 }
