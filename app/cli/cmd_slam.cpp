@@ -120,6 +120,11 @@ int runSlamCommand(const Args& a) {
     writeTumTrajectory((out / "refined.tum").string(), refined->path);
     writeMap("map_refined.txt", "bundle-adjusted", refined->map);
   }
+  const std::shared_ptr<const SlamSmoothed>& smoothed = sum.smoothed;
+  if (smoothed) {
+    writeTumTrajectory((out / "smoothed.tum").string(), smoothed->path);
+    writeMap("map_smoothed.txt", "the cloud's smoothed estimate", smoothed->map);
+  }
   p.save((out / "params.json").string());
   if (!csv) throw Error((out / "frames.csv").string() + ": write failed");
   if (icsv.is_open() && !icsv) throw Error((out / "islands.csv").string() + ": write failed");
@@ -172,6 +177,12 @@ int runSlamCommand(const Args& a) {
                      median(e2), refined->observations, refined->outliers, refined->initial_cost,
                      refined->final_cost, refined->iterations, refined->termination.c_str());
       }
+      if (smoothed) {
+        const EvaluationResult es = evaluateTrajectory(d.groundTruthTrack(), smoothed->path, eo);
+        const auto e3 = landmarkErrors3d(smoothed->map, ref, es.align_rotation_rad, es.align_translation_m);
+        std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, map median %.4f m",
+                     slamOpts.slam_smooth_temper, es.ate_aligned_m.rmse, median(e3));
+      }
       std::ofstream le = openOutput(out / "landmark_errors.csv");
       le << "id,observations,x,y,z,ref_x,ref_y,ref_z,error_m" << (refined ? ",refined_error_m" : "")
          << "\n";
@@ -200,6 +211,15 @@ int runSlamCommand(const Args& a) {
                                             eb.align_translation_m);
       std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks%s)", median(e), e.size(),
                    noIds ? ", each to the nearest true one" : "");
+      if (smoothed) {
+        const EvaluationResult es = evaluateTrajectory(d.groundTruthTrack(), smoothed->path, eo);
+        const auto e3 = noIds ? landmarkErrorsNearest(smoothed->map, *d.landmarks(),
+                                                      es.align_rotation_rad, es.align_translation_m)
+                              : landmarkErrors(smoothed->map, *d.landmarks(), es.align_rotation_rad,
+                                               es.align_translation_m);
+        std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, landmark error median %.4f m",
+                     slamOpts.slam_smooth_temper, es.ate_aligned_m.rmse, median(e3));
+      }
     }
   }
   std::fprintf(stdout, "\n");
@@ -227,6 +247,8 @@ Command makeCommand() {
       "               evidence (nats) per frame\n"
       "  island_K.tum, island_K_map.txt  with slam_islands > 1: the path and map of island K's\n"
       "               heaviest particle at the end\n"
+      "  smoothed.tum, map_smoothed.txt  the cloud's smoothed estimate at the end: every\n"
+      "               particle's path and map averaged (islands weighed by slam_smooth_temper)\n"
       "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
       "               objective per frame (docs/odometry.md)\n"
       "  params.json  the parameters used\n"

@@ -381,6 +381,13 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
       m.trajectories.push_back(rt);
       for (const auto& l : sr->refined->map) m.refined_landmarks.push_back(l.mean);
     }
+    // The last frame: the cloud's smoothed path and map (slam_smooth_temper).
+    if (sr->smoothed) {
+      widgets::MapTrajectory st{"smoothed", {}, 140, 65, 180};
+      for (const auto& q : sr->smoothed->path) st.poses.push_back(q.pose);
+      m.trajectories.push_back(st);
+      for (const auto& l : sr->smoothed->map) m.smoothed_landmarks.push_back(l.mean);
+    }
   } else if (d.landmarks())
     for (const auto& l : d.landmarks()->landmarks) {
       widgets::MapLandmark ml;

@@ -84,6 +84,16 @@ void expectRepeatsAndMaps(const Dataset& d, const SlamRunSummary& sa, const Slam
   ASSERT_EQ(sa.best_path.size(), sb.best_path.size());
   for (std::size_t k = 0; k < sa.best_path.size(); ++k)
     ASSERT_EQ(sa.best_path[k].pose, sb.best_path[k].pose) << k;
+  // The smoothed estimate too (its sums never run in address order).
+  ASSERT_TRUE(sa.smoothed && sb.smoothed);
+  ASSERT_EQ(sa.smoothed->path.size(), sb.smoothed->path.size());
+  for (std::size_t k = 0; k < sa.smoothed->path.size(); ++k)
+    ASSERT_EQ(sa.smoothed->path[k].pose, sb.smoothed->path[k].pose) << k;
+  ASSERT_EQ(sa.smoothed->map.size(), sb.smoothed->map.size());
+  for (std::size_t i = 0; i < sa.smoothed->map.size(); ++i) {
+    EXPECT_EQ(sa.smoothed->map[i].mean, sb.smoothed->map[i].mean);
+    EXPECT_EQ(sa.smoothed->map[i].cov, sb.smoothed->map[i].cov);
+  }
   EXPECT_EQ(sa.map.size(), d.landmarks()->size());
   const auto eb = evaluateTrajectory(d.groundTruthTrack(), sa.best_path);
   std::vector<TimedPose> odo = d.odometryTrack();
@@ -827,6 +837,89 @@ TEST(SlamMemory, HundredParticlesTenThousandLandmarks) {
   std::printf("resident growth %.1f MB\n", static_cast<double>(grown) / 1e6);
   EXPECT_EQ(f.state().maps[0].size(), 10000u);
   EXPECT_LT(grown, 200l * 1000 * 1000);
+}
+
+// The smoothed estimate against a direct computation over every particle: weights pi_k w_i /
+// sum_{j in k} w_j with pi_k proportional to exp(temper E_k); each particle's whole path
+// (slamPathPoses) averaged per instant (heading: circular mean); each landmark's mixture mean
+// and covariance over its holders. Islands and one filter; temper 0, 0.5, 1; invalid tempers
+// are refused; the run's last frame carries it.
+TEST(SlamFilter, SmoothedIsTheWeightedMeanOfEveryParticlesPathAndMap) {
+  const auto d = shortLog();
+  for (int islands : {1, 4}) {
+    SlamRunner a(*d, perParticleParams(islands));
+    std::shared_ptr<const SlamSmoothed> last;
+    while (!a.done()) {
+      const auto r = a.stepNext();
+      if (a.done()) last = r.smoothed;
+      else EXPECT_FALSE(r.smoothed);
+    }
+    ASSERT_TRUE(last);
+    const SlamFilter& f = a.filter();
+    const SlamState& st = f.state();
+    const std::size_t n = st.poses.size();
+    // The last frame resampled or not, the estimate came from the weights before: recompute it
+    // from the state after, and compare against the direct computation on the same state.
+    for (double temper : {0.0, 0.5, 1.0}) {
+      const SlamSmoothed sm = f.smoothed(temper);
+      const auto ev = f.islandLogEvidence();
+      ASSERT_EQ(sm.island_weights.size(), ev.size());
+      const double emax = *std::max_element(ev.begin(), ev.end());
+      double psum = 0.0;
+      for (double e : ev) psum += std::exp(temper * (e - emax));
+      std::vector<double> W(n);
+      for (std::size_t k = 0; k < ev.size(); ++k) {
+        EXPECT_NEAR(sm.island_weights[k], std::exp(temper * (ev[k] - emax)) / psum, 1e-12);
+        double wsum = 0.0;
+        for (std::size_t i = 0; i < n; ++i)
+          if (f.islandOf(i) == k) wsum += std::exp(st.logw[i]);
+        for (std::size_t i = 0; i < n; ++i)
+          if (f.islandOf(i) == k) W[i] = sm.island_weights[k] * std::exp(st.logw[i]) / wsum;
+      }
+      std::vector<std::vector<TimedPose>> paths;
+      for (std::size_t i = 0; i < n; ++i) paths.push_back(slamPathPoses(st.paths[i]));
+      ASSERT_EQ(sm.path.size(), paths[0].size());
+      for (std::size_t t = 0; t < sm.path.size(); t += 7) {
+        double x = 0, y = 0, c = 0, sn = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+          x += W[i] * paths[i][t].pose.x;
+          y += W[i] * paths[i][t].pose.y;
+          c += W[i] * std::cos(paths[i][t].pose.beta);
+          sn += W[i] * std::sin(paths[i][t].pose.beta);
+        }
+        EXPECT_EQ(sm.path[t].t, paths[0][t].t);
+        ASSERT_NEAR(sm.path[t].pose.x, x, 1e-9) << t;
+        ASSERT_NEAR(sm.path[t].pose.y, y, 1e-9) << t;
+        ASSERT_NEAR(sm.path[t].pose.beta, std::atan2(sn, c), 1e-9) << t;
+      }
+      ASSERT_FALSE(sm.map.empty());
+      for (const SlamLandmark& l : sm.map) {
+        double ws = 0;
+        Eigen::Vector3d m = Eigen::Vector3d::Zero();
+        std::vector<std::pair<double, SlamLandmark>> held;
+        for (std::size_t i = 0; i < n; ++i)
+          st.maps[i].forEach([&](const SlamLandmark& q) {
+            if (q.id == l.id) held.push_back({W[i], q});
+          });
+        for (const auto& [w, q] : held) {
+          ws += w;
+          m += w * q.mean;
+        }
+        m /= ws;
+        Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+        for (const auto& [w, q] : held) C += w / ws * (q.cov + (q.mean - m) * (q.mean - m).transpose());
+        EXPECT_LT((l.mean - m).norm(), 1e-9) << l.id;
+        EXPECT_LT((l.cov - C).norm(), 1e-9) << l.id;
+      }
+    }
+    EXPECT_THROW(f.smoothed(-0.1), Error);
+    EXPECT_THROW(f.smoothed(1.5), Error);
+    // The run's own estimate maps every landmark and beats dead reckoning as the best path does.
+    EXPECT_EQ(last->map.size(), d->landmarks()->size()) << islands;
+    const auto es = evaluateTrajectory(d->groundTruthTrack(), last->path);
+    const auto eo = evaluateTrajectory(d->groundTruthTrack(), d->odometryTrack());
+    EXPECT_LT(es.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse) << islands;
+  }
 }
 
 // One island: no island metrics (the islands chart then says so).

@@ -113,13 +113,16 @@ TEST(GuiCamera, SlamAssociationReachesTheViews) {
   const widgets::AssignmentViewModel& am = w->assignmentView()->model();
   ASSERT_EQ(am.cost.size(), static_cast<std::size_t>(mr.landmarks));
   EXPECT_EQ(am.row_ids, r->match.row_ids);
-  auto hasRefined = [&] {
+  auto hasTrajectory = [&](const std::string& name) {
     for (const auto& t : w->mapView()->model().trajectories)
-      if (t.name == "refined") return true;
+      if (t.name == name) return true;
     return false;
   };
+  auto hasRefined = [&] { return hasTrajectory("refined"); };
   EXPECT_FALSE(hasRefined());
+  EXPECT_FALSE(hasTrajectory("smoothed"));
   EXPECT_TRUE(w->mapView()->model().refined_landmarks.empty());
+  EXPECT_TRUE(w->mapView()->model().smoothed_landmarks.empty());
 
   // The last frame carries the bundle adjustment of the run (slam_refine): the map view draws
   // the refined path and map beside the filter's.
@@ -132,8 +135,15 @@ TEST(GuiCamera, SlamAssociationReachesTheViews) {
   EXPECT_TRUE(hasRefined());
   EXPECT_EQ(w->mapView()->model().refined_landmarks.size(), last->refined->map.size());
   EXPECT_GT(last->refined->map.size(), 20u);
+  // And the cloud's smoothed estimate (slam_smooth_temper), drawn too.
+  ASSERT_TRUE(last->smoothed) << "no smoothed estimate at the last frame";
+  EXPECT_EQ(last->smoothed->path.size(), 30u);
+  EXPECT_TRUE(hasTrajectory("smoothed"));
+  EXPECT_EQ(w->mapView()->model().smoothed_landmarks.size(), last->smoothed->map.size());
+  EXPECT_GT(last->smoothed->map.size(), 20u);
   // Back one frame: the filter's alone again.
   w->seek(28);
   w->waitIdle();
   EXPECT_FALSE(hasRefined());
+  EXPECT_FALSE(hasTrajectory("smoothed"));
 }

@@ -75,6 +75,8 @@ MapView::MapView(QWidget* parent) : VtkView(parent) {
   attach(candidates_, candidateActor_, renderer())->GetProperty()->SetColor(0.9, 0.5, 0.1);
   attach(refined_, refinedActor_, renderer())->GetProperty()->SetPointSize(4);
   refinedActor_->GetProperty()->SetColor(0.0, 0.6, 0.6);
+  attach(smoothed_, smoothedActor_, renderer())->GetProperty()->SetPointSize(4);
+  smoothedActor_->GetProperty()->SetColor(0.55, 0.25, 0.7);
   attach(estimate_, estimateActor_, renderer())->GetProperty()->SetLineWidth(3);
   estimateActor_->GetProperty()->SetColor(0.8, 0.1, 0.1);
   renderer()->GetActiveCamera()->ParallelProjectionOn();
@@ -179,17 +181,20 @@ void MapView::rebuildScene() {
     }
     cr.into(candidates_);
   }
-  {  // The second point set (the refined map).
+  // The second and third point sets (the refined and the smoothed maps).
+  auto dots = [&](const std::vector<Eigen::Vector3d>& from, vtkPolyData* into) {
     vtkNew<vtkPoints> pts;
     vtkNew<vtkCellArray> verts;
-    for (const auto& q : m.refined_landmarks) {
+    for (const auto& q : from) {
       const vtkIdType id = pts->InsertNextPoint(q.x(), q.y(), threeD_ ? q.z() : 0.0);
       verts->InsertNextCell(1, &id);
     }
-    refined_->SetPoints(pts);
-    refined_->SetVerts(verts);
-    refined_->Modified();
-  }
+    into->SetPoints(pts);
+    into->SetVerts(verts);
+    into->Modified();
+  };
+  dots(m.refined_landmarks, refined_);
+  dots(m.smoothed_landmarks, smoothed_);
   {  // Trajectories.
     Lines tr;
     for (const auto& t : m.trajectories) {

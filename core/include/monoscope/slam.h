@@ -287,7 +287,12 @@
        "every pixel the filter associated and the odometry (slam_refine.h); the CLI writes "     \
        "refined.tum and map_refined.txt beside the filter's outputs")                            \
   INT(slam_refine_iterations, 30, 1, 1000, "",                                                   \
-      "SLAM camera logs: Levenberg-Marquardt iterations of slam_refine")
+      "SLAM camera logs: Levenberg-Marquardt iterations of slam_refine")                         \
+  REAL(slam_smooth_temper, 1.0, 0.0, 1.0, "",                                                    \
+       "SLAM: after the run, the cloud's smoothed estimate averages every particle's whole path "  \
+       "and map, an island k weighing exp(temper * its log evidence): 1 = the filter's own "        \
+       "posterior, 0 = every island alike (each an independent filter); the CLI writes "          \
+       "smoothed.tum and map_smoothed.txt")
 
 namespace monoscope {
 
@@ -468,6 +473,20 @@ struct SlamMatchDetail {
   std::vector<std::uint8_t> row_is_candidate;
 };
 
+// The cloud's smoothed estimate at the end of a run (SlamFilter::smoothed, slam_smooth_temper).
+// Particles that share a path node (every particle does, for the old part of the path) add
+// their weights to it once.
+struct SlamSmoothed {
+  // Per recorded instant (the particles' paths are recorded together): the weighted mean
+  // position and the circular weighted mean heading.
+  std::vector<TimedPose> path;
+  // Per landmark id held by any particle (id order): the weighted mean over the particles
+  // holding it (their weights renormalised), the mixture's covariance, the largest observation
+  // count, the heaviest holder's descriptor.
+  std::vector<SlamLandmark> map;
+  std::vector<double> island_weights;  // pi_k, summing to 1
+};
+
 // The most islands whose log Bayes factors go into a frame's metrics (island_bf_<k>).
 inline constexpr std::size_t kSlamIslandMetricsMax = 16;
 
@@ -507,6 +526,9 @@ struct SlamFrameResult : FrameResult {
   // Camera logs with slam_refine on, the last frame only: the bundle adjustment of the whole
   // run (slam_refine.h), from this frame's best path and map.
   std::shared_ptr<const SlamRefineSummary> refined;
+  // The last frame only: the cloud's smoothed estimate (SlamFilter::smoothed with
+  // slam_smooth_temper; camera logs: without deleted landmarks).
+  std::shared_ptr<const SlamSmoothed> smoothed;
   // The odometry correction's estimate after this frame (enabled = odometry_correction on);
   // also in metrics as odo_turn_scale, odo_drift_rad_per_m, odo_objective when on.
   OdometryCorrectionResult odometry_correction;
@@ -544,6 +566,12 @@ class SlamFilter {
   // likelihood (log_evidence when there is one island).
   std::size_t islandOf(std::size_t i) const;
   std::vector<double> islandLogEvidence() const;
+  // The cloud's smoothed estimate (SlamSmoothed): every particle's whole path and map averaged,
+  // particle i of island k weighing pi_k w_i / sum_{j in k} w_j with pi_k proportional to
+  // exp(temper * E_k) (E_k = islandLogEvidence()[k]). temper = 1 is the filter's own posterior
+  // over its paths; 0 weighs every island alike; with one island it is the weighted mean of the
+  // particles' paths. temper in [0, 1].
+  SlamSmoothed smoothed(double temper) const;
   // The candidates of particle i (slam_candidates = particle) or the shared ones.
   std::vector<SlamCandidate> candidatesOf(std::size_t i) const;
   // Resamples when N_eff / N is below the threshold; returns whether it did.
@@ -659,6 +687,7 @@ class SlamRunner final : public SteppableFilter {
   void setDeepCopyOnResample(bool on) { filter_.setDeepCopyOnResample(on); }
 
  private:
+  bool deletedLandmark(int id) const;
   Pose2 odometryAt(double t) const;
   void propagateTo(double t);
   void observeImage(std::size_t k, SlamFrameResult& res);
@@ -684,6 +713,7 @@ struct SlamRunSummary {
   std::vector<TimedPose> best_path;    // the final best particle's path
   std::vector<SlamLandmark> map;       // the final best particle's map
   std::shared_ptr<const SlamRefineSummary> refined;  // the last frame's (slam_refine), or null
+  std::shared_ptr<const SlamSmoothed> smoothed;      // the last frame's (slam_smooth_temper)
   std::size_t frames = 0;
 };
 SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameResult&)>& each = {});

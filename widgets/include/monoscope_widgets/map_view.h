@@ -36,7 +36,8 @@ struct MapModel {
   std::vector<double> weights;  // optional; the heaviest particles are drawn darker
   std::vector<MapLandmark> landmarks;
   std::vector<Eigen::Vector3d> candidates;  // e.g. candidate means; drawn as small crosses
-  std::vector<Eigen::Vector3d> refined_landmarks;  // e.g. the bundle-adjusted map; small dots
+  std::vector<Eigen::Vector3d> refined_landmarks;  // e.g. the bundle-adjusted map; small teal dots
+  std::vector<Eigen::Vector3d> smoothed_landmarks;  // e.g. the smoothed map; small purple dots
   std::vector<MapTrajectory> trajectories;
   bool has_estimate = false;
   Pose2 estimate;
@@ -61,9 +62,9 @@ class MapView : public VtkView {
   MapModel model_;
   bool threeD_ = false;
   vtkNew<vtkPolyData> particles_, landmarks_, ellipses_, trajectories_, estimate_, candidates_,
-      refined_;
+      refined_, smoothed_;
   vtkNew<vtkActor> particleActor_, landmarkActor_, ellipseActor_, trajectoryActor_,
-      estimateActor_, candidateActor_, refinedActor_;
+      estimateActor_, candidateActor_, refinedActor_, smoothedActor_;
 };
 
 // Points of the ellipse {p : (p-c)^T C^-1 (p-c) = k^2} of a 2x2 covariance, `n` samples.
