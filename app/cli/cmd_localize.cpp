@@ -57,8 +57,8 @@ int runLocalize(const Args& a) {
       if (q.landmark_id == q.true_landmark_id) ++correct;
     }
     csv << r.frame << ',' << LogTime{r.t} << ',' << m.x << ',' << m.y << ',' << m.beta << ','
-        << r.n_eff << ',' << r.n_eff_ratio << ',' << r.particle_count << ',' << (r.resampled ? 1 : 0) << ','
-        << r.injected << ',' << r.observations << ',' << r.pairs.size() << ',' << e << ','
+        << r.n_eff << ',' << r.n_eff_ratio << ',' << r.particle_count << ','
+        << (r.resampled ? 1 : 0) << ',' << r.injected << ',' << r.observations << ',' << r.pairs.size() << ',' << e << ','
         << r.timing.predict_ms << ',' << r.timing.associate_ms << ',' << r.timing.update_ms << ','
         << r.timing.resample_ms << ',' << r.timing.total_ms << ',' << r.timing.extract_ms << '\n';
     const std::size_t pct = (r.frame + 1) * 100 / n;

@@ -179,7 +179,8 @@ int runSlamCommand(const Args& a) {
       }
       if (smoothed) {
         const EvaluationResult es = evaluateTrajectory(d.groundTruthTrack(), smoothed->path, eo);
-        const auto e3 = landmarkErrors3d(smoothed->map, ref, es.align_rotation_rad, es.align_translation_m);
+        const auto e3 =
+            landmarkErrors3d(smoothed->map, ref, es.align_rotation_rad, es.align_translation_m);
         std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, map median %.4f m",
                      slamOpts.slam_smooth_temper, es.ate_aligned_m.rmse, median(e3));
       }

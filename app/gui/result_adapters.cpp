@@ -442,6 +442,20 @@ widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, lon
   return m;
 }
 
+namespace {
+// The island k of a metric named "island_bf_<k>"; -1 for any other name (or a malformed k).
+long islandOfMetric(const std::string& name) {
+  static const std::string prefix = "island_bf_";
+  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return -1;
+  long k = 0;
+  for (std::size_t i = prefix.size(); i < name.size(); ++i) {
+    if (name[i] < '0' || name[i] > '9' || k >= 1000) return -1;  // slam_islands is at most 1000
+    k = 10 * k + (name[i] - '0');
+  }
+  return k < 1000 ? k : -1;
+}
+}  // namespace
+
 widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long current) {
   widgets::SeriesModel m;
   m.x_label = "t [s]";
@@ -453,7 +467,6 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
   std::vector<widgets::Series> bf;  // island_bf_<k>, by k
   widgets::Series best{"best particle's island", {}, {}, 30, 30, 30, 1};
   widgets::Series margin{"leader's margin", {}, {}, 40, 150, 60, 2};
-  const std::string bfPrefix = "island_bf_";
   const FrameSummary* cur = nullptr;
   for (const auto& f : track) {
     const double t = f.time_s - t0;
@@ -470,9 +483,8 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
       } else if (name == "island_margin") {
         margin.t.push_back(t);
         margin.v.push_back(v);
-      } else if (name.compare(0, bfPrefix.size(), bfPrefix) == 0) {
-        const std::size_t k = std::stoul(name.substr(bfPrefix.size()));
-        if (k >= 1000) continue;  // slam_islands is at most 1000
+      } else if (const long ki = islandOfMetric(name); ki >= 0) {
+        const auto k = static_cast<std::size_t>(ki);
         while (bf.size() <= k) {
           const std::size_t i = bf.size();
           const auto* c = kColours[i % 8];
@@ -503,8 +515,7 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
     for (const auto& [name, v] : cur->metrics) {
       if (name == "best_island") bestIsland = static_cast<long>(v);
       if (name == "island_margin") lead = v;
-      if (name.compare(0, bfPrefix.size(), bfPrefix) == 0 && v == 0.0 && leader < 0)
-        leader = std::stol(name.substr(bfPrefix.size()));
+      if (islandOfMetric(name) >= 0 && v == 0.0 && leader < 0) leader = islandOfMetric(name);
     }
     if (bestIsland >= 0) title << ": best particle in " << bestIsland;
     if (leader >= 0) title << ", leader " << leader;

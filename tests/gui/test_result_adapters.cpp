@@ -325,6 +325,15 @@ TEST(ResultAdapters, IslandSeriesFromTheMetricsAndItsBaseline) {
   EXPECT_DOUBLE_EQ(m.cursor_t, 8.0);
   // Frame 32: island 2 (0.1 * 12 - 0.19 = 1.01) leads island 0 (-0.32) by 1.33 nats.
   EXPECT_EQ(m.title, "islands: best particle in 1, leader 2 by 1.3 nats");
+  // Malformed island metric names are ignored, not fatal.
+  std::vector<FrameSummary> odd = track;
+  for (auto& s : odd) {
+    s.metrics.push_back({"island_bf_x", -1.0});
+    s.metrics.push_back({"island_bf_", 0.0});
+    s.metrics.push_back({"island_bf_99999999999999999999", 0.0});
+  }
+  EXPECT_EQ(gui::islandModel(odd, 32).series.size(), 6u);
+  EXPECT_EQ(gui::islandModel(odd, 32).title, m.title);
   // A run without islands: no series, and the view says so.
   std::vector<FrameSummary> plain = track;
   for (auto& s : plain) s.metrics.resize(2);

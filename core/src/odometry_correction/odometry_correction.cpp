@@ -575,8 +575,8 @@ void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectio
   for (std::size_t k = 0; k < run.t.size(); ++k) {
     const OdometryCorrectionResult& r = run.results[k];
     // Times with 6 decimals: logs stamp in Unix seconds, which 10 digits cut to the second.
-    f << std::fixed << std::setprecision(6) << run.t[k] << std::defaultfloat << std::setprecision(10)
-      << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
+    f << std::fixed << std::setprecision(6) << run.t[k] << std::defaultfloat
+      << std::setprecision(10) << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
       << r.window_sightings << ',' << r.window_landmarks << ',' << r.iterations << '\n';
   }
   if (!f) throw Error(path + ": write failed");
