@@ -515,7 +515,7 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
     for (const auto& [name, v] : cur->metrics) {
       if (name == "best_island") bestIsland = static_cast<long>(v);
       if (name == "island_margin") lead = v;
-      if (islandOfMetric(name) >= 0 && v == 0.0 && leader < 0) leader = islandOfMetric(name);
+      if (const long ki = islandOfMetric(name); ki >= 0 && v == 0.0 && leader < 0) leader = ki;
     }
     if (bestIsland >= 0) title << ": best particle in " << bestIsland;
     if (leader >= 0) title << ", leader " << leader;

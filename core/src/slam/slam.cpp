@@ -827,7 +827,7 @@ SlamSmoothed SlamFilter::smoothed(double temper) const {
   for (auto& x : out.island_weights) x /= psum;
   std::vector<double> w(n, 0.0);
   for (std::size_t k = 0; k < K; ++k) {
-    const std::size_t b = K <= 1 ? 0 : islandBegin(k), e = K <= 1 ? n : islandBegin(k + 1);
+    const std::size_t b = islandBegin(k), e = islandBegin(k + 1);
     double lmax = 0.0, sum = 0.0;
     if (out.island_weights[k] == 0.0 || !logMass(b, e, &lmax, &sum)) continue;
     for (std::size_t i = b; i < e; ++i)
