@@ -128,6 +128,35 @@ TEST(Matching, NonMatchCostLeavesExpensivePairsUnmatched) {
   for (int j = 0; j < 3; ++j) EXPECT_TRUE(r.featureIsNewCandidate(j));
 }
 
+TEST(Matching, GatedBaselinesForbidPairsOutsideTheSpatialGate) {
+  // Identical descriptors: ungated, every baseline pairs landmark 0 with feature 0 (the first
+  // nearest, 100 px away); with the hungarian matcher's gate it must take feature 1 (1.4 px).
+  const MatchInput in = twinInput();
+  for (const std::string m : {"hungarian-desc", "nn", "mutual"}) {
+    MatchOptions o = withMatcher(m);
+    o.match_gate_baselines = true;
+    const MatchResult r = matchFeatures(in, o);
+    EXPECT_EQ(r.landmark_to_feature[0], 1) << m;
+    EXPECT_EQ(r.landmark_to_feature[1], 0) << m;
+    EXPECT_EQ(r.gate[0 * 3 + 2], GateStatus::OutsideGate) << m;
+    EXPECT_TRUE(std::isinf(r.cost(0, 2))) << m;
+    // The gate adds no spatial term: an allowed pair costs its descriptor term alone.
+    EXPECT_DOUBLE_EQ(r.cost(0, 1), o.match_w_desc * r.desc_dist(0, 1)) << m;
+  }
+  MatchInput bare = twinInput();
+  bare.predicted_px.clear();
+  bare.innovation_cov_px2.clear();
+  bare.feature_px.clear();
+  MatchOptions o = withMatcher("nn");
+  o.match_gate_baselines = true;
+  try {
+    matchFeatures(bare, o);
+    ADD_FAILURE() << "gated nn without predictions was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("match_gate_baselines"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Matching, BadInputGivesClearErrors) {
   auto expectError = [](const MatchInput& in, const std::string& matcher, const std::string& part) {
     test::expectError([&] { matchFeatures(in, withMatcher(matcher)); }, part);

@@ -59,7 +59,11 @@
        "Ratio-test baseline: keep a nearest neighbour when its distance is below this "         \
        "times the second nearest's")                                                           \
   BOOL(match_normalize_desc, true,                                                             \
-       "Normalise descriptors to unit L2 norm before taking distances (so d lies in [0, 2])")
+       "Normalise descriptors to unit L2 norm before taking distances (so d lies in [0, 2])")  \
+  BOOL(match_gate_baselines, false,                                                            \
+       "Give the baselines (hungarian-desc, nn, ratio, mutual) the hungarian matcher's "        \
+       "spatial gate (match_gate_chi2) and sign test, so that comparisons are fair; needs "    \
+       "predicted positions")
 
 namespace monoscope {
 

@@ -195,6 +195,13 @@ MatchResult matchFeatures(const MatchInput& in, const MatchOptions& o) {
   if (!o.IsValid(&why)) throw Error("matching: " + why);
   const std::string& name = o.match_matcher;
   const bool hungarian = name == "hungarian";
+  // The spatial gate applies to the hungarian matcher, and to every baseline when
+  // match_gate_baselines is on; only the hungarian matcher adds the spatial term to the cost.
+  const bool gated = hungarian || o.match_gate_baselines;
+  if (o.match_gate_baselines && !hungarian && in.predicted_px.empty() &&
+      in.landmark_desc.rows > 0 && in.feature_desc.rows > 0)
+    throw Error("matching: match_gate_baselines needs predicted_px, innovation_cov_px2 and "
+                "feature_px (the gate is spatial)");
   validate(in, hungarian);
 
   MatchResult r;
@@ -227,7 +234,7 @@ MatchResult matchFeatures(const MatchInput& in, const MatchOptions& o) {
       double c = o.match_w_desc * r.desc_dist(i, j);
       if (si != 0 && sj != 0 && si != sj) {
         r.gate[k] = GateStatus::SignMismatch;
-      } else if (hungarian && r.mahal2(i, j) > o.match_gate_chi2) {
+      } else if (gated && r.mahal2(i, j) > o.match_gate_chi2) {
         r.gate[k] = GateStatus::OutsideGate;
       }
       if (hungarian) c += o.match_w_space * r.mahal2(i, j);
