@@ -1,67 +1,17 @@
 // Monoscope: the simulator. Synthetic logs with ground truth, in the native format.
 //
-// THE WORLD is a set of vertical textured planar walls standing on the floor (and, optionally,
-// the textured floor itself), seen by the dataset's pinhole camera through its mount:
-// * loop: a 10 m x 7 m room with a 1.4 m square pillar in the middle; the robot drives an
-//   ellipse (3.3 m x 2.2 m semi-axes) around the pillar, counter-clockwise.
-// * figure8: the same room with two 0.6 m pillars at (+-2.1, 0); the robot drives a
-//   lemniscate (x = 3.6 sin s, y = 2.4 sin s cos s) around them.
-// * corridor: a 24 m x 2.6 m corridor; the robot drives down one side, turns around at the end
-//   (a 0.5 m radius half circle) and comes back along the other side.
-// Textures are real photographs (Debian's opencv-doc examples, read at run time from
-// texture_dir, converted to grey): each wall shows one photograph, 3 m wide, tiled. When
-// texture_dir has none of them, a procedural texture (seeded blobs, bars and noise: rich in
-// corners) is used instead and SimulatedLog::texture_source says "procedural".
+//   SimulatorOptions o = SimulatorOptions::fromParams(params);  // the sim_* parameters below
+//   std::string why;
+//   if (!o.IsValid(&why)) ...;
+//   SimulatedLog log = simulateLog(o, "out/loop", progress);   // images/ + the native files
 //
-// RENDERING: ray casting at the camera pose. (With a level camera, no distortion and walls of
-// one height, which is the default, the nearest wall is found once per image column, since
-// every ray of a column has the same horizontal direction.) Every pixel's ray (after the camera's distortion,
-// so images are as distorted as the camera says) is precomputed once in the camera frame; per
-// frame it is rotated into the world, intersected with every wall and the floor, and the
-// nearest surface is sampled bilinearly from the mip level that matches the pixel's footprint.
-// Above the walls is a plain ceiling (grey 96). Optional image noise (sim_image_noise, grey
-// levels): approximately Gaussian (the centred sum of four 16-bit uniforms of one draw, scaled
-// to that standard deviation), drawn from Rng::split(frame).split(row), so the image does not
-// depend on the number of threads. Frames render in parallel (sim_threads).
-//
-// GROUND TRUTH AND ODOMETRY: the ground-truth poses are equally spaced along the path (speed /
-// frame rate apart), facing along it. The odometry step from frame k-1 to k is the true step
-// in FSR terms (motion.h: forward, side, rot) with a systematic rotation bias,
-//     rot_odom = sim_turn_scale * rot + sim_drift_rad_per_m * |forward|,
-// then sampled through the motion model (motion_model and its alphas) when sim_odometry_noise
-// is on. sim_turn_scale = 0.9638 reproduces CARMEN's default odometry turn scale. The odometry
-// starts at the first ground-truth pose.
-//
-// LANDMARKS: the ground-truth landmark set is sim_landmarks points on the walls at the
-// strongest texture corners (Shi-Tomasi on the texture), spread over the walls round-robin,
-// ids 0..n-1 (landmarks.txt). When sim_bearings is on, every frame also lists the bearings of
-// the landmarks in the image and not hidden by a wall, with sim_bearing_noise_rad noise
-// (bearings.txt; the range is kept aside for reference).
-//
-// KIDNAPPING (sim_kidnap_frame >= 0): makeTrajectory gives the PLANNED path; the true path
-// (ground truth, images, bearings) is the planned one up to frame sim_kidnap_frame - 1 and,
-// from that frame on, the planned pose moved by one rigid motion of the plane: turned by
-// sim_kidnap_dbeta_rad counter-clockwise about the world origin (the room's centre), then
-// shifted by (sim_kidnap_dx_m, sim_kidnap_dy_m); the heading turns by the same angle. The
-// odometry is made from the planned path, so it goes on as if nothing happened (no jump), and
-// after the kidnap its steps are the true steps again. simulateLog refuses (Error naming the
-// kidnap parameters and the frame) a kidnapped path that leaves the free space (outside the
-// room, inside a pillar, or closer than 0.15 m to a wall).
-//
-// SURF LANDMARK MAP (sim_surf_map): SURF keypoints do not sit on the texture corners, so the
-// map that a camera log is localized in is built from SURF itself: every sim_surf_map_every
-// frames k, the true view half way between frames k and k + 1 is rendered with its own noise
-// stream (so no log image is a map image and no map view is a log frame's pose), U-SURF (surf_* parameters, upright forced: the simulated camera never rolls, so the
-// orientation only costs time and distinctiveness) is extracted, and each keypoint's ray
-// (undistorted, through the mount) is cast from the true camera pose to the nearest wall
-// (keypoints whose ray meets the floor or the ceiling first are dropped). Hits of the same
-// Laplacian sign within sim_surf_map_merge_m of a landmark merge into it (its position and
-// descriptor are the means of its hits; the descriptor renormalised); landmarks seen in fewer
-// than sim_surf_map_min_views views are dropped (a keypoint on a silhouette lands on different
-// wall points from different views). Ids 0..n-1 in order of first sight. landmarks.txt then
-// holds this map (descriptor type "usurf64" or "usurf128", with signs; docs/log-format.md).
-//
-// DETERMINISM: the same options and seed give the same files, bit for bit.
+// simulateLog builds the world (makeWorld: textured walls of a loop, figure-eight or corridor),
+// the planned path (makeTrajectory), its odometry (makeOdometry: a rotation bias and the motion
+// model's noise), the true path (kidnapTrajectory), the landmarks (makeLandmarks, or
+// makeSurfLandmarkMap for camera logs), and renders every frame by ray casting (SimRenderer) on
+// sim_threads threads. The same options and seed give the same files, bit for bit, whatever the
+// thread count. ensureDemoLog generates the app's default log once and caches it.
+// docs/simulator.md describes the world, the renderer, the odometry, kidnapping and the SURF map.
 #pragma once
 
 #include <cstdint>
