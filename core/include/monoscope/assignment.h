@@ -1,37 +1,16 @@
 // Monoscope: optimal linear assignment (the Hungarian problem) for rectangular cost matrices.
 //
-// Given an n x m cost matrix C (rows: e.g. landmarks, columns: e.g. observed features), find
-// the assignment of rows to columns, each used at most once, of minimum total cost.
+//   CostMatrix C(n, m);                       // +inf (kForbiddenCost) = a forbidden pair
+//   AssignmentOptions o;
+//   o.row_unmatched_cost = o.col_unmatched_cost = 0.4;  // default +inf: match whenever possible
+//   AssignmentResult r = solveAssignment(C, o);  // r.row_to_col[i], -1 = unmatched
 //
-// * Forbidden pairs: an entry +inf is never chosen (a gated-out pair).
-// * Unmatched costs: leaving row i unmatched costs r_i, leaving column j unmatched costs c_j.
-//   The objective is  sum over matched (i, j) of C(i, j)  +  sum over unmatched rows of r_i
-//   +  sum over unmatched columns of c_j.
-//   An unmatched cost of +inf (the default) means "match this one whenever possible": the
-//   solver first minimises the NUMBER of unmatched rows and columns whose cost is +inf, then
-//   the total of the finite costs. With every unmatched cost +inf this is the classical
-//   problem (scipy.optimize.linear_sum_assignment's: min(n, m) pairs of minimum total cost)
-//   extended to infeasible inputs: a maximum-cardinality matching over the allowed pairs,
-//   of minimum cost among those.
-//   A pair with C(i, j) >= r_i + c_j (both finite) can never beat leaving both unmatched; on
-//   equality the solver leaves them unmatched.
-// * Algorithm: shortest augmenting paths with row and column potentials (Jonker and Volgenant
-//   1987, in the rectangular form of Crouse 2016), O(n^2 m) for n <= m; square matrices
-//   without forbidden entries first get Jonker-Volgenant's column reduction, reduction
-//   transfer and augmenting row reduction. Finite unmatched costs are handled exactly by the
-//   standard extension to an (n' + m') square problem with one "unmatched" column per row and
-//   one "unmatched" row per column. Lexicographic costs (count of +inf penalties, finite
-//   part) make the +inf unmatched costs exact, with no big-M constant.
-// * Components: the bipartite graph of allowed pairs is split into connected components,
-//   and each is solved on its own (a gated problem becomes many small ones). Rows and
-//   columns without any allowed pair are left unmatched at once.
-// * Determinism: no randomness, no threads, no hashing. Components are solved in order of
-//   their smallest row (then column) index, rows and columns keep their order inside a
-//   component, and among equally short augmenting paths the solver takes the one ending at
-//   a free column, else the first found. The same matrix gives the same assignment, bit for
-//   bit, every time.
-// * Errors: a NaN or -inf entry, or a NaN / -inf unmatched cost, throws monoscope::Error
-//   naming the entry.
+// Minimises the matched pairs' costs plus the costs of the rows and columns left unmatched;
+// with every unmatched cost +inf it is scipy's linear_sum_assignment, extended to infeasible
+// inputs (a maximum matching of minimum cost). Shortest augmenting paths with potentials
+// (Jonker-Volgenant; Crouse 2016 for rectangles), solved per connected component of the
+// allowed pairs; deterministic, no threads. NaN or -inf entries throw Error naming the entry.
+// The objective, the algorithm and the tests are described in docs/matching.md.
 #pragma once
 
 #include <limits>

@@ -1,28 +1,17 @@
-// Monoscope: the camera. A pinhole with Brown-Conrady distortion, the robot-to-camera mount,
-// and the 1-D bearing sensor of bearing-only logs (MRCLAM).
+// Monoscope: the camera. A pinhole with Brown-Conrady distortion (OpenCV's model and order
+// k1, k2, p1, p2, k3), the robot-to-camera mount, and the 1-D bearing sensor of bearing-only
+// logs (MRCLAM).
 //
-// FRAMES
-// * World: x, y on the floor as in Pose2 (geometry.h), z up. Metres.
-// * Robot: origin on the floor under the robot's centre; it faces (-sin beta, cos beta, 0).
-// * Camera (OpenCV's): x right, y down, z along the optical axis. A point in front of the
-//   camera has z > 0.
+//   PinholeCamera cam = PinholeCamera::fromFov(640, 480, 1.0);   // width, height, hfov (rad)
+//   CameraMount mount;  mount.height_m = 0.5;                    // on the robot, level
+//   Eigen::Vector2d uv;
+//   if (projectWorldPoint(cam, mount, robotPose, pointWorld, &uv)) ...;   // pixel of a point
+//   Eigen::Vector3d ray = cam.unproject(uv);                      // unit ray, camera frame
 //
-// THE MOUNT (CameraMount): the camera centre is `forward_m` ahead of the robot's centre along
-// its forward axis and `height_m` above the floor. Its optical axis is the robot's forward axis
-// turned counter-clockwise (seen from above) by `yaw_rad`, then tilted up by `pitch_rad`
-// (pitch > 0 looks up, < 0 down at the floor). With every offset 0, a camera on a robot at
-// beta = 0 looks along +y, its x axis (image right) is world +x and its y axis (image down) is
-// world -z.
-//
-// DISTORTION: OpenCV's model and order (k1, k2, p1, p2, k3). With the normalised point
-// (x, y) = (X/Z, Y/Z) and r² = x² + y²:
-//   x_d = x·(1 + k1 r² + k2 r⁴ + k3 r⁶) + 2 p1 x y + p2 (r² + 2x²)
-//   y_d = y·(1 + k1 r² + k2 r⁴ + k3 r⁶) + p1 (r² + 2y²) + 2 p2 x y
-//   u = fx·x_d + cx,  v = fy·y_d + cy       (pixels; the centre of the top-left pixel is 0, 0)
-// Unprojection inverts the distortion iteratively (Newton on the 2x2 Jacobian, with a
-// fixed-point fallback), the same problem cv::undistortPoints solves.
-//
-// JACOBIANS are optional output arguments: pass a pointer to get them, nullptr to skip the work.
+// Frames: world x, y on the floor as in Pose2 (geometry.h), z up, metres; the camera frame is
+// OpenCV's (x right, y down, z along the optical axis); pixel (0, 0) is the centre of the
+// top-left pixel. Jacobians are optional output pointers (nullptr skips the work).
+// docs/camera.md gives the frames, the mount and the distortion equations.
 #pragma once
 
 #include <cmath>

@@ -1,21 +1,17 @@
 // Monoscope: logs. One Dataset interface with random access to frame k (the GUI seeks), and
 // the readers behind it: native (docs/log-format.md), UTIAS MRCLAM, TUM RGB-D, CARMEN.
 //
-// A FRAME is one step of the filter: a time, the odometry pose at that time, and what was
-// sensed then (an image, and/or bearing-only observations), plus the ground-truth pose when
-// the log has one. Poses are Pose2 (beta = 0 faces +y, counter-clockwise; geometry.h); every
-// reader converts its source's heading convention at the edge. Times are seconds (the source's
-// clock: Unix seconds for MRCLAM and TUM, log-relative for CARMEN and the simulator).
+//   std::unique_ptr<Dataset> d = openDataset("path/to/log");   // or "MRCLAM_Dataset6#robot2"
+//   for (std::size_t k = 0; k < d->size(); ++k) {
+//     const Frame& f = d->frame(k);       // time, odometry pose, bearings, ground truth
+//     cv::Mat img = d->image(k);          // loaded lazily (camera logs)
+//   }
 //
-// BAD INPUT: every reader throws monoscope::Error "file:line: what" for a malformed line, a NaN
-// or infinite number, a timestamp that goes backwards, a missing image file. A file whose LAST
-// line is cut short (no final newline and too few fields, the usual result of a copy that
-// stopped) is loaded without that line and the dataset's warnings() say so, unless
-// DatasetOptions::data_strict is set, which refuses such a file. Images are loaded lazily
-// (image(k)); an image that exists but cannot be decoded throws Error naming the file then.
-//
-// THREADING: a loaded Dataset is immutable apart from its image cache; frame() and the
-// accessors may be called from any thread; image() is safe from several threads.
+// A frame is one step of the filter. Poses are Pose2 (geometry.h); every reader converts its
+// source's heading convention at the edge; times are seconds of the source's clock. Every
+// reader throws Error "file:line: what" on bad input (docs/log-format.md, "Bad input"). A loaded
+// Dataset is immutable apart from its image cache: frame() and image() may be called from any
+// thread.
 #pragma once
 
 #include <cstddef>

@@ -1,5 +1,8 @@
 // Monoscope: the one error type thrown at I/O and validation edges.
 //
+//   if (!in) throw Error(fileLineMessage(path, line, "expected 4 numbers"));
+//   try { ... } catch (const monoscope::Error& e) { report(e.what()); }
+//
 // Library code never prints. It returns values, or throws monoscope::Error whose message
 // names what was wrong: the file and line, or the parameter and the rule it broke.
 #pragma once

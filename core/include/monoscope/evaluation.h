@@ -1,30 +1,14 @@
 // Monoscope: how good an estimated trajectory is. ATE (absolute trajectory error) unaligned
-// and after an SE(2) alignment (Eigen's umeyama, no scale), RPE (relative pose error) per metre
-// travelled, time association of ground truth and estimate, and trajectory files in the TUM
-// and KITTI formats that evo and other tools read.
+// and after an SE(2) alignment, RPE (relative pose error) per metre travelled, the time
+// association of ground truth and estimate, and trajectory files (TUM, KITTI) that evo reads.
 //
-// ASSOCIATION: each estimated pose at time t is paired with the ground truth at t: linearly
-// interpolated between the two ground-truth samples around t when they are at most
-// eval_max_gap_s apart (eval_interpolate), else the nearest ground-truth sample within
-// eval_max_time_diff_s; estimated poses with neither are left out (EvaluationResult::matched
-// counts the pairs).
+//   EvaluationOptions o = EvaluationOptions::fromParams(params);   // the eval_* parameters
+//   EvaluationResult r = evaluateTrajectory(groundTruth, estimate, o);
+//   r.ate_aligned_m.rmse; r.rpe_trans_m_per_m.rmse; r.matched;
+//   writeTumTrajectory("trajectory.tum", estimate);
 //
-// ATE: the RMSE (and mean, median, max) of the position differences |p_est - p_gt| over the
-// pairs. Unaligned: as given. Aligned: after the rigid 2-D motion (rotation + translation) that
-// best maps the estimated positions onto the ground truth in the least-squares sense
-// (Umeyama 1991); the heading errors are taken after the same rotation.
-//
-// RPE per metre: for every pair i, the first later pair j at which the ground truth has
-// travelled at least eval_rpe_delta_m (path length); the error of the relative motion,
-// E = (gt_i^-1 gt_j)^-1 (est_i^-1 est_j), gives |translation(E)| / d_ij (m/m) and
-// |rotation(E)| / d_ij (rad/m), where d_ij is the ground-truth path length from i to j.
-// Reported as RMSE and mean over all segments. RPE does not depend on the alignment.
-//
-// FILES. TUM: "t x y z qx qy qz qw" per line. A Pose2 is written with z = 0 and the rotation
-// about +z by theta = beta + pi/2: the body's x axis is the robot's forward axis (the ROS and
-// evo convention), so evo's plots show the robot's heading. KITTI: the 3x4 matrix [R | t] row by
-// row (12 numbers, no time), same rotation. Readers accept TUM (8 columns), native
-// "t x y beta" (4 columns) and KITTI (12 columns; times are the line indices).
+// docs/evaluation.md defines the association, the alignment, the RPE segments and the file
+// conventions (TUM yaw = beta + pi/2).
 #pragma once
 
 #include <string>

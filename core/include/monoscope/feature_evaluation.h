@@ -1,25 +1,14 @@
-// Monoscope: evaluation of feature extractors on image pairs related by a homography.
+// Monoscope: evaluation of feature extractors on image pairs related by a homography:
+// repeatability and matching score in the protocol of Mikolajczyk et al. ("A comparison of
+// affine region detectors", IJCV 65, 2005; "A performance evaluation of local descriptors",
+// PAMI 27, 2005).
 //
-// The protocol of Mikolajczyk et al. ("A comparison of affine region detectors", IJCV 65,
-// 2005; "A performance evaluation of local descriptors", PAMI 27, 2005), in the form of
-// /work/shared/notes/reference-figures.md, so that our figures compare with its peers:
-//   - a keypoint is the disc of radius size/2 (OpenCV's KeyPoint convention);
-//   - regions are mapped into the other image through the local affine linearisation of H
-//     (a disc becomes an ellipse);
-//   - the COMMON PART: a keypoint of image 1 counts only when the bounding box of its disc lies
-//     inside image 1 and the bounding box of its mapped ellipse inside image 2; likewise for
-//     image 2 (with H⁻¹). (cv::evaluateFeatureDetector filters the two lists separately and
-//     so drops the second condition for image 1; we apply both, as the note states.)
-//   - overlap error 1 − |A∩B|/|A∪B| of the disc of a keypoint of image 1 and the mapped
-//     ellipse of a keypoint of image 2, computed in image 1 after scaling both regions about
-//     their own centres so that the first has radius 30 px (the centre offset is not scaled,
-//     as in Mikolajczyk's code and cv::evaluateFeatureDetector); pairs farther apart than 4
-//     radii are not compared;
-//   - REPEATABILITY: one-to-one correspondences with overlap error < 0.4 (greedy, largest
-//     overlap first) / min(common keypoints of image 1, of image 2);
-//   - MATCHING SCORE: nearest-neighbour descriptor matches (L2, or Hamming for binary
-//     descriptors) from the common keypoints of image 1 to those of image 2 whose position
-//     mapped by H lies within 3 px / min(common keypoints of image 1, of image 2).
+//   FeatureSet f1 = ex->extract(img1), f2 = ex->extract(img2);
+//   HomographyEvaluation e = evaluateHomographyPair(f1, f2, readHomography("graf/H1to2p"));
+//   e.repeatability; e.matchingScore;
+//
+// docs/features.md ("Repeatability and matching score") states the protocol (common part,
+// overlap error, thresholds) and the figures; `monoscope-cli features-eval` prints them.
 #pragma once
 
 #include <string>

@@ -1,60 +1,17 @@
-// Monoscope: local image features behind one interface.
+// Monoscope: local image features behind one interface: our SURF and U-SURF (Bay, Tuytelaars,
+// Van Gool, "SURF: Speeded Up Robust Features", ECCV 2006; Bay, Ess, Tuytelaars, Van Gool,
+// CVIU 110(3), 2008; written here since Debian's OpenCV has no xfeatures2d) and OpenCV's SIFT,
+// ORB and AKAZE.
 //
-// * SurfExtractor: our SURF (Bay, Tuytelaars, Van Gool, "SURF: Speeded Up Robust Features",
-//   ECCV 2006; Bay, Ess, Tuytelaars, Van Gool, CVIU 110(3), 2008). Debian's OpenCV has no
-//   xfeatures2d, so this is written here from the papers:
-//   - an integral image of the 8-bit grey image;
-//   - the Fast-Hessian detector: box-filter approximations Dxx, Dyy, Dxy of the Gaussian second
-//     derivatives, det = Dxx·Dyy − (0.9·Dxy)² (Bay's weight on the raw box sums), intensities
-//     0..255, every box sum divided by 2L²/9 (the area of one positive Dxx lobe in the
-//     continuum limit; Bay's normalisation by L² times 4.5). Scale normalisation is exact and
-//     thresholds land close to OpenCV-contrib's SURF, which divides each lobe by its own area:
-//     on graf img1 at 640x480 its hessian 400 gives 2019 keypoints, ours about 2700. (OpenCV's
-//     per-lobe areas make its effective Dxy weight 1.5 rather than 0.9; we keep the paper's.);
-//   - filter sizes: octave o (0-based) has layers L = b_o + k·6·2^o, k = 0 .. intervals+1, with
-//     b_0 = 9 and b_(o+1) = b_o + (intervals−1)·6·2^o, sampled every init_step·2^o pixels. With
-//     2 intervals this is exactly the paper's 9-15-21-27, 15-27-39-51, 27-51-75-99 layout; for
-//     other interval counts the octaves still tile the scale axis without overlap or gaps
-//     (3 intervals: detection at 15 21 27 | 33 45 57 | 69 93 117 | ...). Every L is 3·(odd):
-//     the lobes are whole pixels and the filters are centred on a pixel;
-//   - a threshold on det, 3x3x3 non-maximum suppression on the layers 1..intervals of each
-//     octave, and one Newton step of a 3-D quadratic fit (Brown and Lowe 2002) for sub-pixel,
-//     sub-scale position (rejected when the step leaves the 3x3x3 cube);
-//   - orientation: Haar responses (size 4s) at the 113 grid points (spacing s) inside a circle
-//     of radius 6s, Gaussian weighted (σ = 2s); a window of π/3 slides in 5° steps and the
-//     longest summed vector gives the angle;
-//   - descriptor: a 20s square aligned to the orientation, 4x4 subregions of 5x5 samples
-//     (spacing s) of Haar responses of size 2s, Gaussian weighted (σ = 3.3s) and rotated into
-//     the keypoint's frame, each subregion giving (Σdx, Σdy, Σ|dx|, Σ|dy|): 64-D, unit length.
-//     Extended (128-D): Σdx, Σ|dx| split by the sign of dy and Σdy, Σ|dy| by the sign of dx.
-//     Samples are read at the nearest pixel (no per-sample interpolation); a sample whose Haar
-//     box leaves the image contributes zero (never a read outside the integral image).
-//   - U-SURF (upright): no orientation, angle 0, the descriptor in image axes.
+//   std::unique_ptr<FeatureExtractor> ex = makeFeatureExtractor(params);  // features_detector
+//   FeatureSet f = ex->extract(image);   // keypoints strongest first, descriptors row by row
 //
-// KEYPOINT CONVENTIONS (all extractors):
-//   pt        pixel coordinates, (0, 0) the centre of the top-left pixel;
-//   size      OpenCV's convention for SURF: the box-filter side L (9 for the first layer), so
-//             the scale is s = 1.2·size/9 and the region a circle of radius size/2;
-//   angle     degrees in [0, 360), atan2(dy, dx) in image coordinates (y down): rotating the
-//             image by +a with the usual image-coordinate rotation adds a; U-SURF gives 0;
-//   response  SURF: det of the Hessian at the detected sample;
-//   octave    SURF: the octave index 0..octaves−1;
-//   class_id  THE SIGN OF THE LAPLACIAN (trace of the Hessian, Dxx + Dyy) for SURF: +1 for a
-//             dark blob on a bright background, −1 for a bright blob on a dark background,
-//             as OpenCV-contrib's SURF stores it. Two keypoints of opposite sign never match,
-//             so a matcher may skip those pairs. 0 = unknown (SIFT, ORB, AKAZE).
-// Keypoints are returned strongest first (response descending; ties by y, x, size), so the
-// order does not depend on the number of threads.
-//
-// INPUT: CV_8U grey is used as is; 3- or 4-channel images are converted to grey (BGR/BGRA, as
-// cv::imread gives them); CV_16U is scaled by 1/257; CV_32F and CV_64F are taken to hold
-// intensities in [0, 1] and scaled by 255 (saturating). Other depths, other channel counts,
-// an empty image and images above kMaxFeatureImagePixels throw monoscope::Error. Images too
-// small for the first filter give no keypoints (not an error).
-//
-// THREADS: the work runs through cv::parallel_for_, i.e. on cv::getNumThreads() threads
-// (OpenCV's setting; cv::setNumThreads(1) makes it single-threaded). Results do not depend on
-// the thread count.
+// Keypoints follow OpenCV's conventions (pt in pixels, (0, 0) the centre of the top-left pixel;
+// size = SURF's box-filter side; angle in degrees); SURF's class_id is the sign of the
+// Laplacian (+1 / -1; 0 = unknown), which matchers use as a gate. Grey, colour, 16-bit and float
+// images are accepted (other inputs throw Error). The work runs through cv::parallel_for_;
+// results do not depend on the thread count. docs/features.md describes the detector, the
+// descriptor, the conventions and the measured figures.
 #pragma once
 
 #include <cstdint>

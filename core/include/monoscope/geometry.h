@@ -1,13 +1,15 @@
 // Monoscope: planar poses and angles.
 //
-// Convention (the seed's Figure 2): a pose is (x, y, beta). beta = 0 means the robot faces +y,
-// and beta grows counter-clockwise (right-handed frame). The robot's forward unit vector is
-// therefore (-sin beta, cos beta) and its left unit vector is (-cos beta, -sin beta); its
-// "sideward" axis, as used by the forward-sideward-rotate model, is +x when beta = 0,
-// i.e. (cos beta, sin beta), the robot's right-hand side.
+//   Pose2 p(1.0, 2.0, 0.5);                 // x, y (m), beta (rad)
+//   Pose2 q = p.compose(side, forward, rot);  // one FSR step (motion.h)
+//   double a = wrapPi(angle);                // into (-pi, pi]
 //
-// The usual x-axis heading theta (theta = 0 faces +x) converts as beta = theta - pi/2.
-// Units: metres and radians everywhere inside; degrees only at the user interface.
+// Convention (Figure 2 of "Localization and mapping using a single-perspective camera", IJRST
+// 2012): beta = 0 means the robot faces +y, and beta grows counter-clockwise (right-handed
+// frame). The robot's forward unit vector is (-sin beta, cos beta); its "sideward" axis, as
+// the forward-sideward-rotate model uses it, is (cos beta, sin beta), the robot's right-hand
+// side. The usual x-axis heading theta converts as beta = theta - pi/2. Metres and radians
+// everywhere inside; degrees only at the user interface.
 #pragma once
 
 #include <cmath>

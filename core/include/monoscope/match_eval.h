@@ -1,18 +1,15 @@
-// Monoscope: measuring matchers against true correspondences (precision and recall).
+// Monoscope: measuring matchers against true correspondences (precision and recall), on image
+// pairs related by a known homography (the Oxford pairs) and on simulated sequences.
 //
-// On an image pair related by a known homography H (the Oxford pairs), the truth is
-// geometric: landmark i (a feature of image A at x_i) truly corresponds to feature j of
-// image B when |H x_i - x_j| < tolerance_px (3 px by default, the usual Oxford criterion).
+//   ImageFeatures a = extractImageFeatures("img1.ppm", "sift", 1000, params);
+//   ImageFeatures b = extractImageFeatures("img3.ppm", "sift", 1000, params);
+//   PairInput in = makePairInput(a, b, readHomographyMatrix("H1to3p"), PairEvalOptions{});
+//   MatchResult r = matchFeatures(in.input, matchOptions);
+//   MatchScore s = scoreMatches(r, in.landmark_px, featurePx, H, 3.0);  // B's keypoint positions
 //
-// The filter's prediction is simulated: landmark i's predicted projection is H x_i plus
-// Gaussian noise of covariance sigma_px^2 I (drawn from a Rng seeded from `seed`), and the
-// matcher is told the innovation covariance (sigma_px^2 + meas_sigma_px^2) I, the second
-// term standing for the feature's own localisation noise. Only landmarks whose prediction
-// falls inside image B are offered to the matchers (a filter does not look for landmarks it
-// predicts outside the image); the baselines see exactly the same landmarks.
-//
-//   precision = correct returned matches / returned matches
-//   recall    = correct returned matches / landmarks with at least one true correspondence
+// The filter's prediction is simulated (the true position plus seeded Gaussian noise), and the
+// baselines see exactly the same landmarks. docs/matching.md ("Evaluation") defines the truth,
+// the prediction and the scores, and gives the figures; `monoscope-cli match` reproduces them.
 #pragma once
 
 #include <cstdint>

@@ -1,31 +1,17 @@
 // Monoscope: matching observed image features to predicted landmarks.
 //
-// The seed's matcher: a cost that combines descriptor distance with spatial information,
-// solved globally by the Hungarian method (assignment.h). For landmark i (a row: its stored
-// descriptor, its predicted projection z_i and that prediction's 2x2 innovation covariance
-// S_i) and observed feature j (a column: descriptor, image position x_j):
+//   MatchInput in;                  // landmark descriptors, predictions and covariances, and
+//   ...                             // the features' descriptors, positions and signs
+//   MatchResult r = matchFeatures(in, MatchOptions::fromParams(params));   // match_*
+//   r.landmark_to_feature[i];       // -1 = unmatched
 //
-//   c(i, j) = match_w_desc * d(i, j) + match_w_space * m(i, j)
-//   d(i, j) = || desc_i - desc_j ||_2            (descriptors L2-normalised first when
-//                                                  match_normalize_desc is on: d in [0, 2])
-//   m(i, j) = (x_j - z_i)^T S_i^-1 (x_j - z_i)   (squared Mahalanobis distance, chi-square
-//                                                  with 2 degrees of freedom for a true pair)
-//
-// A pair is forbidden (gated out, +inf) when m(i, j) > match_gate_chi2, or when both Laplacian
-// signs are known (+1 / -1) and differ; a sign of 0 means unknown and never forbids. Leaving a
-// landmark unmatched (unseen this frame) costs match_nonmatch_cost / 2, and so does leaving a
-// feature unmatched (it becomes a new landmark candidate): a pair is matched only when it
-// helps the global total, in particular never when c(i, j) >= match_nonmatch_cost.
-//
-// Baselines behind the same interface and result, using the descriptor distance only (the
-// sign test applies to every matcher: it is part of the descriptor):
-//   nn              each landmark takes its nearest feature (features may be taken twice);
-//   ratio           nn, kept when d1 < match_ratio * d2 (Lowe 2004);
-//   mutual          nn pairs that are also each feature's nearest landmark;
-//   hungarian-desc  the global assignment on c = match_w_desc * d, same non-match cost.
-//
-// Inputs are plain (OpenCV descriptor rows, positions, covariances, signs), so any feature
-// extractor plugs in: with OpenCV keypoints, the Laplacian sign is SURF's keypoint class_id.
+// The paper's matcher ("Localization and mapping using a single-perspective camera", IJRST
+// 2012): a cost that combines descriptor distance with the squared Mahalanobis distance of the
+// prediction, gated (chi-square and Laplacian sign), solved globally by the Hungarian method
+// (assignment.h), with a cost for leaving a landmark or a feature unmatched. Baselines (nn,
+// ratio, mutual, hungarian-desc) share the interface and the result. Inputs are plain (OpenCV
+// descriptor rows, positions, covariances), so any extractor plugs in. docs/matching.md gives
+// the cost, the matchers and the figures.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +28,7 @@
 #define MONOSCOPE_MATCH_PARAMS(REAL, INT, BOOL, CHOICE)                                        \
   CHOICE(match_matcher, "hungarian", "hungarian|hungarian-desc|nn|ratio|mutual",               \
          "Feature matcher: hungarian = descriptor + spatial cost, solved globally (the "        \
-         "seed's); hungarian-desc = the same on the descriptor cost only; nn = nearest "        \
+         "paper's); hungarian-desc = the same on the descriptor cost only; nn = nearest "        \
          "neighbour; ratio = Lowe's ratio test; mutual = mutual nearest neighbours")            \
   REAL(match_w_desc, 1.0, 0.0, 1000.0, "cost/L2",                                              \
        "Weight of the descriptor term: cost per unit of L2 distance between descriptors")      \

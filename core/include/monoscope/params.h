@@ -1,29 +1,20 @@
 // Monoscope: the parameter table. One definition per parameter.
 //
-// Each module lists its parameters once, in an X-macro in its own public header, e.g.
+//   #define MONOSCOPE_FOO_PARAMS(REAL, INT, BOOL, CHOICE)   (lines joined with backslashes)
+//     REAL(foo_gain, 0.5, 0.0, 1.0, "", "Foo: the gain")
+//   struct FooOptions { MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_FOO_PARAMS) ... };
 //
-//   #define MONOSCOPE_MOTION_PARAMS(REAL, INT, BOOL, CHOICE)   (one line per parameter,
-//     CHOICE(motion_model, "fsr", "fsr|rfr", "Odometry motion model ...")   joined with
-//     REAL(alpha_for, 0.05, 0.0, 5.0, "m/m", "Forward noise ...")           backslashes)
+//   ParamSet p;                       // every parameter at its default
+//   p.load("params.json");            // all-or-nothing; throws Error naming file and parameter
+//   p.setText("foo_gain", "0.7", &why);
+//   FooOptions o = FooOptions::fromParams(p);
 //
-//   REAL(name, default, min, max, unit, help)   a finite double in [min, max]
-//   INT(name, default, min, max, unit, help)    an integer in [min, max]
-//   BOOL(name, default, help)                   true/false (also on/off, yes/no, 1/0)
-//   CHOICE(name, default, "a|b|c", help)        one of the listed words
-//
-// From that one list come: the fields of the module's Options struct with their in-class
-// defaults (MONOSCOPE_OPTIONS_FIELDS), the ParamDef rows of the global table
-// (MONOSCOPE_PARAM_DEFS), and reading/writing an Options struct from/to a ParamSet. The global
-// table (ParamTable::global()) in turn drives validation, parameter files, `--set name=value` on
-// both command lines, and the GUI's parameter panel. Nothing else restates a default, a unit,
-// a range or a help text.
-//
-// Parameter files are JSON (docs/parameters.md):
-//   { "format": "monoscope-params", "version": 1,
-//     "params": { "alpha_for": 0.05, "motion_model": "fsr", ... } }
-// A file may list any subset; unlisted parameters keep their current value. Loading is
-// all-or-nothing: on any error the ParamSet is left unchanged and the error names the file
-// (and line, for JSON syntax) and the parameter and the rule it broke.
+// Each module lists its parameters once, as an X-macro in its own public header: REAL and INT
+// (default, range, unit, help), BOOL, CHOICE ("a|b|c"). That list gives the Options fields with
+// in-class defaults, the rows of the global table (ParamTable::global()), and the reading and
+// writing of Options; the table drives validation, JSON parameter files, `--set name=value` and
+// the GUI's parameter panel. docs/developing.md ("Parameters") says how to add a module;
+// docs/parameters.md (generated) lists every parameter and the file format.
 #pragma once
 
 #include <cstdint>

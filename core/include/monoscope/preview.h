@@ -1,5 +1,7 @@
 // Monoscope: the motion-model preview, used when tuning the motion noise.
 //
+//   MotionPreview m = sampleMotionPreview(params);   // preview_* and the motion parameters
+//
 // A cloud of poses sampled from the current motion model for one odometry step taken from the
 // origin (0, 0, beta = 0, facing +y). The GUI's motion-preview view draws it; the CLI's
 // `motion` command prints the same kind of samples.

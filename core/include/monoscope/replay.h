@@ -1,9 +1,11 @@
 // Monoscope: replaying a log without an estimator (dead reckoning).
 //
-// The simplest SteppableFilter: its estimate at each frame is the odometry pose, and its
-// predictions are where the map's landmarks would appear from that pose. Stepping through a log
-// with it shows the data itself — images, bearings, odometry drift against ground truth — before
-// (or instead of) running localization or SLAM. The GUI opens every log with it first.
+//   ReplayFilter f(dataset);             // a SteppableFilter (estimators.h); a shared_ptr
+//   auto result = f.step(k);             // estimate = the odometry pose at frame k
+//
+// Its predictions are where the map's landmarks would appear from that pose. Stepping through a
+// log with it shows the data itself (images, bearings, odometry drift against ground truth)
+// before, or instead of, running localization or SLAM. The GUI opens every log with it first.
 #pragma once
 
 #include <memory>

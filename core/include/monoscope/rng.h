@@ -1,10 +1,13 @@
 // Monoscope: the deterministic random-number generator.
 //
-// Every random draw in Monoscope comes from an Rng seeded from the parameters (the `seed`
-// parameter, 42 by default). There is no global generator, no time-based seed, and no
-// std::rand (so no Eigen::Random()). The generator and the distributions are written here,
-// not taken from <random>, so that the same seed gives the same numbers bit for bit on every
-// standard library: std::normal_distribution is implementation-defined.
+//   Rng rng(seed);                     // from the `seed` parameter (42 by default)
+//   Rng frameRng = rng.split(frame);   // an independent stream, e.g. per frame or per thread
+//   double g = rng.gaussian(sigma), u = rng.uniform(a, b);
+//
+// Every random draw in Monoscope comes from an Rng seeded from the parameters. There is no
+// global generator, no time-based seed, and no std::rand (so no Eigen::Random()). The generator
+// and the distributions are written here, not taken from <random>, so that the same seed gives
+// the same numbers bit for bit on every standard library.
 #pragma once
 
 #include <cmath>
