@@ -4,6 +4,12 @@
 // an array of structs (std::vector<Particle> holding pose and weight), linear weights
 // normalised every observation, std::exp per particle and multinomial resampling through
 // std::upper_bound, single-threaded. The ratio peer / ours is reported as a counter.
+//
+// BM_MclThreads: our filter on 2 threads against itself on 1 thread (the peer), frames
+// interleaved in one run so both see the same load; one_over_two = 1-thread time / 2-thread
+// time (wall clock). The goal (issue 26): >= 1.0 always, >= 1.6 at 10^5 particles on an idle
+// machine. The two filters' particles are compared after the run: the thread count must not
+// change the result (error_label "DIFFER" otherwise).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -143,7 +149,44 @@ void BM_MclFrame(benchmark::State& st) {
   st.counters["naive_over_ours"] = peer / ours;
 }
 
+// 1 thread (the peer) against 2 threads, alternating frames; wall-clock time per frame.
+void BM_MclThreads(benchmark::State& st) {
+  const long n = st.range(0);
+  const std::vector<Frame3> fr = makeFrames();
+  MclFilter one(options(n, 1), motion(), 42), two(options(n, 2), motion(), 42);
+  one.initTracking({0, 0, 0});
+  two.initTracking({0, 0, 0});
+  std::size_t k1 = 0, k2 = 0;
+  double t1 = 0, t2 = 0;
+  long frames = 0;
+  for (auto _ : st) {
+    const double a = runOurs(one, fr, k1);
+    const double b = runOurs(two, fr, k2);
+    t1 += a;
+    t2 += b;
+    ++frames;
+    st.SetIterationTime(b);
+  }
+  st.counters["one_thread_ms_per_frame"] = 1e3 * t1 / static_cast<double>(frames);
+  st.counters["two_threads_ms_per_frame"] = 1e3 * t2 / static_cast<double>(frames);
+  st.counters["one_over_two"] = t1 / t2;
+  const auto& p1 = one.state().particles;
+  const auto& p2 = two.state().particles;
+  bool same = p1.size() == p2.size();
+  for (std::size_t i = 0; same && i < p1.size(); ++i)
+    same = p1[i].x == p2[i].x && p1[i].y == p2[i].y && p1[i].beta == p2[i].beta;
+  if (!same) st.SetLabel("DIFFER: 1 and 2 threads gave different particles");
+}
+
 }  // namespace
+
+BENCHMARK(BM_MclThreads)
+    ->ArgNames({"particles"})
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_MclFrame)
     ->ArgNames({"particles", "threads"})

@@ -1,13 +1,12 @@
 // MCL: the particle filter proper (localization.h).
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
-#include <thread>
 #include <unordered_set>
 
 #include "monoscope/error.h"
 #include "monoscope/localization.h"
+#include "monoscope/parallel.h"
 
 namespace monoscope {
 
@@ -81,25 +80,14 @@ MclFilter::MclFilter(const MclOptions& o, const MotionOptions& m, std::uint64_t 
   s_.rng.reseed(seed);
 }
 
+// Chunks of kMclChunk particles on the shared pool (parallel.h); each chunk writes its own
+// slots and partial sums, which the callers reduce in chunk order, so the result does not
+// depend on mcl_threads.
 template <class F>
 void MclFilter::forChunks(std::size_t n, F&& f) const {
   const std::size_t chunks = (n + kMclChunk - 1) / kMclChunk;
-  const std::size_t threads =
-      std::min<std::size_t>(static_cast<std::size_t>(o_.mcl_threads), chunks);
-  auto run = [&](std::size_t c) { f(c, c * kMclChunk, std::min(n, (c + 1) * kMclChunk)); };
-  if (threads <= 1) {
-    for (std::size_t c = 0; c < chunks; ++c) run(c);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  auto worker = [&]() {
-    for (std::size_t c = next.fetch_add(1); c < chunks; c = next.fetch_add(1)) run(c);
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(threads - 1);
-  for (std::size_t i = 1; i < threads; ++i) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  parallelFor(chunks, o_.mcl_threads,
+              [&](std::size_t c) { f(c, c * kMclChunk, std::min(n, (c + 1) * kMclChunk)); });
 }
 
 void MclFilter::initTracking(const Pose2& start) {
