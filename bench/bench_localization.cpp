@@ -160,8 +160,15 @@ void BM_MclThreads(benchmark::State& st) {
   double t1 = 0, t2 = 0;
   long frames = 0;
   for (auto _ : st) {
-    const double a = runOurs(one, fr, k1);
-    const double b = runOurs(two, fr, k2);
+    // Alternate which runs first, so neither gets the warmer cache every time.
+    double a, b;
+    if (frames % 2 == 0) {
+      a = runOurs(one, fr, k1);
+      b = runOurs(two, fr, k2);
+    } else {
+      b = runOurs(two, fr, k2);
+      a = runOurs(one, fr, k1);
+    }
     t1 += a;
     t2 += b;
     ++frames;
