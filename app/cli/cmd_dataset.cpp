@@ -43,7 +43,7 @@ int runDataset(const Args& a) {
   }
   std::printf("images      %zu\nbearings    %zu\nground truth %zu frames, %zu track poses\n", images,
               bearings, gt, d->groundTruthTrack().size());
-  std::printf("odometry    %.2f m travelled\n", odoLen);
+  std::printf("odometry    %.2f m travelled, %s\n", odoLen, in.odometry_source.c_str());
   if (d->camera()) {
     const auto& c = *d->camera();
     std::printf("camera      %dx%d fx %.2f fy %.2f cx %.2f cy %.2f k1 %.4g k2 %.4g p1 %.4g p2 %.4g k3 %.4g\n",
@@ -84,7 +84,7 @@ int runDataset(const Args& a) {
 Command makeCommand() {
   Command c;
   c.name = "dataset";
-  c.summary = "describe a log (native, MRCLAM PATH#robotN, TUM RGB-D, CARMEN); convert it";
+  c.summary = "describe a log (native, MRCLAM PATH#robotN, TUM RGB-D, KITTI, CARMEN); convert it";
   c.usage = "monoscope-cli dataset PATH|--demo [--export-native DIR] [--odometry-tum FILE] [--groundtruth-tum FILE]";
   c.details =
       "Prints what the log holds and, with ground truth, the dead-reckoning error of its\n"

@@ -83,6 +83,8 @@ int runLocalize(const Args& a) {
   } else {
     std::fprintf(stdout, "frames %zu (no ground truth)\n", n);
   }
+  if (d.info().odometry_synthetic)  // say it wherever the figures go (params.json has the flag)
+    std::fprintf(stdout, "odometry: %s\n", d.info().odometry_source.c_str());
   return std::fflush(stdout) == 0 ? 0 : 1;
 }
 

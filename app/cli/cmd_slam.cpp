@@ -224,6 +224,8 @@ int runSlamCommand(const Args& a) {
     }
   }
   std::fprintf(stdout, "\n");
+  if (d.info().odometry_synthetic)  // say it wherever the figures go (params.json has the flag)
+    std::fprintf(stdout, "odometry: %s\n", d.info().odometry_source.c_str());
   return std::fflush(stdout) == 0 ? 0 : 1;
 }
 

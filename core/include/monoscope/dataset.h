@@ -1,5 +1,12 @@
 // Monoscope: logs. One Dataset interface with random access to frame k (the GUI seeks), and
-// the readers behind it: native (docs/log-format.md), UTIAS MRCLAM, TUM RGB-D, CARMEN.
+// the readers behind it: native (docs/log-format.md), UTIAS MRCLAM, TUM RGB-D, CARMEN, KITTI
+// odometry sequences.
+//
+// SYNTHETIC ODOMETRY: a log without wheel odometry (KITTI's odometry benchmark) is refused
+// unless data_odometry_from_truth is set; then its odometry is made from the ground truth's
+// steps the way the simulator makes it (makeOdometry in simulator.h: the FSR steps with the
+// sim_turn_scale / sim_drift_rad_per_m bias, sampled through the motion model's alphas from
+// `seed`), and DatasetInfo::odometry_synthetic, the name and the warnings say so.
 //
 // A FRAME is one step of the filter: a time, the odometry pose at that time, and what was
 // sensed then (an image, and/or bearing-only observations), plus the ground-truth pose when
@@ -19,6 +26,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -32,6 +40,7 @@
 
 #include "monoscope/camera.h"
 #include "monoscope/geometry.h"
+#include "monoscope/motion.h"
 #include "monoscope/params.h"
 
 // The dataset readers' parameters (see params.h).
@@ -52,12 +61,26 @@
        "with frames")                                                                           \
   BOOL(data_strict, false,                                                                      \
        "Refuse a file whose last line is truncated instead of loading what is valid and "       \
-       "listing what was dropped in the dataset's warnings")
+       "listing what was dropped in the dataset's warnings")                                    \
+  BOOL(data_odometry_from_truth, false,                                                         \
+       "Logs without odometry (KITTI odometry sequences): make a synthetic odometry from the "  \
+       "ground truth's steps through the motion model (the alphas, sim_turn_scale, "            \
+       "sim_drift_rad_per_m, seed); off, such a log is refused")                                \
+  REAL(data_camera_height_m, 1.65, 0.01, 20.0, "m",                                            \
+       "KITTI: the camera's height above the road (KITTI's car: about 1.65 m)")                \
+  REAL(data_camera_pitch_rad, 0.0, -0.6, 0.6, "rad",                                           \
+       "KITTI: the camera's pitch (> 0 looks up; KITTI's camera looks forward, level)")
 
 namespace monoscope {
 
 struct DatasetOptions {
   MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_DATASET_PARAMS)
+  // data_odometry_from_truth's model (not data_* parameters: fromParams copies the motion
+  // parameters, sim_turn_scale, sim_drift_rad_per_m and seed).
+  MotionOptions motion;
+  double odometry_turn_scale = 1.0;       // odometry rotation = scale x true rotation
+  double odometry_drift_rad_per_m = 0.0;  // + drift x |forward step|
+  std::uint64_t seed = 42;
 
   static ParamModule paramModule();
   static DatasetOptions fromParams(const ParamSet& p);
@@ -89,6 +112,10 @@ struct Frame {
   std::string image_path;       // absolute or relative to the working directory; empty if none
   std::vector<BearingObservation> bearings;  // sorted by time; empty if none
   std::optional<Pose2> ground_truth;         // at t (interpolated where the source is)
+  // The source's full 6-DoF ground truth of the CAMERA, camera-to-world [R | t] (KITTI: in the
+  // camera frame of frame 0, x right, y down, z forward), when it has one: the exact geometry
+  // between two images (epipolar truth), which the planar ground_truth drops.
+  std::optional<Eigen::Matrix<double, 3, 4>> camera_pose_3d;
 
   bool hasImage() const { return !image_path.empty(); }
 };
@@ -133,6 +160,10 @@ struct DatasetInfo {
   bool has_images = false;
   bool has_bearings = false;
   bool has_ground_truth = false;
+  // The odometry was made from the ground truth (data_odometry_from_truth); odometry_source
+  // says how ("wheel" for a log's own odometry).
+  bool odometry_synthetic = false;
+  std::string odometry_source = "wheel";
 };
 
 class Dataset {
@@ -236,12 +267,31 @@ std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOption
 // ground truth. Other message types are skipped (counted in the warnings).
 std::unique_ptr<Dataset> readCarmenLog(const std::string& path, const DatasetOptions& o = {});
 
+// KITTI odometry sequence folder `.../sequences/NN` (docs/log-format.md, "KITTI"):
+// * Frames: times.txt (one time per line, s), frame k's image image_0/%06d.png (the left grey
+//   camera; every listed frame must have its image).
+// * Camera: calib.txt's P0 line (3x4, row-major: fx = P[0], cx = P[2], fy = P[5], cy = P[6];
+//   rectified, no distortion); the image size from the first image. Other lines (P1..P3, Tr)
+//   are read as numbers and otherwise ignored.
+// * Ground truth: ../../poses/NN.txt where present, one 3x4 [R|t] per frame (the camera at
+//   frame k in the camera frame of frame 0: x right, y down, z forward). The planar pose is
+//   x = t_x, y = t_z and beta = atan2(-R_02, R_22): the heading of the optical axis (R's third
+//   column) projected on the frame-0 camera's x-z plane (the road), beta = 0 along +y (the
+//   first frame's view), counter-clockwise seen from above (world z = -camera y). Height,
+//   pitch and roll changes of the car are dropped.
+// * Mount: data_camera_height_m above the road, data_camera_pitch_rad, no yaw or offset (the
+//   planar pose is the camera's own).
+// * Odometry: none; data_odometry_from_truth makes it (see the top), else Error.
+std::unique_ptr<Dataset> readKittiOdometry(const std::string& dir, const DatasetOptions& o = {});
+
 // Opens a path and picks the reader: a folder with manifest.txt -> native; with
 // RobotN_Odometry.dat -> MRCLAM (robot from a '#robotN' suffix of the path, else
-// o.data_robot); with rgb.txt -> TUM; a file -> CARMEN. Throws Error naming the path when
-// nothing fits.
+// o.data_robot); with rgb.txt -> TUM; with calib.txt and times.txt -> KITTI odometry; a file
+// -> CARMEN. Throws Error naming the path when nothing fits.
 std::unique_ptr<Dataset> openDataset(const std::string& path, const DatasetOptions& o = {});
-// The format openDataset would pick ("native", "mrclam", "tum", "carmen"), or "" if none.
+// The format openDataset would pick ("native", "mrclam", "tum", "kitti", "carmen"), or "" if
+// none. A file starting with "#ROSBAG V2.0" is "rosbag" (never read as CARMEN; openDataset
+// refuses it with an Error saying so).
 std::string detectDatasetFormat(const std::string& path);
 // "PATH#robotN" -> (PATH, N), the suffix openDataset reads; (spec, 0) when there is none.
 std::pair<std::string, int> splitRobotSuffix(const std::string& spec);

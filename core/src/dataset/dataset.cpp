@@ -19,12 +19,21 @@ ParamModule DatasetOptions::paramModule() {
 DatasetOptions DatasetOptions::fromParams(const ParamSet& p_) {
   DatasetOptions o_;
   MONOSCOPE_READ_PARAMS(MONOSCOPE_DATASET_PARAMS)
+  o_.motion = MotionOptions::fromParams(p_);
+  o_.odometry_turn_scale = p_.real("sim_turn_scale");
+  o_.odometry_drift_rad_per_m = p_.real("sim_drift_rad_per_m");
+  o_.seed = p_.seed();
   return o_;
 }
 
 bool DatasetOptions::IsValid(std::string* why_) const {
   const DatasetOptions& o_ = *this;
   MONOSCOPE_VALIDATE_FIELDS(MONOSCOPE_DATASET_PARAMS)
+  if (!motion.IsValid(why_)) return false;
+  if (!std::isfinite(odometry_turn_scale) || !std::isfinite(odometry_drift_rad_per_m)) {
+    if (why_) *why_ = "the synthetic odometry's turn scale and drift must be finite";
+    return false;
+  }
   return true;
 }
 

@@ -2,9 +2,12 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <limits>
 #include <regex>
 
+#include "dataset/readers_common.h"
 #include "dataset/text_table.h"
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
@@ -30,10 +33,22 @@ std::string detectDatasetFormat(const std::string& spec) {
       if (detail::fileExists(detail::joinPath(path, "Robot" + std::to_string(r) + "_Odometry.dat")))
         return "mrclam";
     if (detail::fileExists(detail::joinPath(path, "rgb.txt"))) return "tum";
+    if (detail::fileExists(detail::joinPath(path, "calib.txt")) &&
+        detail::fileExists(detail::joinPath(path, "times.txt")))
+      return "kitti";
+    if (fs::is_directory(fs::path(path) / "oxts", ec))
+      for (int c = 0; c < 4; ++c)
+        if (fs::is_directory(fs::path(path) / ("image_0" + std::to_string(c)) / "data", ec))
+          return "kitti-raw";
     return "";
   }
   if (fs::is_regular_file(path, ec)) {
     if (fs::path(path).filename() == "manifest.txt") return "native";
+    // A ROS 1 bag starts with its version line; it is binary, never a CARMEN log.
+    std::ifstream in(path, std::ios::binary);
+    char head[13] = {};
+    in.read(head, sizeof head);
+    if (in.gcount() == 13 && std::string(head, 13) == "#ROSBAG V2.0\n") return "rosbag";
     return "carmen";
   }
   return "";
@@ -51,11 +66,17 @@ std::unique_ptr<Dataset> openDataset(const std::string& spec, const DatasetOptio
   }
   if (f == "mrclam") return readMrclam(path, robot > 0 ? robot : o.data_robot, o);
   if (f == "tum") return readTumRgbd(path, o);
+  if (f == "kitti") return readKittiOdometry(path, o);
+  if (f == "kitti-raw") return readKittiRaw(path, o);
+  if (f == "rosbag")
+    throw Error(path + ": a ROS 1 bag (#ROSBAG V2.0): this build cannot read bags yet; convert it "
+                       "(images, camera info, odometry) to a native log (docs/log-format.md)");
   if (f == "carmen") return readCarmenLog(path, o);
   throw Error(path +
               ": not a dataset Monoscope can read (a native log folder has manifest.txt, an MRCLAM "
-              "folder RobotN_Odometry.dat, a TUM RGB-D folder rgb.txt; a file is read as a "
-              "CARMEN log)");
+              "folder RobotN_Odometry.dat, a TUM RGB-D folder rgb.txt, a KITTI odometry "
+              "sequence calib.txt and times.txt, a KITTI raw drive oxts/ and image_0N/data/; a "
+              "file is read as a CARMEN log)");
 }
 
 }  // namespace monoscope
