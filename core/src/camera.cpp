@@ -135,7 +135,8 @@ bool PinholeCamera::operator==(const PinholeCamera& o) const {
          cy == o.cy && k1 == o.k1 && k2 == o.k2 && p1 == o.p1 && p2 == o.p2 && k3 == o.k3;
 }
 
-PinholeCamera PinholeCamera::readOpenCvCalibration(const std::string& path) {
+// A function-try-block: no cv::Exception (malformed YAML met by FileNode's readers) escapes.
+PinholeCamera PinholeCamera::readOpenCvCalibration(const std::string& path) try {
   if (!std::filesystem::is_regular_file(path))
     throw Error(path + ": cannot open camera calibration (no such file)");
   cv::FileStorage fs;
@@ -200,6 +201,8 @@ PinholeCamera PinholeCamera::readOpenCvCalibration(const std::string& path) {
   std::string why;
   if (!c.IsValid(&why)) throw Error(path + ": " + why);
   return c;
+} catch (const cv::Exception& e) {
+  throw Error(path + ": not a readable OpenCV calibration (" + e.msg + ")");
 }
 
 void PinholeCamera::writeOpenCvCalibration(const std::string& path) const {

@@ -84,6 +84,22 @@ struct PinholeCamera {
   bool operator==(const PinholeCamera& o) const;
 };
 
+// CALIBRATION FILES (calibration.cpp), recognised by content:
+// * "opencv": OpenCV FileStorage YAML/XML, camera_matrix as an opencv-matrix
+//   (PinholeCamera::readOpenCvCalibration); a 'fisheye_model' flag set is refused.
+// * "ros": ROS camera_calibration YAML: image_width, image_height, camera_matrix and
+//   distortion_coefficients as {rows, cols, data: [...]}, distortion_model.
+// * "euroc": EuRoC MAV sensor.yaml: camera_model (pinhole), resolution [w, h], intrinsics
+//   [fu, fv, cu, cv], distortion_model, distortion_coefficients [k1, k2, p1, p2].
+// * "kitti": KITTI calib.txt (the P0 line; it has no image size: pass width and height) or a
+//   raw drive's calib_cam_to_cam.txt (P_rect_00 and S_rect_00).
+// Distortion models: plumb_bob / radial-tangential (and rational_polynomial whose extra terms
+// are 0) are read as Brown-Conrady; equidistant / fisheye and every other model are refused by
+// an Error naming the model, never read as plumb-bob. Every failure is an Error naming the file
+// (and the line or node); no cv::Exception escapes.
+std::string calibrationFormat(const std::string& path);  // "opencv", "ros", "euroc", "kitti", ""
+PinholeCamera readCameraCalibration(const std::string& path, int width = 0, int height = 0);
+
 struct CameraMount {
   double height_m = 0.30;  // camera centre above the floor
   double pitch_rad = 0.0;  // tilt of the optical axis, > 0 looks up

@@ -106,10 +106,10 @@ std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOption
     warn.push_back(dir + ": TUM RGB-D has no wheel odometry: each frame's odometry is its "
                          "ground truth's floor projection (perfect odometry)");
 
-  // Camera: camera.yml (OpenCV calibration) in the folder, else TUM's ROS default intrinsics.
+  // Camera: camera.yml (a calibration file, camera.h) in the folder, else TUM's ROS default intrinsics.
   const std::string cpath = detail::joinPath(dir, "camera.yml");
   if (detail::fileExists(cpath)) {
-    ds->camera_ = PinholeCamera::readOpenCvCalibration(cpath);
+    ds->camera_ = readCameraCalibration(cpath);  // OpenCV, ROS or EuRoC YAML
   } else {
     PinholeCamera c;
     c.width = 640;
