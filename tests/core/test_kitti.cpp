@@ -231,3 +231,12 @@ TEST(KittiOdometry, SharedExcerptSequence90) {
   EXPECT_NEAR(wrapPi(last.beta), std::atan2(1.674529e-02, 9.998149e-01), 1e-6);
   EXPECT_FALSE(d->image(0).empty());
 }
+
+// A ROS 1 bag starts "#ROSBAG V2.0": it is recognised, never read as a CARMEN log, and refused
+// with an error that says what it is.
+TEST(DatasetFactory, RosBagIsNotMistakenForCarmen) {
+  const std::string p = test::tempDir("rosbag_detect") + "/drive.bag";
+  test::writeText(p, std::string("#ROSBAG V2.0\n") + std::string(64, '\0'));
+  EXPECT_EQ(detectDatasetFormat(p), "rosbag");
+  test::expectErrorWith([&] { openDataset(p); }, {"drive.bag", "ROS 1 bag"});
+}
