@@ -11,57 +11,33 @@
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
 #include "monoscope/evaluation.h"
-#include "monoscope/localization.h"
 #include "monoscope/odometry_correction.h"
 #include "monoscope/simulator.h"
 #include "monoscope/slam.h"
+#include "monoscope/slam_evaluation.h"
+#include "monoscope/slam_io.h"
 #include "monoscope/slam_refine.h"
 
 namespace monoscope::cli {
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-int runSlamCommand(const Args& a) {
-  ParamSet p = paramsFromArgs(a);
-  if (a.has("dataset") == a.has("demo")) throw UsageError("give exactly one of --dataset, --demo");
-  if (!a.has("out")) throw UsageError("--out DIR is required");
-  const std::unique_ptr<Dataset> owned = openCommandLog(a, &p, true);
-  const Dataset& d = *owned;
-  SlamRunner runner(d, p);
-
-  const std::filesystem::path out(a.value("out"));
-  std::filesystem::create_directories(out);
-  std::ofstream csv = openOutput(out / "frames.csv");
-  csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
-         "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,"
-         "best_island\n";
-  // With islands: each island's log evidence per frame (wide: one column per island).
-  const SlamOptions& slamOpts = runner.filter().options();
-  const std::size_t islands =
-      static_cast<std::size_t>(std::min(slamOpts.slam_islands, slamOpts.slam_particles));
-  std::ofstream icsv;
-  if (islands > 1) {
-    icsv = openOutput(out / "islands.csv");
-    icsv << "frame,t,best_island";
-    for (std::size_t k = 0; k < islands; ++k) icsv << ",log_evidence_" << k;
-    icsv << '\n';
-  }
-  const std::size_t n = d.size();
-  std::size_t lastPct = 101;
-  OdometryCorrectionRun odo;
-  SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
-  const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
-    if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
-    if (r.odometry_correction.enabled) {
-      odo.t.push_back(r.time_s);
-      odo.results.push_back(r.odometry_correction);
+// frames.csv and islands.csv, one row per frame.
+struct SlamFrameFiles {
+  std::ofstream csv, icsv;
+  void open(const std::filesystem::path& out, std::size_t islands) {
+    csv = openOutput(out / "frames.csv");
+    csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
+           "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,"
+           "best_island\n";
+    // With islands: each island's log evidence per frame (wide: one column per island).
+    if (islands > 1) {
+      icsv = openOutput(out / "islands.csv");
+      icsv << "frame,t,best_island";
+      for (std::size_t k = 0; k < islands; ++k) icsv << ",log_evidence_" << k;
+      icsv << '\n';
     }
+  }
+  void add(const SlamFrameResult& r) {
     const Pose2& m = r.estimate;
     csv << r.frame << ',' << LogTime{r.time_s} << ',' << m.x << ',' << m.y << ',' << m.beta << ','
         << r.best_pose.x << ',' << r.best_pose.y << ',' << r.best_pose.beta << ',' << r.n_eff
@@ -74,6 +50,111 @@ int runSlamCommand(const Args& a) {
       for (double e : r.island_log_evidence) icsv << ',' << e;
       icsv << '\n';
     }
+  }
+};
+
+void writeMapFile(const std::filesystem::path& path, const std::string& what,
+                  const std::vector<SlamLandmark>& map) {
+  std::ofstream m = openOutput(path);
+  writeSlamMap(m, what, map);
+  if (!m) throw Error(path.string() + ": write failed");
+}
+
+// The run's trajectories and maps (slam_io.h for the formats).
+void writeRunFiles(const std::filesystem::path& out, const SlamRunner& runner,
+                   const SlamRunSummary& sum, const OdometryCorrectionRun& odo) {
+  writeTumTrajectory((out / "best.tum").string(), sum.best_path);
+  writeTumTrajectory((out / "mean.tum").string(), sum.mean_track);
+  if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
+  writeMapFile(out / "map.txt", "best particle", sum.map);
+  // With islands: each island's heaviest particle's path, to compare the islands' hypotheses
+  // (after the last frame's update and any resampling: a resampled island's particles weigh
+  // alike, and its first particle is then a draw from its weighted set).
+  const std::vector<std::size_t> lead = slamIslandLeaders(runner.filter());
+  const SlamState& st = runner.filter().state();
+  for (std::size_t k = 0; lead.size() > 1 && k < lead.size(); ++k) {
+    if (lead[k] == st.poses.size()) continue;
+    const std::string stem = "island_" + std::to_string(k);
+    writeTumTrajectory((out / (stem + ".tum")).string(), slamPathPoses(st.paths[lead[k]]));
+    writeMapFile(out / (stem + "_map.txt"), "island " + std::to_string(k) + "'s heaviest particle",
+                 runner.mapOf(lead[k]));
+  }
+  // Camera logs with slam_refine: the last frame's bundle adjustment of the run.
+  if (sum.refined) {
+    writeTumTrajectory((out / "refined.tum").string(), sum.refined->path);
+    writeMapFile(out / "map_refined.txt", "bundle-adjusted", sum.refined->map);
+  }
+  if (sum.smoothed) {
+    writeTumTrajectory((out / "smoothed.tum").string(), sum.smoothed->path);
+    writeMapFile(out / "map_smoothed.txt", "the cloud's smoothed estimate", sum.smoothed->map);
+  }
+}
+
+// Prints the evaluation (one line, after the run's own figures).
+void printEvaluation(const SlamRunEvaluation& ev, const SlamRunSummary& sum, double temper,
+                     bool idsDropped) {
+  const EvaluationResult& eb = ev.best;
+  std::fprintf(stdout, "  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
+               ev.mean.ate_aligned_m.rmse);
+  using Ref = SlamRunEvaluation::Reference;
+  if (ev.reference == Ref::SceneCast || ev.reference == Ref::Triangulated) {
+    const auto& e = ev.map_errors_m;
+    const double len = eb.gt_length_m;
+    std::fprintf(stdout,
+                 "  path %.2f m (ATE %.2f%% of it)  landmark error median %.4f m (%zu landmarks, "
+                 "reference: %s)",
+                 len, len > 0 ? 100.0 * eb.ate_aligned_m.rmse / len : 0.0, medianOf(e), e.size(),
+                 ev.reference == Ref::SceneCast
+                     ? "feature rays from the true poses cast into the simulated scene"
+                     : "triangulated from the true poses");
+    if (ev.refined) {
+      const EvaluationResult& er = *ev.refined;
+      const SlamRefineSummary& rf = *sum.refined;
+      std::fprintf(stdout,
+                   "  refined (slam_refine): ATE %.4f m (%.2f%% of the path), map median %.4f m "
+                   "(%zu pixel factors, %zu beyond the Huber threshold, cost %.1f -> %.1f in %d "
+                   "iterations, %s)",
+                   er.ate_aligned_m.rmse, len > 0 ? 100.0 * er.ate_aligned_m.rmse / len : 0.0,
+                   medianOf(ev.refined_map_errors_m), rf.observations, rf.outliers,
+                   rf.initial_cost, rf.final_cost, rf.iterations, rf.termination.c_str());
+    }
+    if (ev.smoothed)
+      std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, map median %.4f m", temper,
+                   ev.smoothed->ate_aligned_m.rmse, medianOf(ev.smoothed_map_errors_m));
+  } else if (ev.reference == Ref::TrueMap) {
+    const auto& e = ev.map_errors_m;
+    std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks%s)", medianOf(e), e.size(),
+                 idsDropped ? ", each to the nearest true one" : "");
+    if (ev.smoothed)
+      std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, landmark error median %.4f m",
+                   temper, ev.smoothed->ate_aligned_m.rmse, medianOf(ev.smoothed_map_errors_m));
+  }
+}
+
+int runSlamCommand(const Args& a) {
+  ParamSet p = paramsFromArgs(a);
+  if (a.has("dataset") == a.has("demo")) throw UsageError("give exactly one of --dataset, --demo");
+  if (!a.has("out")) throw UsageError("--out DIR is required");
+  const std::unique_ptr<Dataset> owned = openCommandLog(a, &p, true);
+  const Dataset& d = *owned;
+  SlamRunner runner(d, p);
+
+  const std::filesystem::path out(a.value("out"));
+  std::filesystem::create_directories(out);
+  const SlamOptions& slamOpts = runner.filter().options();
+  SlamFrameFiles files;
+  files.open(out, static_cast<std::size_t>(std::min(slamOpts.slam_islands, slamOpts.slam_particles)));
+  const std::size_t n = d.size();
+  std::size_t lastPct = 101;
+  OdometryCorrectionRun odo;
+  SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
+  const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
+    if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
+    if (r.odometry_correction.enabled) {
+      odo.t.push_back(r.time_s);
+      odo.results.push_back(r.odometry_correction);
+    }
+    files.add(r);
     const std::size_t pct = (r.frame + 1) * 100 / n;
     if (pct != lastPct && pct % 5 == 0) {
       std::cerr << "\rslam: " << pct << "% (" << r.frame + 1 << "/" << n << " frames, "
@@ -82,145 +163,40 @@ int runSlamCommand(const Args& a) {
     }
   });
   std::cerr << "\n";
-  writeTumTrajectory((out / "best.tum").string(), sum.best_path);
-  writeTumTrajectory((out / "mean.tum").string(), sum.mean_track);
-  if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
-  auto writeMap = [&](const std::string& name, const std::string& what,
-                      const std::vector<SlamLandmark>& map) {
-    std::ofstream m = openOutput(out / name);
-    m << "# monoscope slam map (" << what << "): id x y z cxx cxy cxz cyy cyz czz observations\n";
-    for (const auto& l : map)
-      m << l.id << ' ' << l.mean.x() << ' ' << l.mean.y() << ' ' << l.mean.z() << ' '
-        << l.cov(0, 0) << ' ' << l.cov(0, 1) << ' ' << l.cov(0, 2) << ' ' << l.cov(1, 1) << ' '
-        << l.cov(1, 2) << ' ' << l.cov(2, 2) << ' ' << l.observations << '\n';
-    if (!m) throw Error((out / name).string() + ": write failed");
-  };
-  writeMap("map.txt", "best particle", sum.map);
-  // With islands: each island's heaviest particle's path, to compare the islands' hypotheses
-  // (after the last frame's update and any resampling: a resampled island's particles weigh
-  // alike, and its first particle is then a draw from its weighted set).
-  if (islands > 1) {
-    const SlamState& st = runner.filter().state();
-    std::vector<std::size_t> heaviest(islands, st.poses.size());
-    for (std::size_t i = 0; i < st.poses.size(); ++i) {
-      std::size_t& h = heaviest[runner.filter().islandOf(i)];
-      if (h == st.poses.size() || st.logw[i] > st.logw[h]) h = i;
-    }
-    for (std::size_t k = 0; k < islands; ++k) {
-      if (heaviest[k] == st.poses.size()) continue;
-      const std::string stem = "island_" + std::to_string(k);
-      writeTumTrajectory((out / (stem + ".tum")).string(), slamPathPoses(st.paths[heaviest[k]]));
-      writeMap(stem + "_map.txt", "island " + std::to_string(k) + "'s heaviest particle",
-               runner.mapOf(heaviest[k]));
-    }
-  }
-  // Camera logs with slam_refine: the last frame's bundle adjustment of the run.
-  const std::shared_ptr<const SlamRefineSummary>& refined = sum.refined;
-  if (refined) {
-    writeTumTrajectory((out / "refined.tum").string(), refined->path);
-    writeMap("map_refined.txt", "bundle-adjusted", refined->map);
-  }
-  const std::shared_ptr<const SlamSmoothed>& smoothed = sum.smoothed;
-  if (smoothed) {
-    writeTumTrajectory((out / "smoothed.tum").string(), smoothed->path);
-    writeMap("map_smoothed.txt", "the cloud's smoothed estimate", smoothed->map);
-  }
+  writeRunFiles(out, runner, sum, odo);
   p.save((out / "params.json").string());
-  if (!csv) throw Error((out / "frames.csv").string() + ": write failed");
-  if (icsv.is_open() && !icsv) throw Error((out / "islands.csv").string() + ": write failed");
+  if (!files.csv) throw Error((out / "frames.csv").string() + ": write failed");
+  if (files.icsv.is_open() && !files.icsv)
+    throw Error((out / "islands.csv").string() + ": write failed");
   std::fprintf(stdout, "frames %zu  landmarks %zu  log evidence %.3f", sum.frames, sum.map.size(),
                runner.filter().state().log_evidence);
-  if (runner.filter().options().slam_islands > 1) {
+  if (slamOpts.slam_islands > 1) {
     const auto ev = runner.filter().islandLogEvidence();
     const auto best = static_cast<std::size_t>(std::max_element(ev.begin(), ev.end()) - ev.begin());
     std::fprintf(stdout, " (island %zu of %zu: %.3f)", best, ev.size(), ev[best]);
   }
   if (!d.groundTruthTrack().empty()) {
-    const EvaluationOptions eo = EvaluationOptions::fromParams(p);
-    const EvaluationResult eb = evaluateTrajectory(d.groundTruthTrack(), sum.best_path, eo);
-    const EvaluationResult em = evaluateTrajectory(d.groundTruthTrack(), sum.mean_track, eo);
-    std::fprintf(stdout, "  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
-                 em.ate_aligned_m.rmse);
-    if (runner.cameraMode() && d.camera()) {
-      // The log's landmark map (if any) has its own ids: the references are the filter's own
-      // feature tracks triangulated from the true poses.
-      // A simulated log: each feature ray from the true pose cast into the known scene;
-      // otherwise triangulated from the true poses.
-      std::optional<SimulatorOptions> so;
-      if (a.has("dataset")) so = readSimulatorOptions(a.value("dataset"));
-      std::vector<SlamLandmark> ref;
-      if (so) {
-        const SimWorld w = makeWorld(*so);
-        ref = tracks.castToScene(*d.camera(), d.mount(),
-                                 [&w](const Eigen::Vector3d& o, const Eigen::Vector3d& dir,
-                                      Eigen::Vector3d* hit) { return castRayToScene(w, o, dir, hit); });
-      } else {
-        ref = tracks.triangulate(*d.camera(), d.mount());
-      }
-      const auto e = landmarkErrors3d(sum.map, ref, eb.align_rotation_rad, eb.align_translation_m);
-      const double len = eb.gt_length_m;
-      std::fprintf(stdout,
-                   "  path %.2f m (ATE %.2f%% of it)  landmark error median %.4f m (%zu landmarks, "
-                   "reference: %s)",
-                   len, len > 0 ? 100.0 * eb.ate_aligned_m.rmse / len : 0.0, median(e), e.size(),
-                   so ? "feature rays from the true poses cast into the simulated scene"
-                      : "triangulated from the true poses");
-      std::vector<double> e2;
-      if (refined) {
-        const EvaluationResult er = evaluateTrajectory(d.groundTruthTrack(), refined->path, eo);
-        e2 = landmarkErrors3d(refined->map, ref, er.align_rotation_rad, er.align_translation_m);
-        std::fprintf(stdout,
-                     "  refined (slam_refine): ATE %.4f m (%.2f%% of the path), map median %.4f m "
-                     "(%zu pixel factors, %zu beyond the Huber threshold, cost %.1f -> %.1f in %d "
-                     "iterations, %s)",
-                     er.ate_aligned_m.rmse, len > 0 ? 100.0 * er.ate_aligned_m.rmse / len : 0.0,
-                     median(e2), refined->observations, refined->outliers, refined->initial_cost,
-                     refined->final_cost, refined->iterations, refined->termination.c_str());
-      }
-      if (smoothed) {
-        const EvaluationResult es = evaluateTrajectory(d.groundTruthTrack(), smoothed->path, eo);
-        const auto e3 =
-            landmarkErrors3d(smoothed->map, ref, es.align_rotation_rad, es.align_translation_m);
-        std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, map median %.4f m",
-                     slamOpts.slam_smooth_temper, es.ate_aligned_m.rmse, median(e3));
-      }
+    SlamEvaluationInputs in;
+    in.camera = runner.cameraMode();
+    in.tracks = &tracks;
+    in.ids_dropped = p.choice("slam_association") == "hungarian";
+    // A simulated log: each feature ray from the true pose cast into the known scene;
+    // otherwise triangulated from the true poses (the log's own landmark map has other ids).
+    std::optional<SimWorld> world;
+    if (in.camera && a.has("dataset")) {
+      if (const auto so = readSimulatorOptions(a.value("dataset"))) world = makeWorld(*so);
+    }
+    if (world)
+      in.cast = [&world](const Eigen::Vector3d& o, const Eigen::Vector3d& dir, Eigen::Vector3d* hit) {
+        return castRayToScene(*world, o, dir, hit);
+      };
+    const SlamRunEvaluation ev = evaluateSlamRun(d, sum, in, EvaluationOptions::fromParams(p));
+    printEvaluation(ev, sum, slamOpts.slam_smooth_temper, in.ids_dropped);
+    if (ev.reference == SlamRunEvaluation::Reference::SceneCast ||
+        ev.reference == SlamRunEvaluation::Reference::Triangulated) {
       std::ofstream le = openOutput(out / "landmark_errors.csv");
-      le << "id,observations,x,y,z,ref_x,ref_y,ref_z,error_m" << (refined ? ",refined_error_m" : "")
-         << "\n";
-      std::vector<const SlamLandmark*> refById;
-      for (const auto& l : ref) {
-        if (refById.size() <= static_cast<std::size_t>(l.id)) refById.resize(l.id + 1u);
-        refById[static_cast<std::size_t>(l.id)] = &l;
-      }
-      // landmarkErrors3d lists the errors in map order, skipping landmarks without a reference.
-      std::size_t q = 0;
-      for (const auto& l : sum.map) {
-        if (static_cast<std::size_t>(l.id) >= refById.size() || !refById[l.id]) continue;
-        const SlamLandmark& r = *refById[static_cast<std::size_t>(l.id)];
-        le << l.id << ',' << l.observations << ',' << l.mean.x() << ',' << l.mean.y() << ','
-           << l.mean.z() << ',' << r.mean.x() << ',' << r.mean.y() << ',' << r.mean.z() << ','
-           << e[q];
-        if (refined) le << ',' << e2[q];
-        le << '\n';
-        ++q;
-      }
-    } else if (d.landmarks()) {
-      const bool noIds = p.choice("slam_association") == "hungarian";
-      const auto e = noIds ? landmarkErrorsNearest(sum.map, *d.landmarks(), eb.align_rotation_rad,
-                                                   eb.align_translation_m)
-                           : landmarkErrors(sum.map, *d.landmarks(), eb.align_rotation_rad,
-                                            eb.align_translation_m);
-      std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks%s)", median(e), e.size(),
-                   noIds ? ", each to the nearest true one" : "");
-      if (smoothed) {
-        const EvaluationResult es = evaluateTrajectory(d.groundTruthTrack(), smoothed->path, eo);
-        const auto e3 = noIds ? landmarkErrorsNearest(smoothed->map, *d.landmarks(),
-                                                      es.align_rotation_rad, es.align_translation_m)
-                              : landmarkErrors(smoothed->map, *d.landmarks(), es.align_rotation_rad,
-                                               es.align_translation_m);
-        std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, landmark error median %.4f m",
-                     slamOpts.slam_smooth_temper, es.ate_aligned_m.rmse, median(e3));
-      }
+      writeSlamLandmarkErrorsCsv(le, sum.map, ev.reference_map, ev.map_errors_m,
+                                 ev.refined ? &ev.refined_map_errors_m : nullptr);
     }
   }
   std::fprintf(stdout, "\n");

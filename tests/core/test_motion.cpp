@@ -2,6 +2,9 @@
 // model is exact (zero motion, noise-free components), the backward-step property, and
 // determinism.
 #include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -9,6 +12,7 @@
 #include "monoscope/geometry.h"
 #include "monoscope/error.h"
 #include "monoscope/motion.h"
+#include "monoscope/odometry_feed.h"
 
 using namespace monoscope;
 
@@ -284,4 +288,98 @@ TEST(Rng, GaussianMomentsAndUniformRange) {
     ASSERT_LT(u, 1.0);
     ASSERT_LT(r.below(7), 7u);
   }
+}
+
+// ---------------------------------------------------------------- odometry feed (odometry_feed.h)
+
+namespace {
+
+// A two-frame log: odometry (0, 0, 0) at t0 and (1, 2, 0.5) at t0 + gap_s.
+std::unique_ptr<MemoryDataset> twoFrames(double t0, double gap_s) {
+  auto owned = std::make_unique<MemoryDataset>();
+  MemoryDataset& d = *owned;
+  d.info_.name = "two-frames";
+  Frame a, b;
+  a.index = 0;
+  a.t = t0;
+  b.index = 1;
+  b.t = t0 + gap_s;
+  b.odometry = Pose2(1.0, 2.0, 0.5);
+  d.frames = {a, b};
+  d.finalize();
+  return owned;
+}
+
+struct StepLog {
+  std::vector<double> dt;
+  std::vector<Pose2> target;
+};
+
+std::size_t feedSteps(const OdometryFeed& feed, double from, double to, StepLog* log) {
+  OdometryCursor c;
+  feed.start(&c, from);
+  const std::size_t n = feed.propagate(&c, to, nullptr,
+                                       [&](const Pose2&, const Pose2& target, double dt) {
+                                         log->dt.push_back(dt);
+                                         log->target.push_back(target);
+                                       });
+  EXPECT_EQ(c.t, to);
+  return n;
+}
+
+}  // namespace
+
+TEST(OdometryFeed, StepsOfStepMaxBelowTheCap) {
+  const auto d = twoFrames(100.0, 1.1);
+  const OdometryFeed feed(*d, {0.0, 0.25, 1.0, 1.0}, "test_step");
+  StepLog log;
+  EXPECT_EQ(feedSteps(feed, 100.0, 101.1, &log), 5u);
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_DOUBLE_EQ(log.dt[k], 0.25) << k;
+  EXPECT_NEAR(log.dt[4], 0.1, 1e-9);
+  // The last target is the odometry at the end (scale 1, no correction).
+  EXPECT_NEAR(log.target.back().x, 1.0, 1e-9);
+  EXPECT_NEAR(log.target.back().y, 2.0, 1e-9);
+  // Nothing to do backwards or in place.
+  EXPECT_EQ(feedSteps(feed, 101.0, 101.0, &log), 0u);
+}
+
+TEST(OdometryFeed, LongGapRunsInBoundedSteps) {
+  // 10^5 s at 0.25 s would be 4 x 10^5 steps; the feed makes at most kMaxSteps + 1.
+  const auto d = twoFrames(1.7e9, 1e5);
+  const OdometryFeed feed(*d, {0.0, 0.25, 1.0, 1.0}, "test_step");
+  StepLog log;
+  const std::size_t n = feedSteps(feed, 1.7e9, 1.7e9 + 1e5, &log);
+  EXPECT_GE(n, OdometryFeed::kMaxSteps);
+  EXPECT_LE(n, OdometryFeed::kMaxSteps + 1);
+  double sum = 0.0;
+  for (double dt : log.dt) sum += dt;
+  EXPECT_NEAR(sum, 1e5, 1e-3);
+  EXPECT_NEAR(log.target.back().x, 1.0, 1e-9);
+}
+
+TEST(OdometryFeed, NanosecondStampsAreRefusedWithTheFrame) {
+  // ROS stamps in nanoseconds: 1.7e18 + 0.25 == 1.7e18 in double precision.
+  const auto d = twoFrames(1.7e18, 1e8);
+  try {
+    OdometryFeed feed(*d, {0.0, 0.25, 1.0, 1.0}, "test_step");
+    FAIL() << "accepted stamps of 1.7e18 s";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("two-frames: frame 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("nanoseconds"), std::string::npos) << m;
+    EXPECT_NE(m.find("test_step"), std::string::npos) << m;
+  }
+  // Seconds since 1970 are fine, at the smallest step allowed too.
+  EXPECT_NO_THROW(OdometryFeed(*twoFrames(1.7e9, 1.0), {0.0, 0.001, 1.0, 1.0}, "test_step"));
+}
+
+TEST(OdometryFeed, NonFiniteStampsAreRefused) {
+  EXPECT_THROW(OdometryFeed(*twoFrames(std::nan(""), 1.0), {}, "test_step"), Error);
+  const auto d = twoFrames(0.0, 1.0);
+  const OdometryFeed feed(*d, {}, "test_step");
+  OdometryCursor c;
+  feed.start(&c, 0.0);
+  const auto none = [](const Pose2&, const Pose2&, double) {};
+  EXPECT_THROW(feed.propagate(&c, std::numeric_limits<double>::infinity(), nullptr, none), Error);
+  EXPECT_THROW(feed.propagate(&c, std::nan(""), nullptr, none), Error);
 }

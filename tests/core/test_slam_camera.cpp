@@ -17,6 +17,7 @@
 #include "monoscope/evaluation.h"
 #include "monoscope/simulator.h"
 #include "monoscope/slam.h"
+#include "monoscope/slam_evaluation.h"
 #include "monoscope/slam_refine.h"
 #include "test_support.h"
 

@@ -13,6 +13,7 @@
 
 #include "monoscope/evaluation.h"
 #include "monoscope/slam.h"
+#include "monoscope/slam_evaluation.h"
 #include "test_support.h"
 
 using namespace monoscope;

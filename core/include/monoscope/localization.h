@@ -81,11 +81,13 @@
 
 #include "monoscope/camera.h"
 #include "monoscope/dataset.h"
+#include "monoscope/estimation.h"
 #include "monoscope/features.h"
 #include "monoscope/geometry.h"
 #include "monoscope/matching.h"
 #include "monoscope/motion.h"
 #include "monoscope/odometry_correction.h"
+#include "monoscope/odometry_feed.h"
 #include "monoscope/params.h"
 #include "monoscope/rng.h"
 
@@ -200,10 +202,7 @@ struct MclPixel {
 
 // The weighted mean and covariance of the particles (beta: circular mean; covariance of
 // (x, y, wrapPi(beta - mean))).
-struct MclEstimate {
-  Pose2 mean;
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-};
+using MclEstimate = PoseEstimate;  // estimation.h
 
 // One observation -> landmark pair of a frame, for the GUI and the evaluation.
 struct MclPair {
@@ -360,7 +359,7 @@ class MclLocalizer {
   bool cameraMode() const { return static_cast<bool>(extractor_); }
 
  private:
-  Pose2 odometryAt(double t) const;  // interpolated over the frames' odometry, delayed
+  Pose2 odometryAt(double t) const { return feed_.at(t); }  // delayed by mcl_odom_delay_s
   void propagateTo(double t);
   // The frame's observation updates (after which the particles are at the frame's time).
   void observeBearings(const Frame& f, MclFrameResult& res, std::vector<MclBearing>& injectFrom);
@@ -378,8 +377,7 @@ class MclLocalizer {
   MclBounds bounds_;
   bool global_ = false;
   bool keepParticles_ = false;
-  std::vector<double> frameT_;
-  std::vector<Pose2> frameOdom_;
+  OdometryFeed feed_;
   OdometryCorrector corrector_;
 };
 

@@ -100,6 +100,7 @@
 #include "monoscope/dataset.h"
 #include "monoscope/geometry.h"
 #include "monoscope/motion.h"
+#include "monoscope/odometry.h"
 #include "monoscope/params.h"
 
 #define MONOSCOPE_ODOMETRY_PARAMS(REAL, INT, BOOL, CHOICE)                                     \
@@ -299,10 +300,7 @@ class OdometryCorrector {
   bool mapMode_ = false;
 };
 
-// The odometry pose at time tq (s) from per-frame times and poses: linear between the two
-// frames around tq (heading along the short arc), clamped at the ends. times ascending.
-Pose2 interpolateOdometry(const std::vector<double>& times, const std::vector<Pose2>& odom,
-                          double tq);
+// interpolateOdometry: odometry.h (included here for its users).
 
 // What a filter's motion model is fed for the odometry step from odomPrev to odomCur (MCL and
 // SLAM): the step's FSR components, through `applied` when the correction is on (its estimate

@@ -43,7 +43,7 @@
 #include "monoscope/dataset.h"
 #include "monoscope/geometry.h"
 #include "monoscope/motion.h"
-#include "monoscope/slam.h"
+#include "monoscope/slam_result.h"
 
 namespace monoscope {
 

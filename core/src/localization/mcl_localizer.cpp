@@ -115,6 +115,8 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
       match_(MatchOptions::fromParams(p)),
       filter_(o_, MotionOptions::fromParams(p), p.seed()),
       global_(global),
+      feed_(d, {o_.mcl_odom_delay_s, o_.mcl_step_max_s, o_.mcl_odom_scale_for, o_.mcl_odom_scale_rot},
+            "mcl_step_max_s"),
       corrector_(OdometryCorrectionOptions::fromParams(p),
                  d.bearingSensor() ? *d.bearingSensor() : BearingSensor{},
                  d.landmarks() ? &*d.landmarks() : nullptr, o_.mcl_odom_scale_for) {
@@ -148,30 +150,17 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
     mount_ = d.mount();
   }
   bounds_ = mapBounds(map_, o_.mcl_global_margin_m);
-  frameT_.reserve(d.size());
-  frameOdom_.reserve(d.size());
-  for (std::size_t k = 0; k < d.size(); ++k) {
-    frameT_.push_back(d.frame(k).t);
-    frameOdom_.push_back(d.frame(k).odometry);
-  }
-}
-
-Pose2 MclLocalizer::odometryAt(double t) const {
-  return interpolateOdometry(frameT_, frameOdom_, t - o_.mcl_odom_delay_s);
 }
 
 void MclLocalizer::propagateTo(double t) {
   MclState& s = filter_.state();
-  while (s.t < t) {
-    const double t1 = std::min(t, s.t + o_.mcl_step_max_s);
-    const Pose2 o1 = odometryAt(t1);
-    const Pose2 scaled =
-        odometryTarget(s.odom, o1, corrector_.enabled() ? &s.odo.applied : nullptr,
-                       o_.mcl_odom_scale_for, o_.mcl_odom_scale_rot);
-    filter_.predict(s.odom, scaled, t1 - s.t);
-    s.odom = o1;
-    s.t = t1;
-  }
+  OdometryCursor c{s.t, s.odom};
+  feed_.propagate(&c, t, corrector_.enabled() ? &s.odo.applied : nullptr,
+                  [this](const Pose2& prev, const Pose2& target, double dt_s) {
+                    filter_.predict(prev, target, dt_s);
+                  });
+  s.t = c.t;
+  s.odom = c.odom;
 }
 
 void MclLocalizer::observeBearings(const Frame& f, MclFrameResult& res,
@@ -182,8 +171,7 @@ void MclLocalizer::observeBearings(const Frame& f, MclFrameResult& res,
   res.observations = static_cast<int>(obs.size());
   std::size_t g = 0;
   while (g < obs.size()) {
-    std::size_t h = g + 1;
-    while (h < obs.size() && obs[h].t - obs[g].t <= 1e-9) ++h;
+    const std::size_t h = bearingGroupEnd(obs, g);
     auto t0 = Clock::now();
     propagateTo(obs[g].t);
     res.timing.predict_ms += msSince(t0);

@@ -541,21 +541,6 @@ void appendOdometryMetrics(const OdometryCorrectionResult& r,
 
 // ---------------------------------------------------------------- standalone run
 
-Pose2 interpolateOdometry(const std::vector<double>& times, const std::vector<Pose2>& odom,
-                          double tq) {
-  if (times.empty()) throw Error("interpolateOdometry: no odometry");
-  if (tq <= times.front()) return odom.front();
-  if (tq >= times.back()) return odom.back();
-  const auto it = std::upper_bound(times.begin(), times.end(), tq);
-  const auto k = static_cast<std::size_t>(it - times.begin());  // times[k-1] <= tq < times[k]
-  const double t0 = times[k - 1], t1 = times[k];
-  const double u = t1 > t0 ? (tq - t0) / (t1 - t0) : 0.0;
-  const Pose2& a = odom[k - 1];
-  const Pose2& b = odom[k];
-  return {a.x + u * (b.x - a.x), a.y + u * (b.y - a.y),
-          wrapTwoPi(a.beta + u * wrapPi(b.beta - a.beta))};
-}
-
 Pose2 odometryTarget(const Pose2& odomPrev, const Pose2& odomCur, const OdometryErrorModel* applied,
                      double scale_for, double scale_rot) {
   FsrStep st = decomposeFsr(odomPrev, odomCur);

@@ -8,14 +8,14 @@
 #include <numeric>
 
 #include "monoscope/error.h"
-#include "monoscope/evaluation.h"
-#include "monoscope/slam.h"
+#include "monoscope/slam_filter.h"
+#include "slam_math.h"
 
 namespace monoscope {
 
 namespace {
 
-constexpr double kLog2Pi = 1.8378770664093453;
+using slam_detail::kLog2Pi;
 
 // log N(e; 0, S) for a 2-D innovation; S symmetric positive definite (else -inf).
 double logGauss2(const Eigen::Vector2d& e, const Eigen::Matrix2d& S, double* chi2) {
@@ -44,48 +44,6 @@ bool nearImage(const PinholeCamera& cam, const Eigen::Vector2d& uv) {
 
 }  // namespace
 
-void SlamFilter::setDepthHypotheses(SlamCandidate* c) const {
-  const int H = o_.slam_hyp_count;
-  c->depth_m.resize(static_cast<std::size_t>(H));
-  const double lo = o_.slam_hyp_min_depth, hi = o_.slam_hyp_max_depth;
-  for (int k = 0; k < H; ++k) {
-    const double u = static_cast<double>(k) / static_cast<double>(H - 1);
-    c->depth_m[static_cast<std::size_t>(k)] =
-        o_.slam_hyp_spacing == "inverse" ? 1.0 / (1.0 / lo + u * (1.0 / hi - 1.0 / lo))
-                                         : lo + u * (hi - lo);
-  }
-  c->weight.assign(static_cast<std::size_t>(H), 1.0 / H);
-  c->pruned.assign(static_cast<std::size_t>(H), 0);
-  c->alive = H;
-  depthStatistics(*c);
-}
-
-double SlamFilter::priorMass(const SlamCandidate& c, std::size_t k) const {
-  // spacing: 1. depth: the cell's width in depth (a prior uniform in depth whatever the
-  // spacing; 1 with uniform spacing). log: the cell's width over its depth (uniform in log depth).
-  const std::size_t H = c.depth_m.size();
-  if (o_.slam_hyp_prior == "spacing" || H < 2) return 1.0;
-  const bool log = o_.slam_hyp_prior == "log";
-  if (!log && o_.slam_hyp_spacing == "uniform") return 1.0;
-  const double lo = c.depth_m[k == 0 ? 0 : k - 1], hi = c.depth_m[k + 1 == H ? k : k + 1];
-  return log ? std::fabs(hi - lo) / c.depth_m[k] : std::fabs(hi - lo);
-}
-
-void SlamFilter::depthStatistics(SlamCandidate& c) const {
-  const std::size_t H = c.depth_m.size();
-  double sw = 0, m = 0, m2 = 0;
-  for (std::size_t k = 0; k < H; ++k) {
-    if (c.pruned[k]) continue;
-    const double w = c.weight[k] * priorMass(c, k);
-    sw += w;
-    m += w * c.depth_m[k];
-    m2 += w * c.depth_m[k] * c.depth_m[k];
-  }
-  if (!(sw > 0.0)) return;
-  m /= sw;
-  c.mean_depth_m = m;
-  c.sigma_depth_m = std::sqrt(std::max(0.0, m2 / sw - m * m));
-}
 
 SlamCandidate SlamFilter::makeCandidateRay(int id, const Eigen::Vector3d& origin,
                                            const Eigen::Vector3d& dir) const {
@@ -96,7 +54,7 @@ SlamCandidate SlamFilter::makeCandidateRay(int id, const Eigen::Vector3d& origin
   c.dir3 = dir.normalized();
   c.origin = origin.head<2>();
   c.direction_rad = std::atan2(c.dir3.y(), c.dir3.x());
-  setDepthHypotheses(&c);
+  setDepthHypotheses(hist_, &c);
   return c;
 }
 
@@ -116,42 +74,9 @@ bool SlamFilter::updateCandidatePixel(SlamCandidate& c, const Eigen::Vector2d& z
   }
   ++c.frames;
   c.missed = 0;
-  return reweight(c, lw);
+  return reweightHistogram(hist_, c, lw);
 }
 
-bool SlamFilter::reweight(SlamCandidate& c, const std::vector<double>& lw) const {
-  const std::size_t H = c.depth_m.size();
-  double mx = -std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < H; ++k)
-    if (!c.pruned[k]) mx = std::max(mx, lw[k]);
-  if (!std::isfinite(mx)) {  // no hypothesis left with a likelihood (e.g. all behind the camera)
-    std::fill(c.pruned.begin(), c.pruned.end(), 1);
-    std::fill(c.weight.begin(), c.weight.end(), 0.0);
-    c.alive = 0;
-    return false;
-  }
-  double sum = 0.0;
-  for (std::size_t k = 0; k < H; ++k) {
-    if (c.pruned[k]) continue;
-    c.weight[k] = std::isfinite(lw[k]) ? std::exp(lw[k] - mx) : 0.0;  // the largest is 1
-    if (c.weight[k] < o_.slam_hyp_prune || c.weight[k] == 0.0) {
-      c.pruned[k] = 1;
-      c.weight[k] = 0.0;
-    } else {
-      sum += c.weight[k];
-    }
-  }
-  c.alive = 0;
-  for (std::size_t k = 0; k < H; ++k) {
-    if (c.pruned[k]) continue;
-    c.weight[k] /= sum;
-    ++c.alive;
-  }
-  depthStatistics(c);
-  if (o_.slam_init_bounded && !c.pruned.empty() && !c.pruned.back()) return false;
-  return c.alive >= o_.slam_init_min_hyps && c.mean_depth_m > 0.0 &&
-         c.sigma_depth_m / c.mean_depth_m < o_.slam_init_ratio;
-}
 
 void SlamFilter::convertRay(const SlamCandidate& c, const PinholeCamera& cam,
                             const CameraMount& mount, const SlamEstimate& e) {
@@ -320,7 +245,7 @@ std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const P
     }
   }
   // FastSLAM 2.0: every pose drawn again given the matched landmarks (weights included).
-  const bool fs2 = o_.slam_proposal == "fastslam2";
+  const bool fs2 = modes_.proposal == SlamModes::Proposal::FastSlam2;
   if (fs2) {
     std::vector<std::pair<int, Eigen::Vector2d>> known;
     for (int j = 0; j < m; ++j) {
@@ -463,147 +388,6 @@ std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const P
     detail->row_is_candidate = std::move(rowCand);
   }
   return pairs;
-}
-
-}  // namespace monoscope
-
-namespace monoscope {
-
-void SlamFeatureTracks::add(const Pose2& truth, const std::vector<SlamPair>& pairs) {
-  for (const SlamPair& p : pairs) {
-    if (p.landmark_id < 0) continue;
-    const auto id = static_cast<std::size_t>(p.landmark_id);
-    if (byId_.size() <= id) byId_.resize(id + 1);
-    byId_[id].push_back({truth, p.measured_px});
-  }
-}
-
-namespace {
-// Least-squares intersection of rays (c_k, unit r_k): sum (I - r r^T)(p - c) = 0.
-bool intersectRays(const std::vector<Eigen::Vector3d>& c, const std::vector<Eigen::Vector3d>& r,
-                   const std::vector<std::uint8_t>& use, Eigen::Vector3d* p) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    if (!use[k]) continue;
-    const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity() - r[k] * r[k].transpose();
-    A += Q;
-    b += Q * c[k];
-  }
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
-  if (!(sv(2) > 1e-9 * std::max(1.0, sv(0)))) return false;
-  *p = svd.solve(b);
-  return p->allFinite();
-}
-}  // namespace
-
-std::vector<SlamLandmark> SlamFeatureTracks::triangulate(const PinholeCamera& cam,
-                                                         const CameraMount& mount, int min_obs,
-                                                         double min_parallax_rad,
-                                                         double max_reproj_px) const {
-  std::vector<SlamLandmark> out;
-  for (std::size_t id = 0; id < byId_.size(); ++id) {
-    const auto& obs = byId_[id];
-    if (static_cast<int>(obs.size()) < min_obs) continue;
-    std::vector<Eigen::Vector3d> c, r;
-    for (const Obs& o : obs) {
-      c.push_back(mount.centre(o.pose));
-      r.push_back(mount.directionToWorld(o.pose, cam.unproject(o.uv)).normalized());
-    }
-    // Drop the worst observation while one reprojects beyond max_reproj_px.
-    std::vector<std::uint8_t> use(obs.size(), 1);
-    Eigen::Vector3d p;
-    int kept = static_cast<int>(obs.size());
-    bool ok = false;
-    while (kept >= min_obs && intersectRays(c, r, use, &p)) {
-      double worst = -1.0;
-      std::size_t wk = 0;
-      for (std::size_t k = 0; k < obs.size(); ++k) {
-        if (!use[k]) continue;
-        Eigen::Vector2d uv;
-        const double err = projectWorldPoint(cam, mount, obs[k].pose, p, &uv)
-                               ? (uv - obs[k].uv).norm()
-                               : std::numeric_limits<double>::infinity();
-        if (err > worst) {
-          worst = err;
-          wk = k;
-        }
-      }
-      if (worst <= max_reproj_px) {
-        ok = true;
-        break;
-      }
-      use[wk] = 0;
-      --kept;
-    }
-    if (!ok) continue;
-    double maxAngle = 0.0;
-    for (std::size_t a = 0; a < obs.size(); ++a)
-      for (std::size_t b = a + 1; b < obs.size(); ++b)
-        if (use[a] && use[b])
-          maxAngle = std::max(maxAngle, std::acos(std::clamp(r[a].dot(r[b]), -1.0, 1.0)));
-    if (maxAngle < min_parallax_rad) continue;
-    SlamLandmark l;
-    l.id = static_cast<int>(id);
-    l.mean = p;
-    l.cov.setZero();
-    l.observations = kept;
-    out.push_back(l);
-  }
-  return out;
-}
-
-std::vector<SlamLandmark> SlamFeatureTracks::castToScene(const PinholeCamera& cam,
-                                                         const CameraMount& mount,
-                                                         const CastFn& cast, int min_hits) const {
-  std::vector<SlamLandmark> out;
-  std::vector<double> xs, ys, zs;
-  for (std::size_t id = 0; id < byId_.size(); ++id) {
-    xs.clear();
-    ys.clear();
-    zs.clear();
-    for (const Obs& o : byId_[id]) {
-      Eigen::Vector3d hit;
-      if (!cast(mount.centre(o.pose), mount.directionToWorld(o.pose, cam.unproject(o.uv)), &hit))
-        continue;
-      xs.push_back(hit.x());
-      ys.push_back(hit.y());
-      zs.push_back(hit.z());
-    }
-    if (static_cast<int>(xs.size()) < min_hits || xs.empty()) continue;
-    auto med = [](std::vector<double>& v) {
-      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-      return v[v.size() / 2];
-    };
-    SlamLandmark l;
-    l.id = static_cast<int>(id);
-    l.mean = Eigen::Vector3d(med(xs), med(ys), med(zs));
-    l.cov.setZero();
-    l.observations = static_cast<int>(xs.size());
-    out.push_back(l);
-  }
-  return out;
-}
-
-std::vector<double> landmarkErrors3d(const std::vector<SlamLandmark>& est,
-                                     const std::vector<SlamLandmark>& reference,
-                                     double rotation_rad, const Eigen::Vector2d& translation_m) {
-  std::vector<const SlamLandmark*> byId;
-  for (const auto& l : reference) {
-    if (l.id < 0) continue;
-    if (byId.size() <= static_cast<std::size_t>(l.id)) byId.resize(static_cast<std::size_t>(l.id) + 1);
-    byId[static_cast<std::size_t>(l.id)] = &l;
-  }
-  std::vector<double> e;
-  for (const auto& l : est) {
-    if (l.id < 0 || static_cast<std::size_t>(l.id) >= byId.size() || !byId[static_cast<std::size_t>(l.id)])
-      continue;
-    const Pose2 a = applySe2(Pose2(l.mean.x(), l.mean.y(), 0.0), rotation_rad, translation_m);
-    const Eigen::Vector3d d = Eigen::Vector3d(a.x, a.y, l.mean.z()) - byId[static_cast<std::size_t>(l.id)]->mean;
-    e.push_back(d.norm());
-  }
-  return e;
 }
 
 }  // namespace monoscope
