@@ -19,6 +19,7 @@
 #include "monoscope/session.h"
 #include "monoscope/slam.h"
 #include "monoscope/slam_evaluation.h"
+#include "monoscope/slam_io.h"
 #include "test_support.h"
 #include "slam_test_support.h"
 
@@ -377,3 +378,29 @@ TEST(SlamCli, DemoWritesOutputs) {
   EXPECT_EQ(usage.exitCode, 2);
 }
 
+
+// evaluateSlamRun (what the CLI prints) is the trajectory and landmark evaluation of the run's
+// outputs; writeSlamMap writes one line per landmark after its comment.
+TEST(SlamEvaluation, RunEvaluationIsTheEvaluationOfItsOutputs) {
+  const auto d = shortLog();
+  SlamRunner r(*d, perParticleParams(1));
+  const SlamRunSummary s = runSlam(r);
+  SlamEvaluationInputs in;
+  const SlamRunEvaluation ev = evaluateSlamRun(*d, s, in);
+  const EvaluationResult eb = evaluateTrajectory(d->groundTruthTrack(), s.best_path);
+  EXPECT_EQ(ev.best.ate_aligned_m.rmse, eb.ate_aligned_m.rmse);
+  EXPECT_EQ(ev.mean.ate_aligned_m.rmse,
+            evaluateTrajectory(d->groundTruthTrack(), s.mean_track).ate_aligned_m.rmse);
+  EXPECT_EQ(ev.reference, SlamRunEvaluation::Reference::TrueMap);
+  EXPECT_EQ(ev.map_errors_m, landmarkErrors(s.map, *d->landmarks(), eb.align_rotation_rad,
+                                            eb.align_translation_m));
+  ASSERT_TRUE(ev.smoothed && s.smoothed);
+  EXPECT_FALSE(ev.refined);
+  EXPECT_EQ(medianOf({3.0, 1.0, 2.0, 10.0}), 2.5);
+  EXPECT_TRUE(std::isnan(medianOf({})));
+  std::ostringstream os;
+  writeSlamMap(os, "test", s.map);
+  const std::string text = os.str();
+  EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), s.map.size() + 1);
+  EXPECT_EQ(text.rfind("# monoscope slam map (test)", 0), 0u);
+}

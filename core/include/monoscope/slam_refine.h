@@ -1,35 +1,13 @@
-// Bundle adjustment of a finished camera-log SLAM run (slam_refine).
+// Bundle adjustment of a finished camera-log SLAM run (slam_refine): the best particle's path
+// and map are the start of a Levenberg-Marquardt solve of the full-SLAM objective over the same
+// data (every associated pixel with a Huber loss, the odometry steps, a weak prior at each
+// filter landmark; the first pose fixed). Deterministic, single-threaded.
 //
-// WHAT. FastSLAM's output is a filter's: every landmark is an EKF conditioned on the best
-// particle's path as it was when the landmark was seen, and that path is never revised except by
-// choosing among particles. On a camera loop the map then carries the path's drift: the error of
-// the first landmarks (a degree of heading in the first metres) is still in them when the loop
-// closes. refineSlam() takes the run's own estimate as the starting point and minimises, over
-// every frame pose and every landmark, the full-SLAM objective of the same data:
-// - pixel factors: each feature the filter associated with a landmark (the first sighting and
-//   the candidate sightings included), residual (measured - projected) / pixel_sigma_px per
-//   axis, Huber loss with threshold huber_k (in sigmas) on the norm of the 2-D residual;
-// - odometry factors between consecutive frames: the forward-sideward-rotate increment of the
-//   two poses minus the odometry's, each component divided by the motion model's standard
-//   deviation for that step (alpha_side |side|, alpha_for |forward|,
-//   hypot(alpha_rot |rot|, alpha_rot_for |forward|): the FSR model's, whatever motion_model),
-//   floored at odometry_floor_m / _rad;
-// - a weak prior on each landmark at its filter estimate (landmark_prior_sigma_m), so a landmark
-//   whose rays are nearly parallel stays where the filter put it instead of drifting in depth;
-// - the first pose held fixed (the start is given, as in the filter).
-// The associations are the filter's: nothing is matched again.
+//   SlamRefineSummary r = refineSlamRun(dataset, params, runSummary, observations);
+//   // or refineSlam(path, odometry, map, observations, cam, mount, motion, options, progress)
 //
-// HOW. Levenberg-Marquardt with the landmarks eliminated (Schur complement): per iteration the
-// Huber weights are taken at the current estimate (iteratively reweighted least squares), the
-// reduced pose system (3 (K - 1) unknowns for K frames; sparse: two frames couple only through
-// a landmark both see, or as neighbours) is solved by sparse Cholesky (Eigen's SimplicialLDLT)
-// and the landmarks are back-substituted. A step is kept when it lowers the cost. Deterministic: no
-// random draw, single-threaded.
-//
-// OUTPUT. The refined path (one pose per frame), the refined map (each landmark's covariance is
-// the inverse of its 3x3 information block given the refined poses: it ignores their
-// uncertainty) and a summary. A landmark with fewer than min_observations pixel factors keeps
-// its filter estimate.
+// SlamRunner runs it at the last frame when slam_refine is on. The objective, the solver and
+// the measured figures: docs/slam.md ("Bundle adjustment of the run").
 #pragma once
 
 #include <cstddef>
