@@ -18,6 +18,10 @@ packages=(
   opencv-doc
   # package checks
   desktop-file-utils appstream
+  # sweeps (docs/sweeps.md): GNU parallel runs them on one machine; Slurm (with munge) on a
+  # cluster, and single-node in CI (scripts/slurm-local.sh); matplotlib draws sweep-report's
+  # box plots through /usr/bin/python3
+  parallel slurm-wlm munge python3-matplotlib
 )
 
 SUDO=""

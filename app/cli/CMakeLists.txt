@@ -6,3 +6,5 @@ target_link_libraries(monoscope-cli PRIVATE monoscope::core)
 monoscope_warnings(monoscope-cli)
 monoscope_assert_no_qt(monoscope-cli)
 install(TARGETS monoscope-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The version a sweep run records in its result.json (cmd_sweep.cpp).
+target_compile_definitions(monoscope-cli PRIVATE MONOSCOPE_VERSION="${PROJECT_VERSION}")
