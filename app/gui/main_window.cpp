@@ -35,6 +35,7 @@
 #include "monoscope_widgets/map_view.h"
 #include "monoscope_widgets/motion_preview_view.h"
 #include "monoscope_widgets/param_panel.h"
+#include "monoscope_widgets/sweep_view.h"
 #include "monoscope_widgets/timeline.h"
 #include "result_adapters.h"
 #include "session_controller.h"
@@ -204,6 +205,27 @@ void MainWindow::buildMenus() {
   });
   auto* demo = file->addAction("Open the &demo log");
   connect(demo, &QAction::triggered, this, &MainWindow::openDemo);
+  // Sweep: a window on a sweep folder; a run opens here with its parameters.
+  connect(file->addAction("Open a s&weep folder..."), &QAction::triggered, this, [this] {
+    const QString dir = QFileDialog::getExistingDirectory(this, "Open a sweep folder (monoscope-cli sweep --out DIR)");
+    auto* w = new widgets::SweepView(this);
+    w->setWindowFlag(Qt::Window);
+    w->setAttribute(Qt::WA_DeleteOnClose);
+    QString why;
+    if (dir.isEmpty() || !w->openFolder(dir, &why)) {
+      if (!dir.isEmpty()) QMessageBox::warning(this, "Sweep", why);
+      delete w;
+      return;
+    }
+    connect(w, &widgets::SweepView::openRunRequested, this, [this](const QString& log, const QString& params) {
+      QString why2;
+      if (loadParams(params, &why2)) openPath(log);
+      else QMessageBox::warning(this, "Sweep", why2);
+    });
+    w->setWindowTitle("Sweep: " + dir);
+    w->resize(1000, 600);
+    w->show();
+  });
   recentMenu_ = file->addMenu("&Recent");
   rebuildRecentMenu();
   file->addSeparator();
