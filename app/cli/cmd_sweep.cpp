@@ -353,7 +353,12 @@ int runSweep(const Args& a) {
       return 0;
     }
     if (!pending.empty()) {
-      const ProcessResult pr = runProcess(argv, "", "");
+      ProcessResult pr;
+      try {
+        pr = runProcess(argv, "", "");
+      } catch (const Error& e) {
+        throw Error(std::string(e.what()) + " (GNU parallel: apt install parallel; or --engine local)");
+      }
       if (pr.status == 127 || pr.status >= 255)
         throw Error("GNU parallel did not run (status " + std::to_string(pr.status) +
                     "); install it (apt install parallel) or use --engine local");

@@ -124,6 +124,41 @@ TEST(SweepResult, RoundTripsAndIsAbsentOrComplete) {
   EXPECT_FALSE(sweepResultDone(d + "/half.json"));
 }
 
+TEST(SweepMerge, SeveralDatasetsGiveTheMeanAndTheWorstPerSeed) {
+  const std::string d = test::tempDir("sweep_pool");
+  const SweepSpec s = parseSweepSpec(std::string(kHead) + R"("subcommand": "localize",
+      "datasets": [{"name": "a", "path": "/a"}, {"name": "b", "path": "/b"}], "seeds": [1, 2, 3],
+      "goals": [{"figure": "rmse_m", "max": 0.25}]})", "p.sweep.json", d);
+  const auto runs = expandSweep(s);
+  // rmse_m: dataset a 0.1, 0.2, 0.3 at seeds 1-3; b 0.3, 0.1, 0.2
+  const double v[6] = {0.1, 0.2, 0.3, 0.3, 0.1, 0.2};
+  for (const auto& r : runs) {
+    SweepResult res;
+    res.index = r.index;
+    res.id = r.id;
+    res.config_id = r.config_id;
+    res.dataset = s.datasets[r.dataset].name;
+    res.seed = r.seed;
+    res.figures["rmse_m"] = v[r.index];
+    fs::create_directories(d + "/runs/" + r.id);
+    writeSweepResult(d + "/runs/" + r.id + "/result.json", res);
+  }
+  const SweepTables t = mergeSweep(s, runs, d);
+  ASSERT_EQ(t.summary.rows.size(), 4u);
+  const auto& h = t.summary.header;
+  const auto col = [&](const char* n) { return std::find(h.begin(), h.end(), n) - h.begin(); };
+  const auto& mean = t.summary.rows[2];
+  const auto& worst = t.summary.rows[3];
+  EXPECT_EQ(mean[0], "mean00");
+  EXPECT_EQ(worst[0], "max00");
+  EXPECT_EQ(mean[col("rmse_m_min")], "0.15");  // seed 2: (0.2 + 0.1) / 2
+  EXPECT_EQ(mean[col("rmse_m_max")], "0.25");  // seeds 3: (0.3 + 0.2) / 2
+  EXPECT_EQ(worst[col("rmse_m_median")], "0.3");  // worst 0.3, 0.2, 0.3
+  EXPECT_EQ(worst[col("goal rmse_m<=0.25")], "1");  // only seed 2's worst is <= 0.25
+  EXPECT_EQ(mean[col("goal rmse_m<=0.25")], "3");
+  EXPECT_NE(formatSweepSummary(s, t).find("| max00 "), std::string::npos);
+}
+
 // ---- through monoscope-cli: a tiny simulated bearing log, localize at 3 seeds x 2 settings ----
 
 class SweepCli : public ::testing::Test {
@@ -281,8 +316,13 @@ TEST_F(SweepCli, AFailedRunIsARowWithItsError) {
   EXPECT_EQ(t.rows[6][col("dataset")], "gone");
   EXPECT_NE(t.rows[6][col("error")].find("/nonexistent/log"), std::string::npos) << t.rows[6][col("error")];
   const SweepTable s = readCsv(root_ + "/failed/summary.csv");
-  ASSERT_EQ(s.rows.size(), 4u);
-  EXPECT_EQ(s.rows[2][std::find(s.header.begin(), s.header.end(), "failed") - s.header.begin()], "3");
+  ASSERT_EQ(s.rows.size(), 4u + 4u);  // 4 configurations, then mean and max over the 2 datasets
+  const auto scol = [&](const char* n) { return std::find(s.header.begin(), s.header.end(), n) - s.header.begin(); };
+  EXPECT_EQ(s.rows[2][scol("failed")], "3");
+  EXPECT_EQ(s.rows[4][0], "mean00");
+  EXPECT_EQ(s.rows[4][scol("dataset")], "mean over 2 datasets");
+  EXPECT_EQ(s.rows[4][scol("ok")], "0");  // no seed has both datasets' runs
+  EXPECT_EQ(s.rows[4][scol("rmse_m_median")], "nan");
   // sweep-report re-merges to the same tables.
   const std::string before = test::readFile(root_ + "/failed/runs.csv");
   const auto rep = test::runCommand(test::cliPath() + " sweep-report " + root_ + "/failed --no-plots");

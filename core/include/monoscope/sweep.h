@@ -130,7 +130,9 @@ struct SweepTable {
 };
 struct SweepTables {
   SweepTable runs;     // one row per run: parameters, status, error, figures
-  SweepTable summary;  // one row per configuration: median, p10, p90, min, max, goals met
+  // One row per configuration: median, p10, p90, min, max, goals met; with several datasets
+  // then rows "meanNN" / "maxNN": per seed the mean / worst over the datasets, then the same.
+  SweepTable summary;
   SweepTable timings;  // one row per run: wall, cpu, memory (apart: they differ run to run)
   std::size_t missing = 0;  // runs without a result yet
   std::size_t failed = 0;

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -124,6 +126,30 @@ SweepTables mergeSweep(const SweepSpec& spec, const std::vector<SweepRun>& runs,
     for (const char* s : {"_n", "_median", "_p10", "_p90", "_min", "_max"})
       t.summary.header.push_back(f + s);
   for (const auto& g : spec.goals) t.summary.header.push_back("goal " + g.label());
+  // One summary row: the configuration's cells, the run counts, each figure's statistics over
+  // the values `values(figure)` gives, and each goal's count over them.
+  auto summaryRow = [&](std::vector<std::string> row, std::size_t n, std::size_t ok,
+                        std::size_t failed, std::size_t missing,
+                        const std::function<std::vector<double>(const std::string&)>& values) {
+    for (std::size_t k : {n, ok, failed, missing}) row.push_back(std::to_string(k));
+    for (const auto& f : figs) {
+      const auto v = values(f);
+      row.push_back(std::to_string(v.size()));
+      for (double q : {0.5, 0.1, 0.9, 0.0, 1.0}) row.push_back(num(sweepPercentile(v, q)));
+    }
+    for (const auto& g : spec.goals) {
+      std::size_t k = 0;
+      for (double x : values(g.figure)) k += g.met(x) ? 1 : 0;
+      row.push_back(std::to_string(k));
+    }
+    t.summary.rows.push_back(std::move(row));
+  };
+  auto figureOf = [&](std::size_t i, const std::string& f) {
+    const auto& res = results[i];
+    if (!res || !res->ok()) return std::nan("");
+    auto it = res->figures.find(f);
+    return it == res->figures.end() ? std::nan("") : it->second;
+  };
   for (std::size_t b = 0; b < runs.size();) {
     std::size_t e = b;
     while (e < runs.size() && runs[e].config == runs[b].config) ++e;
@@ -136,29 +162,54 @@ SweepTables mergeSweep(const SweepSpec& spec, const std::vector<SweepRun>& runs,
       else if (res || !readErrors[i].empty()) ++failed;
       else ++missing;
     }
-    for (std::size_t n : {e - b, ok, failed, missing}) row.push_back(std::to_string(n));
-    auto values = [&](const std::string& f) {
+    summaryRow(std::move(row), e - b, ok, failed, missing, [&](const std::string& f) {
       std::vector<double> v;
-      for (std::size_t i = b; i < e; ++i) {
-        const auto& res = results[i];
-        if (!res || !res->ok()) continue;
-        auto it = res->figures.find(f);
-        if (it != res->figures.end() && !std::isnan(it->second)) v.push_back(it->second);
-      }
+      for (std::size_t i = b; i < e; ++i)
+        if (!std::isnan(figureOf(i, f))) v.push_back(figureOf(i, f));
       return v;
-    };
-    for (const auto& f : figs) {
-      const auto v = values(f);
-      row.push_back(std::to_string(v.size()));
-      for (double q : {0.5, 0.1, 0.9, 0.0, 1.0}) row.push_back(num(sweepPercentile(v, q)));
-    }
-    for (const auto& g : spec.goals) {
-      std::size_t k = 0;
-      for (double x : values(g.figure)) k += g.met(x) ? 1 : 0;
-      row.push_back(std::to_string(k));
-    }
-    t.summary.rows.push_back(std::move(row));
+    });
     b = e;
+  }
+  // Several datasets: per seed the mean and the worst (max) over them, then the same statistics
+  // over the seeds (e.g. MRCLAM's "mean over the five robots <= 0.16 m, none > 0.25 m"). A seed
+  // counts only when every dataset's run at it is ok and has the figure.
+  const std::size_t D = spec.datasets.size(), S = spec.seeds.size();
+  if (D > 1 && !runs.empty()) {
+    const std::size_t perDataset = (runs.back().config + 1) / D;
+    for (std::size_t r = 0; r < perDataset; ++r) {
+      for (const bool worst : {false, true}) {
+        const SweepRun& first = runs[r * S];
+        char id[32];
+        std::snprintf(id, sizeof id, "%s%02zu", worst ? "max" : "mean", r);
+        std::vector<std::string> row = {id};
+        auto cells = configCells(first);
+        cells[0] = std::string(worst ? "max" : "mean") + " over " + std::to_string(D) + " datasets";
+        for (auto& c : cells) row.push_back(c);
+        std::size_t ok = 0;
+        for (std::size_t k = 0; k < S; ++k) {
+          bool all = true;
+          for (std::size_t d = 0; d < D; ++d) {
+            const auto& res = results[(d * perDataset + r) * S + k];
+            all = all && res && res->ok();
+          }
+          ok += all ? 1 : 0;
+        }
+        summaryRow(std::move(row), S, ok, S - ok, 0, [&](const std::string& f) {
+          std::vector<double> v;
+          for (std::size_t k = 0; k < S; ++k) {
+            double acc = worst ? -std::numeric_limits<double>::infinity() : 0.0;
+            bool all = true;
+            for (std::size_t d = 0; d < D; ++d) {
+              const double x = figureOf((d * perDataset + r) * S + k, f);
+              all = all && !std::isnan(x);
+              acc = worst ? std::max(acc, x) : acc + x;
+            }
+            if (all) v.push_back(worst ? acc : acc / double(D));
+          }
+          return v;
+        });
+      }
+    }
   }
   return t;
 }
