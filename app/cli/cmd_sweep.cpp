@@ -150,6 +150,18 @@ Plan loadPlan(const fs::path& dir) {
   return p;
 }
 
+// What makes the runs of a plan: each run's dataset, its simulated log's settings and command.
+std::string planKey(const Plan& p) {
+  std::string k;
+  for (const auto& r : p.runs) {
+    const SweepDataset& d = p.spec.datasets[r.dataset];
+    k += r.id + " " + d.name + " " + joinCommand(d.simulate_set) +
+         (d.simulate_seed ? " seed " + std::to_string(*d.simulate_seed) : std::string()) + " | " +
+         joinCommand(sweepRunArgv(p.spec, r, "", "")) + "\n";
+  }
+  return k;
+}
+
 fs::path resultPath(const Plan& p, const SweepRun& r) { return p.dir / "runs" / r.id / "result.json"; }
 
 // A simulated log, written once per (dataset, log seed) into DIR/logs: simulated into a
@@ -301,9 +313,15 @@ int runSweep(const Args& a) {
   const std::string base = fs::absolute(specPath).parent_path().lexically_normal().string() + "\n";
   fs::create_directories(dir);
   if (fs::exists(dir / "spec.json")) {
-    if (readText(dir / "spec.json") != specText || readText(dir / "spec_dir.txt") != base)
-      throw Error(dir.string() + ": holds another sweep (its spec.json differs from " +
-                  specPath.string() + "); give another --out");
+    // The same runs (a comment, goals or reported figures may change): resume, with the new
+    // spec for the merge. Other runs: refused.
+    if (readText(dir / "spec.json") != specText || readText(dir / "spec_dir.txt") != base) {
+      if (planKey(loadPlan(dir)) != planKey(Plan{dir, spec, expandSweep(spec)}))
+        throw Error(dir.string() + ": holds another sweep (its spec.json has other runs than " +
+                    specPath.string() + "); give another --out");
+      writeText(dir / "spec_dir.txt", base);
+      writeText(dir / "spec.json", specText);
+    }
   } else {
     writeText(dir / "spec_dir.txt", base);
     writeText(dir / "spec.json", specText);

@@ -218,6 +218,24 @@ TEST_F(SweepCli, ParallelTwiceGivesIdenticalTables) {
   for (const char* key : {"\"params\"", "\"monoscope_version\"", "\"timings\"", "\"exit_status\": 0",
                           "\"rmse_m\"", "\"mcl_particles\": 600"})
     EXPECT_NE(res.find(key), std::string::npos) << key;
+  // sweep-report re-merges to the same tables and draws a box plot per figure (matplotlib).
+  if (test::runCommand("/usr/bin/python3 -c 'import matplotlib'").exitCode == 0) {
+    const auto rep = test::runCommand(test::cliPath() + " sweep-report " + root_ + "/pa");
+    EXPECT_EQ(rep.exitCode, 0) << rep.err;
+    EXPECT_EQ(test::readFile(root_ + "/pa/runs.csv"), runs);
+    EXPECT_GT(fs::file_size(root_ + "/pa/report/rmse_m.png"), 1000u);
+  }
+  // The same runs with another goal resume (nothing to run), the new goal in the summary.
+  {
+    std::string text = test::readFile(spec);
+    text.replace(text.find("\"max\": 0.5"), 10, "\"max\": 0.4");
+    const std::string spec2 = root_ + "/a2.sweep.json";
+    std::ofstream(spec2) << text;
+    const auto again = sweep(spec2, root_ + "/pa", "local");
+    EXPECT_EQ(again.exitCode, 0) << again.err;
+    EXPECT_NE(again.err.find("6 done, 0 to run"), std::string::npos) << again.err;
+    EXPECT_NE(test::readFile(root_ + "/pa/summary.csv").find("goal rmse_m<=0.4"), std::string::npos);
+  }
   // A folder holding another sweep is refused.
   const auto other = sweep(writeSpec("b.sweep.json", R"(, {"name": "x", "path": "/x"})"),
                            root_ + "/pa", "local");
