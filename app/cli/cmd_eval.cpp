@@ -1,6 +1,8 @@
 // monoscope-cli eval: ATE (unaligned and SE(2)-aligned) and RPE per metre of an estimated
 // trajectory against ground truth.
+#include <cmath>
 #include <cstdio>
+#include <string>
 #include <filesystem>
 
 #include "cli.h"
@@ -33,9 +35,19 @@ void printStats(const char* name, const ErrorStats& s, const char* unit) {
               s.median, s.max, unit);
 }
 
+// A JSON number: %.9g, or null where the value is not finite (JSON has no inf or nan; e.g. the
+// errors of an evaluation that paired no poses).
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.9g", v);
+  return b;
+}
+
 void jsonStats(const char* name, const ErrorStats& s, bool comma) {
-  std::printf("  \"%s\": {\"rmse\": %.9g, \"mean\": %.9g, \"median\": %.9g, \"max\": %.9g}%s\n", name,
-              s.rmse, s.mean, s.median, s.max, comma ? "," : "");
+  std::printf("  \"%s\": {\"rmse\": %s, \"mean\": %s, \"median\": %s, \"max\": %s}%s\n", name,
+              num(s.rmse).c_str(), num(s.mean).c_str(), num(s.median).c_str(), num(s.max).c_str(),
+              comma ? "," : "");
 }
 
 int runEval(const Args& a) {
@@ -49,15 +61,17 @@ int runEval(const Args& a) {
   if (a.has("kitti-out")) writeKittiTrajectory(a.value("kitti-out"), est);
   if (a.has("gt-tum-out")) writeTumTrajectory(a.value("gt-tum-out"), gt);
   if (a.has("json")) {
-    std::printf("{\n  \"gt_poses\": %zu, \"est_poses\": %zu, \"matched\": %zu, \"gt_length_m\": %.9g,\n",
-                r.gt_poses, r.est_poses, r.matched, r.gt_length_m);
+    std::printf("{\n  \"gt_poses\": %zu, \"est_poses\": %zu, \"matched\": %zu, \"gt_length_m\": %s,\n",
+                r.gt_poses, r.est_poses, r.matched, num(r.gt_length_m).c_str());
     jsonStats("ate_m", r.ate_m, true);
     jsonStats("ate_aligned_m", r.ate_aligned_m, true);
     jsonStats("heading_rad", r.heading_rad, true);
     jsonStats("heading_aligned_rad", r.heading_aligned_rad, true);
-    std::printf("  \"align_rotation_rad\": %.9g, \"align_translation_m\": [%.9g, %.9g],\n",
-                r.align_rotation_rad, r.align_translation_m.x(), r.align_translation_m.y());
-    std::printf("  \"rpe_delta_m\": %.9g, \"rpe_segments\": %zu,\n", r.rpe_delta_m, r.rpe_segments);
+    std::printf("  \"align_rotation_rad\": %s, \"align_translation_m\": [%s, %s],\n",
+                num(r.align_rotation_rad).c_str(), num(r.align_translation_m.x()).c_str(),
+                num(r.align_translation_m.y()).c_str());
+    std::printf("  \"rpe_delta_m\": %s, \"rpe_segments\": %zu,\n", num(r.rpe_delta_m).c_str(),
+                r.rpe_segments);
     jsonStats("rpe_trans_m_per_m", r.rpe_trans_m_per_m, true);
     jsonStats("rpe_rot_rad_per_m", r.rpe_rot_rad_per_m, false);
     std::printf("}\n");
@@ -91,7 +105,8 @@ Command makeCommand() {
       "the line index is the time). A log folder (or MRCLAM 'PATH#robotN') as --gt gives its\n"
       "ground truth, as --est its odometry (the dead-reckoning baseline). Every estimated pose is\n"
       "paired with the ground truth at its time (interpolated; eval_* parameters). --tum-out and\n"
-      "--kitti-out write the estimate in those formats (for evo), --gt-tum-out the ground truth.";
+      "--kitti-out write the estimate in those formats (for evo), --gt-tum-out the ground truth.\n"
+      "--json prints null for a figure that is not a finite number (e.g. no segment for RPE).";
   c.options = {{"gt", 1, false, "FILE|LOG", "ground truth (required)"},
                {"est", 1, false, "FILE|LOG", "estimate (required)"},
                {"json", 0, false, "", "print the result as JSON"},

@@ -12,6 +12,8 @@
 namespace monoscope::cli {
 namespace {
 
+constexpr long long kDefaultMaxPixels = 8192LL * 8192LL;
+
 int runFeatures(const Args& a) {
   ParamSet p = paramsFromArgs(a);
   std::string detector = FeaturesOptions::fromParams(p).features_detector;
@@ -32,6 +34,14 @@ int runFeatures(const Args& a) {
     throw Error(in + ": cannot read the image: " + e.what());
   }
   if (image.empty()) throw Error(in + ": cannot read the image (missing or not an image)");
+  // The work and the YAML grow with the pixels (a 16000 x 16000 image: about 10^6 keypoints,
+  // hundreds of MB of text): bounded, unless the user asks for more.
+  const long long maxPixels = a.has("max-pixels") ? a.integer("max-pixels") : kDefaultMaxPixels;
+  if (maxPixels <= 0) throw UsageError("--max-pixels must be > 0");
+  if (static_cast<long long>(image.cols) * image.rows > maxPixels)
+    throw Error(in + ": the image is " + std::to_string(image.cols) + " x " +
+                std::to_string(image.rows) + " pixels, above the limit of " +
+                std::to_string(maxPixels) + " (--max-pixels; the default is 8192 x 8192)");
   const auto extractor = makeFeatureExtractor(detector, p);
   FeatureSet f;
   try {
@@ -62,10 +72,13 @@ Command makeCommand() {
       "Prints the keypoint count and the time taken. Colour, 16-bit and float images are\n"
       "converted to 8-bit grey. SURF options: surf_hessian_threshold, surf_octaves,\n"
       "surf_intervals, surf_init_step, surf_extended, surf_max_keypoints (see\n"
-      "'monoscope-cli params'); features_max_keypoints caps SIFT, ORB and AKAZE.";
+      "'monoscope-cli params'); features_max_keypoints caps SIFT, ORB and AKAZE. Images above\n"
+      "--max-pixels are refused. The file is written in full or not at all (it is read back\n"
+      "before it replaces FILE).";
   c.options = {{"detector", 1, false, "NAME",
                 "surf, usurf, sift, orb or akaze (default: the features_detector parameter)"},
-               {"out", 1, false, "FILE.yml", "output file (required)"}};
+               {"out", 1, false, "FILE.yml", "output file (required)"},
+               {"max-pixels", 1, false, "N", "refuse larger images (default 67108864 = 8192^2)"}};
   for (auto& o : paramOptions()) c.options.push_back(o);
   c.minPositionals = 1;
   c.maxPositionals = 1;

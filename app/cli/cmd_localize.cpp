@@ -23,10 +23,10 @@ int runLocalize(const Args& a) {
   const bool global = a.has("global");
   MclLocalizer loc(d, p, global);
 
-  const std::filesystem::path out(a.value("out"));
-  std::filesystem::create_directories(out);
-  std::ofstream tum = openOutput(out / "trajectory.tum");
-  std::ofstream csv = openOutput(out / "frames.csv");
+  OutputDir out(a.value("out"), a.has("force"));
+  installStopHandlers();
+  OutputFile tum = openOutput(out / "trajectory.tum");
+  OutputFile csv = openOutput(out / "frames.csv");
   tum << "# monoscope localize: " << d.name() << (global ? " (global)" : " (tracking)")
       << "\n# timestamp tx ty tz qx qy qz qw  (yaw about z = theta = beta + pi/2)\n";
   csv << "frame,t,x,y,beta,n_eff,n_eff_ratio,particles,resampled,injected,observations,pairs,"
@@ -36,8 +36,13 @@ int runLocalize(const Args& a) {
   long ne = 0, pairs = 0, correct = 0;
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
-  while (!loc.done()) {
+  std::size_t done = 0;
+  double lastT = std::nan("");
+  // A stop signal ends the loop at a frame boundary; the outputs hold the frames done.
+  while (!loc.done() && !stopSignal()) {
     const MclFrameResult r = loc.step();
+    ++done;
+    lastT = r.t;
     if (r.odometry_correction.enabled) {
       odo.t.push_back(r.t);
       odo.results.push_back(r.odometry_correction);
@@ -68,22 +73,24 @@ int runLocalize(const Args& a) {
     }
   }
   std::cerr << "\n";
+  tum.commit();
+  csv.commit();
   p.save((out / "params.json").string());
   if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
-  if (!tum || !csv) throw Error(out.string() + ": write failed");
+  RunSummary sum;
   if (ne) {
-    std::fprintf(stdout, "frames %zu  position RMSE %.4f m", n, std::sqrt(se / double(ne)));
+    sum.printf("frames %zu  position RMSE %.4f m", done, std::sqrt(se / double(ne)));
     if (pairs)
-      std::fprintf(stdout,
+      sum.printf(
                    loc.cameraMode()
                        ? "  associations %ld, within 3 px of the truth's projection %.4f"
                        : "  associations %ld, matching the log's ids %.4f",
                    pairs, double(correct) / double(pairs));
-    std::fprintf(stdout, "\n");
+    sum.printf("\n");
   } else {
-    std::fprintf(stdout, "frames %zu (no ground truth)\n", n);
+    sum.printf("frames %zu (no ground truth)\n", done);
   }
-  return std::fflush(stdout) == 0 ? 0 : 1;
+  return finishRun(out, sum, done, n, lastT);
 }
 
 Command makeCommand() {
@@ -92,7 +99,7 @@ Command makeCommand() {
   c.summary = "Monte Carlo localization of a log in its landmark map";
   c.usage =
       "monoscope-cli localize --dataset PATH|--demo [--global] [--robot N] [--params FILE] "
-      "[--set name=value ...] --out DIR";
+      "[--set name=value ...] --out DIR [--force]";
   c.details =
       "Runs the particle filter (parameters mcl_*, the motion alphas and seed; see\n"
       "'monoscope-cli params') over every frame of the log, from the first ground-truth pose\n"
@@ -103,7 +110,12 @@ Command makeCommand() {
       "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
       "                  objective per frame (docs/odometry.md)\n"
       "  params.json     the parameters used\n"
-      "and prints the position RMSE when the log has ground truth. Progress goes to stderr.\n"
+      "  summary.txt     'complete: N frames' or 'partial: stopped by SIGINT after frame K of N\n"
+      "                  (t = T s)', then the summary printed on stdout\n"
+      "DIR must be new or empty, or hold an earlier run, which --force replaces. SIGINT or\n"
+      "SIGTERM stops the run after the current frame: every file is written for the frames done\n"
+      "and the exit status is 130 (SIGINT) or 143 (SIGTERM); a second signal stops at once.\n"
+      "Prints the position RMSE when the log has ground truth. Progress goes to stderr.\n"
       "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N; the tuned parameters are in\n"
       "eval/mcl_mrclam.json (docs/localization.md).\n"
       "Camera logs (no bearings; a map with SURF descriptors, e.g. 'simulate --set\n"
@@ -113,7 +125,8 @@ Command makeCommand() {
                {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
                {"global", 0, false, "", "start unknown: global localization"},
                {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},
-               {"out", 1, false, "DIR", "output folder (created)"}};
+               {"out", 1, false, "DIR", "output folder (created)"},
+               forceOption()};
   for (auto& o : paramOptions()) c.options.push_back(o);
   c.run = runLocalize;
   return c;

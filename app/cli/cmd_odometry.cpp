@@ -24,10 +24,10 @@ int runOdometry(const Args& a) {
   o.odometry_correction = true;
   const OdometryCorrectionRun run = runOdometryCorrection(*d, o, delay, mcl.mcl_odom_scale_for);
   if (a.has("out")) {
-    const std::filesystem::path out(a.value("out"));
-    std::filesystem::create_directories(out);
+    OutputDir out(a.value("out"), a.has("force"));
     writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), run);
     p.save((out / "params.json").string());
+    out.finish("complete");
   }
   const OdometryCorrectionResult& last = run.results.back();
   std::fprintf(stdout, "online turn_scale %.5f drift_rad_per_m %.6f", last.turn_scale,
@@ -51,7 +51,7 @@ Command makeCommand() {
   c.summary = "estimate the odometry's turn scale and drift from the bearings alone";
   c.usage =
       "monoscope-cli odometry --dataset PATH [--robot N] [--fit-window S] [--params FILE] "
-      "[--set name=value ...] [--out DIR]";
+      "[--set name=value ...] [--out DIR [--force]]";
   c.details =
       "Runs the online odometry correction (odometry_* parameters; docs/odometry.md) over the\n"
       "log's odometry and bearing observations, without a filter, the odometry read\n"
@@ -65,7 +65,8 @@ Command makeCommand() {
   c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
                {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},
                {"fit-window", 1, false, "S", "window of the ground-truth fit (s, default 2)"},
-               {"out", 1, false, "DIR", "output folder (created)"}};
+               {"out", 1, false, "DIR", "output folder (created; new, empty or an earlier run)"},
+               forceOption()};
   for (auto& o : paramOptions()) c.options.push_back(o);
   c.run = runOdometry;
   return c;

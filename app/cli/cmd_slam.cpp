@@ -35,9 +35,9 @@ int runSlamCommand(const Args& a) {
   const Dataset& d = *owned;
   SlamRunner runner(d, p);
 
-  const std::filesystem::path out(a.value("out"));
-  std::filesystem::create_directories(out);
-  std::ofstream csv = openOutput(out / "frames.csv");
+  OutputDir out(a.value("out"), a.has("force"));
+  installStopHandlers();
+  OutputFile csv = openOutput(out / "frames.csv");
   csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
          "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,"
          "best_island\n";
@@ -45,7 +45,7 @@ int runSlamCommand(const Args& a) {
   const SlamOptions& slamOpts = runner.filter().options();
   const std::size_t islands =
       static_cast<std::size_t>(std::min(slamOpts.slam_islands, slamOpts.slam_particles));
-  std::ofstream icsv;
+  OutputFile icsv;
   if (islands > 1) {
     icsv = openOutput(out / "islands.csv");
     icsv << "frame,t,best_island";
@@ -56,7 +56,13 @@ int runSlamCommand(const Args& a) {
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
   SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
-  const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
+  // A stop signal: the frame callback keeps the last frame's path and map and ends the run.
+  struct Stopped {};
+  SlamRunSummary partial;
+  double lastT = std::nan("");
+  auto each = [&](const SlamFrameResult& r) {
+    partial.mean_track.push_back({r.time_s, r.estimate});
+    lastT = r.time_s;
     if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
     if (r.odometry_correction.enabled) {
       odo.t.push_back(r.time_s);
@@ -80,20 +86,34 @@ int runSlamCommand(const Args& a) {
                 << r.landmark_count << " landmarks, " << r.candidate_count << " candidates)";
       lastPct = pct;
     }
-  });
+    if (stopSignal() && !runner.done()) {
+      partial.frames = partial.mean_track.size();
+      partial.best_path = slamPathPoses(r.best_path);
+      partial.map = r.map;
+      throw Stopped{};
+    }
+  };
+  SlamRunSummary sum;
+  try {
+    sum = runSlam(runner, each);
+  } catch (const Stopped&) {
+    sum = std::move(partial);
+  }
   std::cerr << "\n";
+  csv.commit();
+  if (icsv.is_open()) icsv.commit();
   writeTumTrajectory((out / "best.tum").string(), sum.best_path);
   writeTumTrajectory((out / "mean.tum").string(), sum.mean_track);
   if (!odo.t.empty()) writeOdometryCorrectionCsv((out / "odometry_correction.csv").string(), odo);
   auto writeMap = [&](const std::string& name, const std::string& what,
                       const std::vector<SlamLandmark>& map) {
-    std::ofstream m = openOutput(out / name);
+    OutputFile m = openOutput(out / name);
     m << "# monoscope slam map (" << what << "): id x y z cxx cxy cxz cyy cyz czz observations\n";
     for (const auto& l : map)
       m << l.id << ' ' << l.mean.x() << ' ' << l.mean.y() << ' ' << l.mean.z() << ' '
         << l.cov(0, 0) << ' ' << l.cov(0, 1) << ' ' << l.cov(0, 2) << ' ' << l.cov(1, 1) << ' '
         << l.cov(1, 2) << ' ' << l.cov(2, 2) << ' ' << l.observations << '\n';
-    if (!m) throw Error((out / name).string() + ": write failed");
+    m.commit();
   };
   writeMap("map.txt", "best particle", sum.map);
   // With islands: each island's heaviest particle's path, to compare the islands' hypotheses
@@ -126,20 +146,19 @@ int runSlamCommand(const Args& a) {
     writeMap("map_smoothed.txt", "the cloud's smoothed estimate", smoothed->map);
   }
   p.save((out / "params.json").string());
-  if (!csv) throw Error((out / "frames.csv").string() + ": write failed");
-  if (icsv.is_open() && !icsv) throw Error((out / "islands.csv").string() + ": write failed");
-  std::fprintf(stdout, "frames %zu  landmarks %zu  log evidence %.3f", sum.frames, sum.map.size(),
+  RunSummary summary;
+  summary.printf("frames %zu  landmarks %zu  log evidence %.3f", sum.frames, sum.map.size(),
                runner.filter().state().log_evidence);
   if (runner.filter().options().slam_islands > 1) {
     const auto ev = runner.filter().islandLogEvidence();
     const auto best = static_cast<std::size_t>(std::max_element(ev.begin(), ev.end()) - ev.begin());
-    std::fprintf(stdout, " (island %zu of %zu: %.3f)", best, ev.size(), ev[best]);
+    summary.printf(" (island %zu of %zu: %.3f)", best, ev.size(), ev[best]);
   }
   if (!d.groundTruthTrack().empty()) {
     const EvaluationOptions eo = EvaluationOptions::fromParams(p);
     const EvaluationResult eb = evaluateTrajectory(d.groundTruthTrack(), sum.best_path, eo);
     const EvaluationResult em = evaluateTrajectory(d.groundTruthTrack(), sum.mean_track, eo);
-    std::fprintf(stdout, "  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
+    summary.printf("  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
                  em.ate_aligned_m.rmse);
     if (runner.cameraMode() && d.camera()) {
       // The log's landmark map (if any) has its own ids: the references are the filter's own
@@ -159,7 +178,7 @@ int runSlamCommand(const Args& a) {
       }
       const auto e = landmarkErrors3d(sum.map, ref, eb.align_rotation_rad, eb.align_translation_m);
       const double len = eb.gt_length_m;
-      std::fprintf(stdout,
+      summary.printf(
                    "  path %.2f m (ATE %.2f%% of it)  landmark error median %.4f m (%zu landmarks, "
                    "reference: %s)",
                    len, len > 0 ? 100.0 * eb.ate_aligned_m.rmse / len : 0.0, median(e), e.size(),
@@ -169,7 +188,7 @@ int runSlamCommand(const Args& a) {
       if (refined) {
         const EvaluationResult er = evaluateTrajectory(d.groundTruthTrack(), refined->path, eo);
         e2 = landmarkErrors3d(refined->map, ref, er.align_rotation_rad, er.align_translation_m);
-        std::fprintf(stdout,
+        summary.printf(
                      "  refined (slam_refine): ATE %.4f m (%.2f%% of the path), map median %.4f m "
                      "(%zu pixel factors, %zu beyond the Huber threshold, cost %.1f -> %.1f in %d "
                      "iterations, %s)",
@@ -181,10 +200,10 @@ int runSlamCommand(const Args& a) {
         const EvaluationResult es = evaluateTrajectory(d.groundTruthTrack(), smoothed->path, eo);
         const auto e3 =
             landmarkErrors3d(smoothed->map, ref, es.align_rotation_rad, es.align_translation_m);
-        std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, map median %.4f m",
+        summary.printf("  smoothed (temper %g): ATE %.4f m, map median %.4f m",
                      slamOpts.slam_smooth_temper, es.ate_aligned_m.rmse, median(e3));
       }
-      std::ofstream le = openOutput(out / "landmark_errors.csv");
+      OutputFile le = openOutput(out / "landmark_errors.csv");
       le << "id,observations,x,y,z,ref_x,ref_y,ref_z,error_m" << (refined ? ",refined_error_m" : "")
          << "\n";
       std::vector<const SlamLandmark*> refById;
@@ -204,13 +223,14 @@ int runSlamCommand(const Args& a) {
         le << '\n';
         ++q;
       }
+      le.commit();
     } else if (d.landmarks()) {
       const bool noIds = p.choice("slam_association") == "hungarian";
       const auto e = noIds ? landmarkErrorsNearest(sum.map, *d.landmarks(), eb.align_rotation_rad,
                                                    eb.align_translation_m)
                            : landmarkErrors(sum.map, *d.landmarks(), eb.align_rotation_rad,
                                             eb.align_translation_m);
-      std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks%s)", median(e), e.size(),
+      summary.printf("  landmark error median %.4f m (%zu landmarks%s)", median(e), e.size(),
                    noIds ? ", each to the nearest true one" : "");
       if (smoothed) {
         const EvaluationResult es = evaluateTrajectory(d.groundTruthTrack(), smoothed->path, eo);
@@ -218,13 +238,13 @@ int runSlamCommand(const Args& a) {
                                                       es.align_rotation_rad, es.align_translation_m)
                               : landmarkErrors(smoothed->map, *d.landmarks(), es.align_rotation_rad,
                                                es.align_translation_m);
-        std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, landmark error median %.4f m",
+        summary.printf("  smoothed (temper %g): ATE %.4f m, landmark error median %.4f m",
                      slamOpts.slam_smooth_temper, es.ate_aligned_m.rmse, median(e3));
       }
     }
   }
-  std::fprintf(stdout, "\n");
-  return std::fflush(stdout) == 0 ? 0 : 1;
+  summary.printf("\n");
+  return finishRun(out, summary, sum.frames, n, lastT);
 }
 
 Command makeCommand() {
@@ -233,7 +253,7 @@ Command makeCommand() {
   c.summary = "FastSLAM of a bearing-only or camera log (no map given)";
   c.usage =
       "monoscope-cli slam --dataset PATH|--demo [--robot N] [--params FILE] "
-      "[--set name=value ...] --out DIR";
+      "[--set name=value ...] --out DIR [--force]";
   c.details =
       "Runs FastSLAM (1.0, or 2.0 with slam_proposal=fastslam2) with Davison's depth-histogram\n"
       "landmark initialization (parameters slam_*, the motion alphas and seed; see\n"
@@ -253,6 +273,8 @@ Command makeCommand() {
       "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
       "               objective per frame (docs/odometry.md)\n"
       "  params.json  the parameters used\n"
+      "  summary.txt  'complete: N frames' or 'partial: stopped by SIGINT after frame K of N\n"
+      "               (t = T s)', then the summary printed on stdout\n"
       "  landmark_errors.csv  camera logs with ground truth: each landmark, its reference\n"
       "               point and error\n"
       "and prints the aligned ATE and the median landmark error when the log has ground truth.\n"
@@ -262,11 +284,16 @@ Command makeCommand() {
       "(simulator logs) or triangulated from the true poses. Simulator loop:\n"
       "--params eval/slam_camera.json.\n"
       "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N --params eval/slam_mrclam.json\n"
-      "(docs/slam.md).";
+      "(docs/slam.md).\n"
+      "DIR must be new or empty, or hold an earlier run, which --force replaces. SIGINT or\n"
+      "SIGTERM stops the run after the current frame: every file is written for the frames done\n"
+      "(no end-of-run refinement or smoothing) and the exit status is 130 (SIGINT) or 143\n"
+      "(SIGTERM); a second signal stops at once.";
   c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
                {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
                {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},
-               {"out", 1, false, "DIR", "output folder (created)"}};
+               {"out", 1, false, "DIR", "output folder (created)"},
+               forceOption()};
   for (auto& o : paramOptions()) c.options.push_back(o);
   c.run = runSlamCommand;
   return c;

@@ -7,6 +7,10 @@
 #include <vector>
 
 #include <QApplication>
+#include <QDateTime>
+#include <QFile>
+#include <QMessageBox>
+#include <QTimer>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QStandardPaths>
@@ -155,7 +159,7 @@ int main(int argc, char** argv) {
 
   // Interactive runs keep the user's parameters between sessions; command-line parameters
   // win over the kept ones. Headless runs never read or write them (deterministic output).
-  QString autosave;
+  QString autosave, keptWarning;
   if (!headless) {
     autosave = QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation) +
                "/last-params.json";
@@ -163,7 +167,17 @@ int main(int argc, char** argv) {
       try {
         params.load(autosave.toStdString());
       } catch (const monoscope::Error& e) {
-        std::cerr << "monoscope: ignoring kept parameters: " << e.what() << "\n";
+        // A bad kept file must not stop every start, nor be lost: it is set aside (renamed with
+        // the time) and the defaults are used.
+        const QString aside =
+            autosave + ".bad-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
+        const bool moved = QFile::rename(autosave, aside);
+        keptWarning = QString("The parameters kept from the last session could not be read "
+                              "(%1); %2. Monoscope starts with the defaults.")
+                          .arg(QString::fromStdString(e.what()),
+                               moved ? "the file was kept as " + aside : "the file was left in place");
+        std::cerr << "monoscope: " << keptWarning.toStdString() << "\n";
+        params = monoscope::ParamSet();
       }
     }
   }
@@ -175,6 +189,8 @@ int main(int argc, char** argv) {
   if (!headless) {
     window.resize(1400, 900);
     window.show();
+    if (!keptWarning.isEmpty())
+      QTimer::singleShot(0, &window, [&] { QMessageBox::warning(&window, "Monoscope", keptWarning); });
     return app.exec();
   }
 

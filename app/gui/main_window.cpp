@@ -15,6 +15,7 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
+#include <QSaveFile>
 #include <QSettings>
 #include <QSignalBlocker>
 #include <QSplitter>
@@ -25,6 +26,7 @@
 #include <QVBoxLayout>
 
 #include <fstream>
+#include <sstream>
 
 #include "monoscope/error.h"
 #include "monoscope/evaluation.h"
@@ -452,8 +454,7 @@ bool MainWindow::exportData(const QString& kind, const QString& path, QString* w
       if (!dataset_->landmarks()) throw Error("this log has no landmark map");
       dataset_->landmarks()->write(out);
     } else if (kind == "metrics") {
-      std::ofstream f(out);
-      if (!f) throw Error(out + ": cannot write");
+      std::ostringstream f;
       f << "frame,t_s,est_x_m,est_y_m,est_beta_rad,gt_x_m,gt_y_m,gt_beta_rad\n";
       f.precision(10);
       if (track_)
@@ -465,7 +466,14 @@ bool MainWindow::exportData(const QString& kind, const QString& path, QString* w
           else f << ",,,";
           f << "\n";
         }
-      if (!f) throw Error(out + ": write failed");
+      // QSaveFile: a temporary, renamed when complete; a failed write leaves no half file.
+      QSaveFile file(path);
+      const std::string bytes = f.str();
+      if (!file.open(QIODevice::WriteOnly) ||
+          file.write(bytes.data(), static_cast<qint64>(bytes.size())) !=
+              static_cast<qint64>(bytes.size()) ||
+          !file.commit())
+        throw Error(out + ": cannot write: " + file.errorString().toStdString());
     } else {
       throw Error("unknown export '" + kind.toStdString() + "'");
     }

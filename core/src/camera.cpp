@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 #include <opencv2/core/persistence.hpp>
 
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -146,73 +147,83 @@ PinholeCamera PinholeCamera::readOpenCvCalibration(const std::string& path) {
     throw Error(path + ": not an OpenCV calibration file (" + e.msg + ")");
   }
   PinholeCamera c;
-  auto readInt = [&](const char* key) {
-    const cv::FileNode n = fs[key];
-    if (n.empty()) throw Error(path + ": missing node '" + key + "'");
-    if (!n.isInt() && !n.isReal()) throw Error(path + ": node '" + key + "' is not a number");
-    const double v = n.real();
-    if (v != std::floor(v) || v <= 0 || v > 1e6)
-      throw Error(path + ": node '" + key + "' = " + std::to_string(v) +
-                  ": must be a positive integer");
-    return static_cast<int>(v);
-  };
-  auto readMat = [&](const char* key) {
-    const cv::FileNode n = fs[key];
-    if (n.empty()) throw Error(path + ": missing node '" + key + "'");
-    cv::Mat m;
-    try {
-      n >> m;
-    } catch (const cv::Exception& e) {
-      throw Error(path + ": node '" + key + "' is not a matrix (" + e.msg + ")");
-    }
-    if (m.empty()) throw Error(path + ": node '" + key + "' is not a matrix");
-    m.convertTo(m, CV_64F);
-    return m;
-  };
-  c.width = readInt("image_width");
-  c.height = readInt("image_height");
-  const cv::Mat K = readMat("camera_matrix");
-  if (K.rows != 3 || K.cols != 3)
-    throw Error(path + ": node 'camera_matrix' must be 3x3, is " + std::to_string(K.rows) + "x" +
-                std::to_string(K.cols));
-  if (K.at<double>(0, 1) != 0.0 || K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 ||
-      K.at<double>(2, 1) != 0.0 || K.at<double>(2, 2) != 1.0)
-    throw Error(path + ": node 'camera_matrix' must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew)");
-  c.fx = K.at<double>(0, 0);
-  c.fy = K.at<double>(1, 1);
-  c.cx = K.at<double>(0, 2);
-  c.cy = K.at<double>(1, 2);
-  const cv::Mat D = readMat("distortion_coefficients").reshape(1, 1);
-  const int n = D.cols;
-  if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
-    throw Error(path + ": node 'distortion_coefficients' has " + std::to_string(n) +
-                " values; OpenCV's layouts have 4, 5, 8, 12 or 14");
-  c.k1 = D.at<double>(0, 0);
-  c.k2 = D.at<double>(0, 1);
-  c.p1 = D.at<double>(0, 2);
-  c.p2 = D.at<double>(0, 3);
-  c.k3 = n > 4 ? D.at<double>(0, 4) : 0.0;
-  for (int i = 5; i < n; ++i)
-    if (D.at<double>(0, i) != 0.0)
-      throw Error(path + ": node 'distortion_coefficients' value " + std::to_string(i + 1) +
-                  " is not 0: only Brown-Conrady k1 k2 p1 p2 k3 is supported (rational and "
-                  "thin-prism terms are not)");
+  // OpenCV's accessors throw cv::Exception on malformed nodes (e.g. a matrix with a wrong
+  // "dt" or too few "data" values): every such failure is reported as the file's error.
+  try {
+      auto readInt = [&](const char* key) {
+      const cv::FileNode n = fs[key];
+      if (n.empty()) throw Error(path + ": missing node '" + key + "'");
+      if (!n.isInt() && !n.isReal()) throw Error(path + ": node '" + key + "' is not a number");
+      const double v = n.real();
+      if (v != std::floor(v) || v <= 0 || v > 1e6)
+        throw Error(path + ": node '" + key + "' = " + std::to_string(v) +
+                    ": must be a positive integer");
+      return static_cast<int>(v);
+    };
+    auto readMat = [&](const char* key) {
+      const cv::FileNode n = fs[key];
+      if (n.empty()) throw Error(path + ": missing node '" + key + "'");
+      cv::Mat m;
+      try {
+        n >> m;
+      } catch (const cv::Exception& e) {
+        throw Error(path + ": node '" + key + "' is not a matrix (" + e.msg + ")");
+      }
+      if (m.empty()) throw Error(path + ": node '" + key + "' is not a matrix");
+      m.convertTo(m, CV_64F);
+      return m;
+    };
+    c.width = readInt("image_width");
+    c.height = readInt("image_height");
+    const cv::Mat K = readMat("camera_matrix");
+    if (K.rows != 3 || K.cols != 3)
+      throw Error(path + ": node 'camera_matrix' must be 3x3, is " + std::to_string(K.rows) + "x" +
+                  std::to_string(K.cols));
+    if (K.at<double>(0, 1) != 0.0 || K.at<double>(1, 0) != 0.0 || K.at<double>(2, 0) != 0.0 ||
+        K.at<double>(2, 1) != 0.0 || K.at<double>(2, 2) != 1.0)
+      throw Error(path + ": node 'camera_matrix' must be [fx 0 cx; 0 fy cy; 0 0 1] (no skew)");
+    c.fx = K.at<double>(0, 0);
+    c.fy = K.at<double>(1, 1);
+    c.cx = K.at<double>(0, 2);
+    c.cy = K.at<double>(1, 2);
+    const cv::Mat D = readMat("distortion_coefficients").reshape(1, 1);
+    const int n = D.cols;
+    if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+      throw Error(path + ": node 'distortion_coefficients' has " + std::to_string(n) +
+                  " values; OpenCV's layouts have 4, 5, 8, 12 or 14");
+    c.k1 = D.at<double>(0, 0);
+    c.k2 = D.at<double>(0, 1);
+    c.p1 = D.at<double>(0, 2);
+    c.p2 = D.at<double>(0, 3);
+    c.k3 = n > 4 ? D.at<double>(0, 4) : 0.0;
+    for (int i = 5; i < n; ++i)
+      if (D.at<double>(0, i) != 0.0)
+        throw Error(path + ": node 'distortion_coefficients' value " + std::to_string(i + 1) +
+                    " is not 0: only Brown-Conrady k1 k2 p1 p2 k3 is supported (rational and "
+                    "thin-prism terms are not)");
+  } catch (const cv::Exception& e) {
+    throw Error(path + ": not a valid OpenCV calibration file (" + e.msg + ")");
+  }
   std::string why;
   if (!c.IsValid(&why)) throw Error(path + ": " + why);
   return c;
 }
 
 void PinholeCamera::writeOpenCvCalibration(const std::string& path) const {
-  cv::FileStorage fs;
+  std::string text;
   try {
-    if (!fs.open(path, cv::FileStorage::WRITE)) throw Error(path + ": cannot write");
+    const bool xml = path.size() >= 4 && path.compare(path.size() - 4, 4, ".xml") == 0;
+    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::MEMORY |
+                                 (xml ? cv::FileStorage::FORMAT_XML : cv::FileStorage::FORMAT_YAML));
+    if (!fs.isOpened()) throw Error(path + ": cannot write");
     fs << "image_width" << width << "image_height" << height;
     fs << "camera_matrix" << cv::Mat(cameraMatrix());
     fs << "distortion_coefficients" << distortionCoefficients();
-    fs.release();
+    text = fs.releaseAndGetString();
   } catch (const cv::Exception& e) {
     throw Error(path + ": cannot write camera calibration (" + e.msg + ")");
   }
+  writeFileAtomic(path, text);
 }
 
 // ---------------------------------------------------------------- mount

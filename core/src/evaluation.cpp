@@ -8,6 +8,7 @@
 
 #include "dataset/readers_common.h"
 #include "dataset/text_table.h"
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -160,38 +161,27 @@ EvaluationResult evaluateTrajectory(const std::vector<TimedPose>& gt,
 
 // ---------------------------------------------------------------- files
 
-namespace {
-
-std::FILE* openOut(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw Error(path + ": cannot write");
-  return f;
-}
-void closeOut(std::FILE* f, const std::string& path) {
-  if (std::fclose(f) != 0) throw Error(path + ": write error");
-}
-
-}  // namespace
-
 void writeTumTrajectory(const std::string& path, const std::vector<TimedPose>& poses) {
-  std::FILE* f = openOut(path);
+  AtomicFile file(path);
+  std::FILE* f = file.get();
   std::fprintf(f, "# monoscope trajectory, TUM format: t x y z qx qy qz qw (yaw = beta + pi/2)\n");
   for (const auto& p : poses) {
     const double th = thetaFromBeta(p.pose.beta);
     std::fprintf(f, "%.9f %.9g %.9g 0 0 0 %.12g %.12g\n", p.t, p.pose.x, p.pose.y,
                  std::sin(0.5 * th), std::cos(0.5 * th));
   }
-  closeOut(f, path);
+  file.commit();
 }
 
 void writeKittiTrajectory(const std::string& path, const std::vector<TimedPose>& poses) {
-  std::FILE* f = openOut(path);
+  AtomicFile file(path);
+  std::FILE* f = file.get();
   for (const auto& p : poses) {
     const double th = thetaFromBeta(p.pose.beta), c = std::cos(th), s = std::sin(th);
     std::fprintf(f, "%.12g %.12g 0 %.9g %.12g %.12g 0 %.9g 0 0 1 0\n", c, -s, p.pose.x, s, c,
                  p.pose.y);
   }
-  closeOut(f, path);
+  file.commit();
 }
 
 std::vector<TimedPose> readTrajectory(const std::string& path) {

@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <limits>
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -349,6 +351,48 @@ std::string ParamSet::toJson() const {
   return doc.dump(2) + "\n";
 }
 
+namespace {
+
+// 1-based line of byte offset pos in text.
+long lineOf(const std::string& text, std::size_t pos) {
+  long line = 1;
+  for (std::size_t i = 0; i < pos && i < text.size(); ++i)
+    if (text[i] == '\n') ++line;
+  return line;
+}
+
+// nlohmann's exceptions other than parse_error carry no position. For a number the parser
+// rejects (out_of_range.406, e.g. 1e400) the message quotes the token: find it in the text for
+// the line, and the key before it for the parameter's name.
+std::string describeJsonFailure(const std::string& text, const std::string& source,
+                                const nlohmann::json::exception& e) {
+  const std::string msg = e.what();
+  const auto q0 = msg.find('\'');
+  const auto q1 = q0 == std::string::npos ? q0 : msg.find('\'', q0 + 1);
+  if (e.id == 406 && q1 != std::string::npos) {
+    const std::string token = msg.substr(q0 + 1, q1 - q0 - 1);
+    const auto at = text.find(token);
+    std::string name;
+    if (at != std::string::npos) {
+      // The key: the last "..." before the token, followed by a colon.
+      const auto colon = text.rfind(':', at);
+      const auto kq1 = colon == std::string::npos ? colon : text.rfind('"', colon);
+      const auto kq0 = kq1 == std::string::npos || kq1 == 0 ? std::string::npos
+                                                             : text.rfind('"', kq1 - 1);
+      if (kq0 != std::string::npos) name = text.substr(kq0 + 1, kq1 - kq0 - 1);
+    }
+    const std::string where =
+        at == std::string::npos ? source : fileLineMessage(source, lineOf(text, at), "");
+    return (at == std::string::npos ? where + ": " : where) +
+           (name.empty() ? std::string() : "parameter '" + name + "': ") + "number '" + token +
+           "' is outside the range of a double (about 1.8e308); must be a finite number";
+  }
+  const auto b = msg.find("] ");
+  return source + ": " + (b == std::string::npos ? msg : msg.substr(b + 2));
+}
+
+}  // namespace
+
 void ParamSet::fromJson(const std::string& text, const std::string& source) {
   nlohmann::json doc;
   try {
@@ -358,34 +402,46 @@ void ParamSet::fromJson(const std::string& text, const std::string& source) {
     std::string msg = e.what();
     const auto p = msg.find("parse error");
     throw Error(source + ": " + (p == std::string::npos ? msg : msg.substr(p)));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(describeJsonFailure(text, source, e));
   }
-  if (!doc.is_object() || doc.value("format", std::string()) != "monoscope-params")
+  // Every check below tests a value's type before reading it: nlohmann's accessors throw
+  // type_error on a mismatch (e.g. "format": 5), which must never escape as such.
+  const auto fmt = doc.is_object() ? doc.find("format") : doc.end();
+  if (!doc.is_object() || fmt == doc.end() || !fmt->is_string() ||
+      fmt->get<std::string>() != "monoscope-params")
     throw Error(source + ": not a Monoscope parameter file (expected \"format\": \"monoscope-params\")");
-  if (!doc.contains("version") || !doc["version"].is_number_integer() || doc["version"] != 1)
+  const auto ver = doc.find("version");
+  if (ver == doc.end() || !ver->is_number_integer() || *ver != 1)
     throw Error(source + ": unsupported parameter file version (expected \"version\": 1)");
-  if (!doc.contains("params") || !doc["params"].is_object())
+  const auto params = doc.find("params");
+  if (params == doc.end() || !params->is_object())
     throw Error(source + ": missing object \"params\"");
 
   ParamSet next = *this;  // all-or-nothing
-  for (const auto& [name, value] : doc["params"].items()) {
-    const ParamDef* d = table_->find(name);
-    if (!d) throw Error(source + ": unknown parameter '" + name + "'");
-    std::string why;
-    bool ok = false;
-    if (value.is_string()) {
-      ok = next.setText(name, value.get<std::string>(), &why);
-    } else if (value.is_boolean()) {
-      ok = d->kind == ParamKind::Boolean && next.set(name, value.get<bool>() ? 1.0 : 0.0, &why);
-      if (d->kind != ParamKind::Boolean) why = "parameter '" + name + "': must be " + d->ruleText();
-    } else if (value.is_number()) {
-      if (d->kind == ParamKind::Boolean || d->kind == ParamKind::Choice)
+  try {
+    for (const auto& [name, value] : params->items()) {
+      const ParamDef* d = table_->find(name);
+      if (!d) throw Error(source + ": unknown parameter '" + name + "'");
+      std::string why;
+      bool ok = false;
+      if (value.is_string()) {
+        ok = next.setText(name, value.get<std::string>(), &why);
+      } else if (value.is_boolean()) {
+        ok = d->kind == ParamKind::Boolean && next.set(name, value.get<bool>() ? 1.0 : 0.0, &why);
+        if (d->kind != ParamKind::Boolean) why = "parameter '" + name + "': must be " + d->ruleText();
+      } else if (value.is_number()) {
+        if (d->kind == ParamKind::Boolean || d->kind == ParamKind::Choice)
+          why = "parameter '" + name + "': must be " + d->ruleText();
+        else
+          ok = next.set(name, value.get<double>(), &why);
+      } else {
         why = "parameter '" + name + "': must be " + d->ruleText();
-      else
-        ok = next.set(name, value.get<double>(), &why);
-    } else {
-      why = "parameter '" + name + "': must be " + d->ruleText();
+      }
+      if (!ok) throw Error(source + ": " + why);
     }
-    if (!ok) throw Error(source + ": " + why);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(describeJsonFailure(text, source, e));
   }
   std::string why;
   if (!next.validate(&why)) throw Error(source + ": " + why);
@@ -393,27 +449,21 @@ void ParamSet::fromJson(const std::string& text, const std::string& source) {
 }
 
 void ParamSet::load(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path + ": is a folder, not a parameter file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open parameter file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  fromJson(ss.str(), path);
+  // Bounded: a parameter file is a few kB; /dev/zero or a huge file must not fill the memory.
+  constexpr std::size_t kMaxBytes = std::size_t{16} << 20;
+  std::string text(kMaxBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw Error(path + ": cannot read parameter file");
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxBytes) throw Error(path + ": larger than 16 MiB: not a parameter file");
+  fromJson(text, path);
 }
 
-void ParamSet::save(const std::string& path) const {
-  // Write to a temporary file, then rename, so a failed save never truncates the old file.
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error(path + ": cannot write parameter file");
-    out << toJson();
-    if (!out) throw Error(path + ": write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot replace parameter file");
-  }
-}
+void ParamSet::save(const std::string& path) const { writeFileAtomic(path, toJson()); }
 
 std::vector<std::string> ParamSet::differences(const ParamSet& other) const {
   std::vector<std::string> out;

@@ -21,6 +21,7 @@ std::unique_ptr<Dataset> readCarmenLog(const std::string& path, const DatasetOpt
   to.min_fields = 1;
   to.strict = o.data_strict;
   std::vector<TimedPose> odo;
+  long odoFirstLine = 0, odoLastLine = 0;
   std::map<std::string, std::size_t> skipped;
   double prevT = 0, prevGt = 0;
   long prevLine = 0, prevGtLine = 0;
@@ -60,6 +61,8 @@ std::unique_ptr<Dataset> readCarmenLog(const std::string& path, const DatasetOpt
         warn.push_back(fileLineMessage(path, r.line, "ODOM repeats the previous timestamp: skipped"));
         continue;
       }
+      if (!odoFirstLine) odoFirstLine = r.line;
+      odoLastLine = r.line;
       odo.push_back({t, Pose2(x, y, betaFromTheta(th))});
     } else {
       detail::checkTimeOrder(path, r.line, t, prevGt, prevGtLine, false);
@@ -76,6 +79,9 @@ std::unique_ptr<Dataset> readCarmenLog(const std::string& path, const DatasetOpt
   if (o.data_frames == "rate" && odo.size() > 1) {
     const double period = 1.0 / o.data_frame_rate_hz;
     const double t0 = odo.front().t, t1 = odo.back().t;
+    detail::checkFramesFromSpan(
+        path, "lines " + std::to_string(odoFirstLine) + " and " + std::to_string(odoLastLine),
+        std::floor((t1 - t0) / period) + 1.0, t0, t1, o.data_frame_rate_hz);
     const auto n = static_cast<std::size_t>(std::floor((t1 - t0) / period)) + 1;
     for (std::size_t k = 0; k < n; ++k) {
       Frame f;

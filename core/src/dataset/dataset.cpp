@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "dataset/text_table.h"
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -108,8 +109,8 @@ LandmarkMap LandmarkMap::read(const std::string& path) {
 }
 
 void LandmarkMap::write(const std::string& path) const {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw Error(path + ": cannot write");
+  AtomicFile file(path);
+  std::FILE* f = file.get();
   std::fprintf(f, "# monoscope landmark map: id x y z [descriptor values], metres, world frame "
                   "(z up)\n");
   if (!descriptor_type.empty()) std::fprintf(f, "# descriptor: %s\n", descriptor_type.c_str());
@@ -125,7 +126,7 @@ void LandmarkMap::write(const std::string& path) const {
     for (float d : l.descriptor) std::fprintf(f, " %.9g", static_cast<double>(d));
     std::fputc('\n', f);
   }
-  if (std::fclose(f) != 0) throw Error(path + ": write error");
+  file.commit();
 }
 
 // ---------------------------------------------------------------- Dataset helpers

@@ -61,8 +61,8 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
   std::map<int, int> subjectOfBarcode, barcodeOfSubject;
   to.min_fields = to.max_fields = 2;
   for (const auto& r : detail::readTextTable(barcodesPath, to, &warn)) {
-    const int subject = static_cast<int>(detail::fieldInteger(barcodesPath, r, 0, "subject"));
-    const int code = static_cast<int>(detail::fieldInteger(barcodesPath, r, 1, "barcode"));
+    const int subject = detail::fieldInt(barcodesPath, r, 0, "subject");
+    const int code = detail::fieldInt(barcodesPath, r, 1, "barcode");
     if (subjectOfBarcode.count(code))
       throw Error(fileLineMessage(barcodesPath, r.line,
                                   "barcode " + std::to_string(code) + " listed twice"));
@@ -75,7 +75,7 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
   to.min_fields = to.max_fields = 5;
   for (const auto& r : detail::readTextTable(lmPath, to, &warn)) {
     Landmark l;
-    l.id = static_cast<int>(detail::fieldInteger(lmPath, r, 0, "subject"));
+    l.id = detail::fieldInt(lmPath, r, 0, "subject");
     l.position = {detail::fieldNumber(lmPath, r, 1, "x"), detail::fieldNumber(lmPath, r, 2, "y"),
                   0.0};
     l.has_height = false;
@@ -110,6 +110,7 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
 
   // Odometry: commanded (v, omega), held until the next sample.
   std::vector<OdomSample> odo;
+  long odoFirstLine = 0, odoLastLine = 0;
   to.min_fields = to.max_fields = 3;
   {
     double prevT = 0;
@@ -119,6 +120,8 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
       detail::checkTimeOrder(odoPath, r.line, t, prevT, prevLine, false);
       prevT = t;
       prevLine = r.line;
+      if (!odoFirstLine) odoFirstLine = r.line;
+      odoLastLine = r.line;
       odo.push_back({t, detail::fieldNumber(odoPath, r, 1, "forward velocity"),
                      detail::fieldNumber(odoPath, r, 2, "angular velocity")});
     }
@@ -137,7 +140,7 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
       detail::checkTimeOrder(measPath, r.line, t, prevT, prevLine, false);
       prevT = t;
       prevLine = r.line;
-      const int code = static_cast<int>(detail::fieldInteger(measPath, r, 1, "barcode"));
+      const int code = detail::fieldInt(measPath, r, 1, "barcode");
       const double range = detail::fieldNumber(measPath, r, 2, "range");
       const double bearing = detail::fieldNumber(measPath, r, 3, "bearing");
       auto it = subjectOfBarcode.find(code);
@@ -192,6 +195,11 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
 
   // Frame times and the observations' frames.
   const double period = 1.0 / o.data_frame_rate_hz;
+  // Both modes make at most span / period frames plus one per burst of observations: checked
+  // against the limit before anything is allocated.
+  detail::checkFramesFromSpan(
+      odoPath, "lines " + std::to_string(odoFirstLine) + " and " + std::to_string(odoLastLine),
+      (t1 - t0) / period + static_cast<double>(obs.size()) + 2.0, t0, t1, o.data_frame_rate_hz);
   std::vector<double> times;
   std::vector<std::vector<BearingObservation>> frameObs;
   if (o.data_frames == "rate") {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
@@ -11,6 +12,7 @@
 #include "dataset/readers_common.h"
 #include "dataset/text_table.h"
 #include "monoscope/dataset.h"
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -206,6 +208,7 @@ std::unique_ptr<Dataset> readNativeLog(const std::string& dir, const DatasetOpti
 
   // Images: each line goes to the frame within data_max_time_diff_s.
   const std::string ipath = detail::joinPath(dir, "images.txt");
+  long firstImageLine = 0;
   if (detail::fileExists(ipath)) {
     detail::TextTableOptions to;
     to.min_fields = 2;
@@ -242,6 +245,7 @@ std::unique_ptr<Dataset> readNativeLog(const std::string& dir, const DatasetOpti
                                         std::to_string(lineOfFrame[k]) + ")"));
       lineOfFrame[k] = r.line;
       ds->frames[k].image_path = img;
+      if (firstImageLine == 0) firstImageLine = r.line;
     }
     (void)dropped;
   }
@@ -301,6 +305,14 @@ std::unique_ptr<Dataset> readNativeLog(const std::string& dir, const DatasetOpti
   const std::string lpath = detail::joinPath(dir, "landmarks.txt");
   if (detail::fileExists(lpath)) ds->landmark_map = LandmarkMap::read(lpath);
 
+  // The manifest's camera must fit the images (checked on the first one).
+  if (firstImageLine && ds->camera_)
+    for (const Frame& f : ds->frames)
+      if (f.hasImage()) {
+        detail::checkImageSize(ipath, firstImageLine, f.image_path, *ds->camera_, true, &warn);
+        break;
+      }
+
   ds->finalize();
   return ds;
 }
@@ -310,43 +322,20 @@ void writeNativeLog(const Dataset& d, const std::string& dir) {
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir)) throw Error(dir + ": cannot create the log folder");
   const fs::path root = fs::absolute(dir).lexically_normal();
+  // Each file is written atomically (AtomicFile); the manifest last, so that a folder whose
+  // writing failed half-way is never taken for a complete log.
   auto open = [&](const char* name) {
-    const std::string p = detail::joinPath(dir, name);
-    std::FILE* f = std::fopen(p.c_str(), "w");
-    if (!f) throw Error(p + ": cannot write");
-    return std::make_pair(f, p);
+    auto file = std::make_shared<AtomicFile>(detail::joinPath(dir, name));
+    return std::make_pair(file->get(), file);
   };
-  auto close = [](std::pair<std::FILE*, std::string> f) {
-    if (std::fclose(f.first) != 0) throw Error(f.second + ": write error");
+  auto close = [](const std::pair<std::FILE*, std::shared_ptr<AtomicFile>>& f) {
+    f.second->commit();
   };
-  // Remove optional files of an earlier log in the same folder, so they cannot mix in.
-  for (const char* n : {"images.txt", "groundtruth.txt", "bearings.txt", "landmarks.txt"})
+  // Remove the manifest and the optional files of an earlier log in the same folder, so they
+  // cannot mix in.
+  for (const char* n : {kManifest, "images.txt", "groundtruth.txt", "bearings.txt", "landmarks.txt"})
     fs::remove(detail::joinPath(dir, n), ec);
 
-  {
-    auto f = open(kManifest);
-    std::fprintf(f.first, "# Monoscope native log (docs/log-format.md)\nformat monoscope-log\nversion 1\n");
-    std::fprintf(f.first, "name %s\nunits m rad s\n", d.info().name.c_str());
-    if (d.camera()) {
-      const auto& c = *d.camera();
-      std::fprintf(f.first, "camera_width %d\ncamera_height %d\n", c.width, c.height);
-      std::fprintf(f.first, "camera_fx %s\ncamera_fy %s\ncamera_cx %s\ncamera_cy %s\n",
-                   fmt(c.fx).c_str(), fmt(c.fy).c_str(), fmt(c.cx).c_str(), fmt(c.cy).c_str());
-      std::fprintf(f.first, "camera_k1 %s\ncamera_k2 %s\ncamera_p1 %s\ncamera_p2 %s\ncamera_k3 %s\n",
-                   fmt(c.k1).c_str(), fmt(c.k2).c_str(), fmt(c.p1).c_str(), fmt(c.p2).c_str(),
-                   fmt(c.k3).c_str());
-    }
-    const auto& mt = d.mount();
-    std::fprintf(f.first, "mount_height_m %s\nmount_pitch_rad %s\nmount_yaw_rad %s\nmount_forward_m %s\n",
-                 fmt(mt.height_m).c_str(), fmt(mt.pitch_rad).c_str(), fmt(mt.yaw_rad).c_str(),
-                 fmt(mt.forward_m).c_str());
-    if (d.bearingSensor()) {
-      const auto& b = *d.bearingSensor();
-      std::fprintf(f.first, "bearing_fov_half_rad %s\nbearing_forward_m %s\nbearing_yaw_rad %s\n",
-                   fmt(b.fov_half_rad).c_str(), fmt(b.forward_m).c_str(), fmt(b.yaw_rad).c_str());
-    }
-    close(f);
-  }
   {
     auto f = open("odometry.txt");
     std::fprintf(f.first, "# t x y beta (s, m, m, rad; beta = 0 faces +y, counter-clockwise)\n");
@@ -371,10 +360,8 @@ void writeNativeLog(const Dataset& d, const std::string& dir) {
       const fs::path abs = fs::absolute(fr.image_path).lexically_normal();
       const fs::path rel = abs.lexically_relative(root);
       std::string p = (!rel.empty() && *rel.begin() != "..") ? rel.string() : abs.string();
-      if (p.find_first_of(" \t") != std::string::npos) {
-        close(f);
+      if (p.find_first_of(" \t") != std::string::npos)
         throw Error(fr.image_path + ": image paths with spaces cannot be written to images.txt");
-      }
       std::fprintf(f.first, "%s %s\n", fmt(fr.t).c_str(), p.c_str());
     }
     close(f);
@@ -407,6 +394,30 @@ void writeNativeLog(const Dataset& d, const std::string& dir) {
     close(f);
   }
   if (d.landmarks()) d.landmarks()->write(detail::joinPath(dir, "landmarks.txt"));
+  {
+    auto f = open(kManifest);
+    std::fprintf(f.first, "# Monoscope native log (docs/log-format.md)\nformat monoscope-log\nversion 1\n");
+    std::fprintf(f.first, "name %s\nunits m rad s\n", d.info().name.c_str());
+    if (d.camera()) {
+      const auto& c = *d.camera();
+      std::fprintf(f.first, "camera_width %d\ncamera_height %d\n", c.width, c.height);
+      std::fprintf(f.first, "camera_fx %s\ncamera_fy %s\ncamera_cx %s\ncamera_cy %s\n",
+                   fmt(c.fx).c_str(), fmt(c.fy).c_str(), fmt(c.cx).c_str(), fmt(c.cy).c_str());
+      std::fprintf(f.first, "camera_k1 %s\ncamera_k2 %s\ncamera_p1 %s\ncamera_p2 %s\ncamera_k3 %s\n",
+                   fmt(c.k1).c_str(), fmt(c.k2).c_str(), fmt(c.p1).c_str(), fmt(c.p2).c_str(),
+                   fmt(c.k3).c_str());
+    }
+    const auto& mt = d.mount();
+    std::fprintf(f.first, "mount_height_m %s\nmount_pitch_rad %s\nmount_yaw_rad %s\nmount_forward_m %s\n",
+                 fmt(mt.height_m).c_str(), fmt(mt.pitch_rad).c_str(), fmt(mt.yaw_rad).c_str(),
+                 fmt(mt.forward_m).c_str());
+    if (d.bearingSensor()) {
+      const auto& b = *d.bearingSensor();
+      std::fprintf(f.first, "bearing_fov_half_rad %s\nbearing_forward_m %s\nbearing_yaw_rad %s\n",
+                   fmt(b.fov_half_rad).c_str(), fmt(b.forward_m).c_str(), fmt(b.yaw_rad).c_str());
+    }
+    close(f);
+  }
 }
 
 }  // namespace monoscope

@@ -68,6 +68,8 @@ std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOption
   long prevLine = 0;
   std::vector<double> gtTimes;
   for (const auto& p : ds->ground_truth_track) gtTimes.push_back(p.t);
+  long firstImageLine = 0;
+  std::string firstImage;
   for (const auto& r : detail::readTextTable(rpath, to, &warn)) {
     Frame f;
     f.t = detail::fieldNumber(rpath, r, 0, "time");
@@ -75,6 +77,10 @@ std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOption
     prevT = f.t;
     prevLine = r.line;
     f.image_path = detail::joinPath(dir, r.fields[1]);
+    if (firstImageLine == 0) {
+      firstImageLine = r.line;
+      firstImage = f.image_path;
+    }
     if (!detail::fileExists(f.image_path))
       throw Error(fileLineMessage(rpath, r.line, "image '" + r.fields[1] + "' not found"));
     if (!cv::haveImageReader(f.image_path))
@@ -128,6 +134,11 @@ std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOption
     m.height_m = heights[heights.size() / 2];
   }
   ds->mount_ = m;
+  // The camera must fit the images (the first one): refused with camera.yml, a warning with
+  // the assumed default intrinsics.
+  if (firstImageLine)
+    detail::checkImageSize(rpath, firstImageLine, firstImage, *ds->camera_,
+                           detail::fileExists(cpath), &warn);
   ds->info_.format = "tum";
   ds->info_.source = dir;
   ds->info_.name = fs::path(dir).lexically_normal().filename().string();

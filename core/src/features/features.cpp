@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "features/opencv_extractors.h"
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 #include "monoscope/features.h"
 
@@ -127,12 +128,28 @@ std::unique_ptr<FeatureExtractor> makeFeatureExtractor(const ParamSet& p) {
 
 // ---------------------------------------------------------------- I/O
 
+namespace {
+
+// OpenCV's format flag for a file name: XML for .xml, JSON for .json, YAML otherwise.
+int storageFormat(const std::string& path) {
+  auto ends = [&](const char* x) {
+    const std::string e(x);
+    return path.size() >= e.size() && path.compare(path.size() - e.size(), e.size(), e) == 0;
+  };
+  if (ends(".xml") || ends(".xml.gz")) return cv::FileStorage::FORMAT_XML;
+  if (ends(".json") || ends(".json.gz")) return cv::FileStorage::FORMAT_JSON;
+  return cv::FileStorage::FORMAT_YAML;
+}
+
+}  // namespace
+
 void writeFeatures(const std::string& path, const FeatureSet& f) {
-  // Checked here first: OpenCV would also log its own message to stderr, and core never prints.
-  if (!std::ofstream(path, std::ios::app)) throw Error(path + ": cannot open for writing");
+  // Written in memory, read back, then to the file atomically: a full disk or a text OpenCV
+  // cannot parse is an Error, never a truncated file.
+  std::string text;
   try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw Error(path + ": cannot open for writing");
+    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::MEMORY | storageFormat(path));
+    if (!fs.isOpened()) throw Error(path + ": cannot write features");
     fs << "extractor" << f.extractor;
     fs << "image_width" << f.imageSize.width;
     fs << "image_height" << f.imageSize.height;
@@ -140,10 +157,17 @@ void writeFeatures(const std::string& path, const FeatureSet& f) {
     fs << "total_ms" << f.timing.total_ms;
     cv::write(fs, "keypoints", f.keypoints);
     fs << "descriptors" << f.descriptors;
-    fs.release();
+    text = fs.releaseAndGetString();
+    cv::FileStorage check(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    std::vector<cv::KeyPoint> kp;
+    cv::read(check["keypoints"], kp);
+    if (kp.size() != f.keypoints.size())
+      throw Error(path + ": the features text does not read back (" + std::to_string(kp.size()) +
+                  " of " + std::to_string(f.keypoints.size()) + " keypoints)");
   } catch (const cv::Exception& e) {
     throw Error(path + ": cannot write features: " + e.what());
   }
+  writeFileAtomic(path, text);
 }
 
 FeatureSet readFeatures(const std::string& path) {

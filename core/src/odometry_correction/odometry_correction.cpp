@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <iomanip>
 #include <map>
 
 #include <Eigen/Dense>
 
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -568,8 +570,7 @@ Pose2 odometryTarget(const Pose2& odomPrev, const Pose2& odomCur, const Odometry
 }
 
 void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run) {
-  std::ofstream f(path);
-  if (!f) throw Error(path + ": cannot open for writing");
+  std::ostringstream f;
   f.precision(10);
   f << "t,turn_scale,drift_rad_per_m,objective,window_sightings,window_landmarks,iterations\n";
   for (std::size_t k = 0; k < run.t.size(); ++k) {
@@ -579,7 +580,7 @@ void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectio
       << std::setprecision(10) << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
       << r.window_sightings << ',' << r.window_landmarks << ',' << r.iterations << '\n';
   }
-  if (!f) throw Error(path + ": write failed");
+  writeFileAtomic(path, f.str());
 }
 
 OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorrectionOptions& o,

@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -882,12 +883,10 @@ SimulatedLog simulateLog(const SimulatorOptions& o, const std::string& outDir,
 
   ds->finalize();
   writeNativeLog(*ds, outDir);
-  {
-    std::ofstream s(fs::path(outDir) / "simulator.txt");
-    s << "# the simulator options that made this log (monoscope simulator version "
-      << kSimulatorVersion << ")\n"
-      << o.canonical() << "texture_source=" << world.texture_source << "\n";
-  }
+  writeFileAtomic((fs::path(outDir) / "simulator.txt").string(),
+                  "# the simulator options that made this log (monoscope simulator version " +
+                      std::to_string(kSimulatorVersion) + ")\n" + o.canonical() +
+                      "texture_source=" + world.texture_source + "\n");
   out.frames = n;
   out.landmarks = map.size();
   if (o.sim_surf_map)
@@ -940,7 +939,7 @@ std::string ensureDemoLog(const ParamSet& p, const ProgressFn& progress,
   try {
     simulateLog(o, tmp.string(), progress);
     // Image paths in images.txt are relative, so the folder can be renamed.
-    std::ofstream(tmp / ".complete") << key;
+    writeFileAtomic((tmp / ".complete").string(), key);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

@@ -1,0 +1,411 @@
+// Reliability: atomic outputs, parameter files that never abort, output folders, stdout
+// failures, readers' limits, and a run stopped by SIGINT / SIGTERM.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "monoscope/atomic_file.h"
+#include "monoscope/dataset.h"
+#include "monoscope/error.h"
+#include "monoscope/evaluation.h"
+#include "monoscope/params.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace monoscope;
+
+namespace {
+
+void write(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+std::vector<std::string> namesIn(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::size_t lineCount(const std::string& s) {
+  return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- AtomicFile
+
+TEST(AtomicFile, WritesAndLeavesNoTemporary) {
+  const std::string dir = test::tempDir("atomic");
+  writeFileAtomic(dir + "/a.txt", "hello\n");
+  EXPECT_EQ(test::readFile(dir + "/a.txt"), "hello\n");
+  EXPECT_EQ(namesIn(dir), std::vector<std::string>{"a.txt"});
+  // A new file gets 0666 minus the umask; an existing one keeps its mode.
+  ::chmod((dir + "/a.txt").c_str(), 0640);
+  writeFileAtomic(dir + "/a.txt", "again\n");
+  struct stat st;
+  ASSERT_EQ(::stat((dir + "/a.txt").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0640u);
+}
+
+TEST(AtomicFile, WithoutCommitTheOldContentsStay) {
+  const std::string dir = test::tempDir("atomic-abort");
+  writeFileAtomic(dir + "/a.txt", "old\n");
+  {
+    AtomicFile f(dir + "/a.txt");
+    f.write("new but never committed");
+  }
+  EXPECT_EQ(test::readFile(dir + "/a.txt"), "old\n");
+  EXPECT_EQ(namesIn(dir), std::vector<std::string>{"a.txt"});
+}
+
+TEST(AtomicFile, SymlinkIsWrittenThroughAndStaysALink) {
+  const std::string dir = test::tempDir("atomic-link");
+  write(dir + "/target.txt", "old\n");
+  fs::create_symlink("target.txt", dir + "/link.txt");
+  writeFileAtomic(dir + "/link.txt", "new\n");
+  EXPECT_TRUE(fs::is_symlink(dir + "/link.txt"));
+  EXPECT_EQ(test::readFile(dir + "/target.txt"), "new\n");
+  // A dangling link: its target is created.
+  fs::create_symlink("made.txt", dir + "/dangling.txt");
+  writeFileAtomic(dir + "/dangling.txt", "x\n");
+  EXPECT_TRUE(fs::is_symlink(dir + "/dangling.txt"));
+  EXPECT_EQ(test::readFile(dir + "/made.txt"), "x\n");
+}
+
+TEST(AtomicFile, DevicesAreWrittenInPlaceFoldersRefused) {
+  writeFileAtomic("/dev/null", "discarded\n");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  if (fs::exists("/dev/full")) {
+    test::expectError([] { writeFileAtomic("/dev/full", std::string(100000, 'x')); },
+                      "/dev/full: write failed");
+    EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  }
+  const std::string dir = test::tempDir("atomic-dir");
+  test::expectError([&] { writeFileAtomic(dir, "x"); }, "is a folder");
+  test::expectError([&] { writeFileAtomic(dir + "/no/such/folder/a.txt", "x"); },
+                    "cannot create a temporary file");
+}
+
+TEST(AtomicFile, CoreWritersAreAtomic) {
+  const std::string dir = test::tempDir("atomic-writers");
+  std::vector<TimedPose> poses = {{1.0, Pose2(0, 0, 0)}, {2.0, Pose2(1, 0, 0)}};
+  writeTumTrajectory(dir + "/a.tum", poses);
+  writeKittiTrajectory(dir + "/a.kitti", poses);
+  ParamSet().save(dir + "/p.json");
+  EXPECT_EQ(readTrajectory(dir + "/a.tum").size(), 2u);
+  EXPECT_EQ(namesIn(dir), (std::vector<std::string>{"a.kitti", "a.tum", "p.json"}));
+  test::expectError([&] { writeTumTrajectory(dir, poses); }, "is a folder");
+  if (fs::exists("/dev/full"))
+    test::expectError([] { ParamSet().save("/dev/full"); }, "/dev/full");
+}
+
+// ---------------------------------------------------------------- parameter files
+
+TEST(ParamFiles, EveryJsonFailureIsOurError) {
+  struct Case {
+    const char* text;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      // out_of_range.406: the number does not fit a double.
+      {"{\"format\": \"monoscope-params\", \"version\": 1,\n \"params\": {\"alpha_for\": 1e400}}",
+       {"p.json:2", "alpha_for", "1e400", "finite number"}},
+      // type_error.302 in the old code: "format" of the wrong type.
+      {"{\"format\": 5, \"version\": 1, \"params\": {}}", {"p.json", "monoscope-params"}},
+      {"{\"format\": \"monoscope-params\", \"version\": \"1\", \"params\": {}}",
+       {"p.json", "version"}},
+      {"{\"format\": \"monoscope-params\", \"version\": 1, \"params\": [1, 2]}",
+       {"p.json", "params"}},
+      {"{\"format\": \"monoscope-params\", \"version\": 1, \"params\": {\"alpha_for\": null}}",
+       {"p.json", "alpha_for", "finite number"}},
+      {"{\"format\": \"monoscope-params\", \"version\": 1, \"params\": {\"alpha_for\": [1]}}",
+       {"p.json", "alpha_for"}},
+      {"{\"format\": \"monoscope-params\", \"version\": 1, \"params\": {\"motion_model\": 5}}",
+       {"p.json", "motion_model", "fsr"}},
+      {"[1, 2, 3]", {"p.json", "monoscope-params"}},
+      {"\"text\"", {"p.json", "monoscope-params"}},
+      {"{\"format\": \"monoscope-params\", \"version\": 1e400}", {"p.json:1", "1e400"}},
+      {"{\"format\": \"monoscope-params\",", {"p.json", "parse error"}},
+      {"", {"p.json", "parse error"}},
+      {"{\"format\": \"monoscope-params\", \"version\": 18446744073709551616, \"params\": {}}",
+       {"p.json", "version"}},
+  };
+  for (const auto& c : cases) {
+    ParamSet p;
+    const ParamSet before = p;
+    try {
+      p.fromJson(c.text, "p.json");
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const Error& e) {
+      for (const auto& n : c.needles)
+        EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << c.text << " -> " << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not a monoscope::Error: " << e.what() << " for " << c.text;
+    }
+    EXPECT_TRUE(p.differences(before).empty()) << c.text;  // all-or-nothing
+  }
+}
+
+TEST(ParamFiles, CliReportsThemAsErrorsNamingTheFile) {
+  const std::string dir = test::tempDir("params-cli");
+  write(dir + "/big.json",
+        "{\"format\": \"monoscope-params\", \"version\": 1, \"params\": {\"alpha_for\": 1e400}}");
+  write(dir + "/fmt.json", "{\"format\": 5}");
+  for (const char* f : {"big.json", "fmt.json"}) {
+    const auto r = test::runCommand(test::cliPath() + " params --params " + dir + "/" + f);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_NE(r.err.find(std::string("error: ") + dir + "/" + f), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  }
+  const auto r = test::runCommand(test::cliPath() + " params --params " + dir);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("is a folder"), std::string::npos) << r.err;
+  if (fs::exists("/dev/zero")) {  // endless input: bounded, not read into memory forever
+    const auto z = test::runCommand(test::cliPath() + " params --params /dev/zero");
+    EXPECT_EQ(z.exitCode, 1);
+    EXPECT_NE(z.err.find("16 MiB"), std::string::npos) << z.err;
+  }
+}
+
+// ---------------------------------------------------------------- CLI outputs
+
+TEST(CliOutputs, OutFolderRulesAndForce) {
+  const std::string cli = test::cliPath();
+  const std::string base = test::tempDir("out-rules");
+  const std::string run = cli + " localize --demo --set mcl_particles=500 --out ";
+  // --out naming a file: a clear error, not an internal one.
+  write(base + "/afile", "x");
+  auto r = test::runCommand(run + base + "/afile");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("names a file, not a folder"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  // A new folder: created; the run's record lists its files.
+  const std::string out = base + "/run";
+  r = test::runCommand(run + out);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(namesIn(out), (std::vector<std::string>{".monoscope-run", "frames.csv", "params.json",
+                                                    "summary.txt", "trajectory.tum"}));
+  EXPECT_EQ(test::readFile(out + "/summary.txt").rfind("complete: 601 frames\nframes 601", 0), 0u);
+  // Again without --force: refused, nothing touched.
+  const std::string before = test::readFile(out + "/frames.csv");
+  r = test::runCommand(run + out);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+  EXPECT_EQ(test::readFile(out + "/frames.csv"), before);
+  // With --force: the earlier run's files are replaced; files of an earlier slam run with
+  // outputs this run does not write (island_*.tum) are gone.
+  write(out + "/island_3.tum", "stale");
+  std::string rec = test::readFile(out + "/.monoscope-run");
+  write(out + "/.monoscope-run", rec + "file island_3.tum\n");
+  r = test::runCommand(run + out + " --force");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/island_3.tum"));
+  // A file the run did not write: refused even with --force, and kept.
+  write(out + "/notes.txt", "mine");
+  r = test::runCommand(run + out + " --force");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("notes.txt"), std::string::npos) << r.err;
+  EXPECT_EQ(test::readFile(out + "/notes.txt"), "mine");
+  // A folder of other files: refused.
+  const std::string other = test::tempDir("out-other");
+  write(other + "/x.txt", "x");
+  r = test::runCommand(run + other + " --force");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("not empty"), std::string::npos) << r.err;
+}
+
+TEST(CliOutputs, StdoutWriteFailuresExitNonZero) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const std::string cli = test::cliPath();
+  const std::string dir = test::tempDir("devfull");
+  writeTumTrajectory(dir + "/a.tum", {{1.0, Pose2(0, 0, 0)}, {2.0, Pose2(1, 0, 0)}});
+  write(dir + "/run.log", "ODOM 1.0 2.0 0.0 0.1 0 0 100.0 host 100.0\n"
+                          "ODOM 1.1 2.0 0.0 0.1 0 0 100.1 host 100.1\n");
+  for (const std::string& cmd :
+       {std::string("params"), std::string("params --json"),
+        "eval --json --gt " + dir + "/a.tum --est " + dir + "/a.tum", "dataset " + dir + "/run.log"}) {
+    const auto r = test::runCommand(cli + " " + cmd + " >/dev/full");
+    EXPECT_NE(r.exitCode, 0) << cmd;
+    EXPECT_NE(r.err.find("cannot write to standard output"), std::string::npos) << cmd << ": "
+                                                                                << r.err;
+  }
+  // params --write /dev/full: the device is written (and fails), never replaced.
+  const auto r = test::runCommand(cli + " params --write /dev/full");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("/dev/full"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+}
+
+TEST(CliOutputs, EvalJsonHasNoInfOrNan) {
+  const std::string dir = test::tempDir("evaljson");
+  // Errors of 1e200 m: their squares overflow, the RMSE is inf, which JSON cannot say.
+  writeTumTrajectory(dir + "/gt.tum", {{1.0, Pose2(0, 0, 0)}, {2.0, Pose2(0, 0, 0)}});
+  writeTumTrajectory(dir + "/est.tum", {{1.0, Pose2(1e200, 0, 0)}, {2.0, Pose2(1e200, 0, 0)}});
+  const auto r = test::runCommand(test::cliPath() + " eval --json --gt " + dir + "/gt.tum --est " +
+                                  dir + "/est.tum");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.out.find("inf"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"rmse\": null"), std::string::npos) << r.out;
+}
+
+// ---------------------------------------------------------------- readers' limits
+
+TEST(ReaderLimits, MrclamBarcodeOutOfIntRangeIsRefused) {
+  const std::string d = test::tempDir("mr-barcode");
+  write(d + "/Barcodes.dat", "1 5\n2 14\n6 63\n7 81\n");
+  write(d + "/Landmark_Groundtruth.dat", "6 1.0 2.0 0.001 0.001\n7 3.0 -1.0 0 0\n");
+  write(d + "/Robot1_Groundtruth.dat", "100.0 0 0 0\n102.0 0.2 0 0\n");
+  write(d + "/Robot1_Odometry.dat", "100.0 0.1 0\n101.0 0.1 0\n102.0 0 0\n");
+  write(d + "/Robot1_Measurement.dat", "100.2 63 2.0 0.5\n100.4 4294967386 2.0 0.5\n");
+  test::expectError([&] { readMrclam(d, 1); }, "Robot1_Measurement.dat:2: barcode 4294967386");
+  // A stamp 10^9 s ahead: refused before the frames are made (it would be 5e9 frames).
+  write(d + "/Robot1_Measurement.dat", "100.2 63 2.0 0.5\n");
+  write(d + "/Robot1_Odometry.dat", "100.0 0.1 0\n101.0 0.1 0\n1000000102.0 0 0\n");
+  test::expectError([&] { readMrclam(d, 1); }, "Robot1_Odometry.dat: lines 1 and 3");
+  DatasetOptions rate;
+  rate.data_frames = "rate";
+  test::expectError([&] { readMrclam(d, 1, rate); }, "above the limit of 5000000");
+}
+
+TEST(ReaderLimits, CarmenRateModeFrameCountIsBounded) {
+  const std::string dir = test::tempDir("carmen-limit");
+  const std::string p = dir + "/run.log";
+  write(p, "ODOM 1.0 2.0 0.0 0.1 0 0 100.0 host 100.0\n"
+           "ODOM 1.1 2.0 0.0 0.1 0 0 100.1 host 100.1\n"
+           "ODOM 1.2 2.0 0.0 0.1 0 0 1000000100.2 host 100.2\n");
+  DatasetOptions rate;
+  rate.data_frames = "rate";
+  test::expectError([&] { readCarmenLog(p, rate); }, "run.log: lines 1 and 3");
+  EXPECT_EQ(readCarmenLog(p)->size(), 3u);  // one frame per ODOM line is fine
+}
+
+// ---------------------------------------------------------------- signals
+
+namespace {
+
+// Starts `argv` with stdout and stderr to files; returns its pid.
+pid_t spawn(const std::vector<std::string>& argv, const std::string& out, const std::string& err) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(o, 1);
+    ::dup2(e, 2);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// Waits until `path` contains `text` (the child printed progress); no wall-clock assertion:
+// the wait ends when the text appears or the child exits.
+bool waitForText(pid_t pid, const std::string& path, const std::string& text, int* status) {
+  for (;;) {
+    if (test::readFile(path).find(text) != std::string::npos) return true;
+    const pid_t w = ::waitpid(pid, status, WNOHANG);
+    if (w == pid) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void checkStoppedRun(const std::string& cmd, int sig, int expectedStatus,
+                     const std::vector<std::string>& files) {
+  const std::string dir = test::tempDir("sig-" + cmd);
+  const std::string out = dir + "/out";
+  std::vector<std::string> argv = {test::cliPath(), cmd, "--demo", "--out", out};
+  if (cmd == "slam")
+    for (const char* s : {"--set", "slam_particles=200"}) argv.push_back(s);
+  else
+    for (const char* s : {"--set", "mcl_particles=20000"}) argv.push_back(s);
+  const pid_t pid = spawn(argv, dir + "/stdout", dir + "/stderr");
+  ASSERT_GT(pid, 0);
+  int status = 0;
+  // The first progress line ("5%") means the run is under way, well before its end.
+  ASSERT_TRUE(waitForText(pid, dir + "/stderr", "% (", &status))
+      << "the run ended before it printed progress: " << test::readFile(dir + "/stderr");
+  ::kill(pid, sig);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), expectedStatus) << test::readFile(dir + "/stderr");
+  const std::string summary = test::readFile(out + "/summary.txt");
+  EXPECT_EQ(summary.rfind("partial: stopped by", 0), 0u) << summary;
+  EXPECT_NE(test::readFile(dir + "/stdout").find("partial: stopped by"), std::string::npos);
+  // Every output is there and complete for the frames done: as many rows as frames.
+  const auto pos = summary.find("after frame ");
+  ASSERT_NE(pos, std::string::npos) << summary;
+  const std::size_t done = std::stoul(summary.substr(pos + 12));
+  EXPECT_GT(done, 0u);
+  EXPECT_LT(done, 601u);
+  for (const auto& f : files) EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  EXPECT_EQ(lineCount(test::readFile(out + "/frames.csv")), done + 1) << "header + one per frame";
+  const std::string traj = cmd == "slam" ? "/mean.tum" : "/trajectory.tum";
+  EXPECT_EQ(readTrajectory(out + traj).size(), done);
+  ParamSet p;
+  p.load(out + "/params.json");
+  // No temporaries left behind.
+  for (const auto& n : namesIn(out))
+    EXPECT_TRUE(n[0] != '.' || n == ".monoscope-run") << "left behind: " << n;
+}
+
+}  // namespace
+
+TEST(CliSignals, SigintStopsLocalizeAtAFrameBoundary) {
+  checkStoppedRun("localize", SIGINT, 130, {"trajectory.tum", "frames.csv", "params.json"});
+}
+
+TEST(CliSignals, SigtermStopsSlamAtAFrameBoundary) {
+  checkStoppedRun("slam", SIGTERM, 143,
+                  {"best.tum", "mean.tum", "map.txt", "frames.csv", "params.json"});
+}
+
+TEST(CliSignals, ASecondSigintStopsAtOnce) {
+  const std::string dir = test::tempDir("sig-twice");
+  // Frames of a few hundred ms (20000 particles): the second signal comes mid-frame.
+  const pid_t pid = spawn({test::cliPath(), "slam", "--demo", "--set", "slam_particles=20000",
+                           "--out", dir + "/out"},
+                          dir + "/stdout", dir + "/stderr");
+  ASSERT_GT(pid, 0);
+  int status = 0;
+  ASSERT_TRUE(waitForText(pid, dir + "/stderr", "% (", &status));
+  ::kill(pid, SIGINT);
+  ASSERT_TRUE(waitForText(pid, dir + "/stderr", "stopping at the next frame boundary", &status));
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exited with " << WEXITSTATUS(status);
+  EXPECT_EQ(WTERMSIG(status), SIGINT);
+  // Nothing half-written: the run's files were never committed.
+  EXPECT_FALSE(fs::exists(dir + "/out/frames.csv"));
+}
+
+TEST(ReaderLimits, NativeLogImagesMustFitTheCamera) {
+  const std::string dir = test::tempDir("native-size");
+  write(dir + "/manifest.txt",
+        "format monoscope-log\nversion 1\nname size test\nunits m rad s\ncamera_width 32\n"
+        "camera_height 24\ncamera_fx 30\ncamera_fy 30\ncamera_cx 15.5\ncamera_cy 11.5\n");
+  write(dir + "/odometry.txt", "0.0 0 0 0\n0.1 0 0.1 0\n");
+  write(dir + "/images.txt", "0.0 a.png\n0.1 a.png\n");
+  cv::imwrite(dir + "/a.png", cv::Mat(12, 16, CV_8UC1, cv::Scalar(100)));
+  test::expectError([&] { readNativeLog(dir); }, "images.txt:1:");
+  test::expectError([&] { readNativeLog(dir); }, "16x12 pixels, but the camera is 32x24");
+  cv::imwrite(dir + "/a.png", cv::Mat(24, 32, CV_8UC1, cv::Scalar(100)));
+  EXPECT_EQ(readNativeLog(dir)->size(), 2u);
+}
