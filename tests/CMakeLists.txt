@@ -40,10 +40,21 @@ function(monoscope_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
+# The long data runs (MRCLAM dataset 6, camera SLAM, simulated camera logs, the Oxford
+# evaluation): minutes each alone (SlamMrclam.Dataset6KnownIdsNoMap: 154 s), up to 8 times
+# that on a loaded 2-core machine (a load of 16). Their timeout leaves that room; a timeout is
+# for a hang, never a speed check.
+set(monoscope_long_tests test_slam_mrclam test_localization_mrclam test_dataset_mrclam
+    test_slam_camera test_slam_refine test_localization_sim test_features_evaluation
+    test_features_invariance test_simulator test_slam)
 file(GLOB core_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/test_*.cpp)
 foreach(src IN LISTS core_tests)
   get_filename_component(n ${src} NAME_WE)
-  monoscope_add_gtest(${n} SOURCES ${src} LABEL core)
+  if(n IN_LIST monoscope_long_tests)
+    monoscope_add_gtest(${n} SOURCES ${src} LABEL core TIMEOUT 3600)
+  else()
+    monoscope_add_gtest(${n} SOURCES ${src} LABEL core)
+  endif()
 endforeach()
 file(GLOB core_dirs CONFIGURE_DEPENDS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/core/*)
 foreach(d IN LISTS core_dirs)

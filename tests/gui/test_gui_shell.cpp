@@ -107,7 +107,11 @@ TEST(GuiShell, AlphaChangeInPanelUpdatesPreviewCoalesced) {
   // Five quick edits, as a user dragging the value: one resample, one render.
   for (double v : {0.16, 0.17, 0.18, 0.19, 0.3}) sb->setValue(v);
   EXPECT_EQ(w->params().real("alpha_for"), 0.3);
-  QTest::qWait(200);
+  // Wait for the coalesced render however long a loaded machine takes (the timeout only
+  // guards against a hang), then run anything still pending: a second render would show.
+  QTRY_VERIFY_WITH_TIMEOUT(w->previewView()->renderCount() > rendersBefore, 300000);
+  QApplication::processEvents();
+  w->previewView()->flushRender();
   const auto after = w->previewView()->preview().samples;
   ASSERT_EQ(before.size(), after.size());
   EXPECT_NE(before[0], after[0]);
