@@ -15,12 +15,25 @@ option(MONOSCOPE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSani
 option(MONOSCOPE_BUILD_GUI "Build the Qt/VTK GUI (widgets, monoscope)" ON)
 option(MONOSCOPE_BUILD_TESTS "Build the tests" ON)
 option(MONOSCOPE_BUILD_BENCH "Build the benchmarks" ON)
+option(MONOSCOPE_FUZZ "Build the libFuzzer targets tests/fuzz/fuzz_* (needs clang: \
+-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14)" OFF)
 set(MONOSCOPE_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Read-only test data (Oxford, MRCLAM). Tests that need it skip when it is absent.")
 
 include(cmake/MonoscopeWarnings.cmake)
 if(MONOSCOPE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MONOSCOPE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MONOSCOPE_FUZZ needs clang (Debian: clang-14 libclang-rt-14-dev): "
+                        "-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Everything instrumented for coverage and checked by ASan and UBSan; the fuzz targets add
+  # libFuzzer's main (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -50,6 +63,10 @@ endif()
 if(MONOSCOPE_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(MONOSCOPE_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 add_subdirectory(packaging)

@@ -16,8 +16,10 @@ packages=(
   xvfb xauth libgl1-mesa-dri fonts-dejavu-core
   # real photographs for the simulator and feature tests (graf1/graf3, H1to3p.xml)
   opencv-doc
-  # package checks
-  desktop-file-utils appstream
+  # package checks: lintian on the .deb; help2man makes the man pages from --help
+  desktop-file-utils appstream lintian help2man
+  # fuzzing: libFuzzer targets built with Debian's clang and its runtime (tests/fuzz)
+  clang-14 libclang-rt-14-dev
 )
 
 SUDO=""

@@ -96,8 +96,12 @@ MONOSCOPE_ALWAYS_INLINE u32x8 load8(const std::uint32_t* p, int step) {
     u32x8 a, b;
     std::memcpy(&a, p, sizeof a);
     std::memcpy(&b, p + 8, sizeof b);
+#if defined(__clang__)  // the fuzz build (tests/fuzz) compiles with clang
+    v = __builtin_shufflevector(a, b, 0, 2, 4, 6, 8, 10, 12, 14);
+#else
     const u32x8 even = {0, 2, 4, 6, 8, 10, 12, 14};
     v = __builtin_shuffle(a, b, even);
+#endif
   } else {
     v = u32x8{p[0],        p[step],     p[2 * step], p[3 * step],
               p[4 * step], p[5 * step], p[6 * step], p[7 * step]};
