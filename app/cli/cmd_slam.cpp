@@ -23,8 +23,8 @@ namespace {
 
 // frames.csv and islands.csv, one row per frame.
 struct SlamFrameFiles {
-  std::ofstream csv, icsv;
-  void open(const std::filesystem::path& out, std::size_t islands) {
+  OutputFile csv, icsv;
+  void open(const OutputDir& out, std::size_t islands) {
     csv = openOutput(out / "frames.csv");
     csv << "frame,t,x,y,beta,best_x,best_y,best_beta,n_eff,n_eff_ratio,resampled,observations,"
            "pairs,landmarks,candidates,predict_ms,update_ms,resample_ms,total_ms,log_evidence,"
@@ -55,9 +55,9 @@ struct SlamFrameFiles {
 
 void writeMapFile(const std::filesystem::path& path, const std::string& what,
                   const std::vector<SlamLandmark>& map) {
-  std::ofstream m = openOutput(path);
+  OutputFile m = openOutput(path);
   writeSlamMap(m, what, map);
-  if (!m) throw Error(path.string() + ": write failed");
+  m.commit();
 }
 
 // The run's trajectories and maps (slam_io.h for the formats).
@@ -91,16 +91,16 @@ void writeRunFiles(const std::filesystem::path& out, const SlamRunner& runner,
 }
 
 // Prints the evaluation (one line, after the run's own figures).
-void printEvaluation(const SlamRunEvaluation& ev, const SlamRunSummary& sum, double temper,
+void printEvaluation(RunSummary& summary, const SlamRunEvaluation& ev, const SlamRunSummary& sum, double temper,
                      bool idsDropped) {
   const EvaluationResult& eb = ev.best;
-  std::fprintf(stdout, "  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
+  summary.printf("  ATE RMSE aligned: best %.4f m, mean %.4f m", eb.ate_aligned_m.rmse,
                ev.mean.ate_aligned_m.rmse);
   using Ref = SlamRunEvaluation::Reference;
   if (ev.reference == Ref::SceneCast || ev.reference == Ref::Triangulated) {
     const auto& e = ev.map_errors_m;
     const double len = eb.gt_length_m;
-    std::fprintf(stdout,
+    summary.printf(
                  "  path %.2f m (ATE %.2f%% of it)  landmark error median %.4f m (%zu landmarks, "
                  "reference: %s)",
                  len, len > 0 ? 100.0 * eb.ate_aligned_m.rmse / len : 0.0, medianOf(e), e.size(),
@@ -110,7 +110,7 @@ void printEvaluation(const SlamRunEvaluation& ev, const SlamRunSummary& sum, dou
     if (ev.refined) {
       const EvaluationResult& er = *ev.refined;
       const SlamRefineSummary& rf = *sum.refined;
-      std::fprintf(stdout,
+      summary.printf(
                    "  refined (slam_refine): ATE %.4f m (%.2f%% of the path), map median %.4f m "
                    "(%zu pixel factors, %zu beyond the Huber threshold, cost %.1f -> %.1f in %d "
                    "iterations, %s)",
@@ -119,14 +119,14 @@ void printEvaluation(const SlamRunEvaluation& ev, const SlamRunSummary& sum, dou
                    rf.initial_cost, rf.final_cost, rf.iterations, rf.termination.c_str());
     }
     if (ev.smoothed)
-      std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, map median %.4f m", temper,
+      summary.printf("  smoothed (temper %g): ATE %.4f m, map median %.4f m", temper,
                    ev.smoothed->ate_aligned_m.rmse, medianOf(ev.smoothed_map_errors_m));
   } else if (ev.reference == Ref::TrueMap) {
     const auto& e = ev.map_errors_m;
-    std::fprintf(stdout, "  landmark error median %.4f m (%zu landmarks%s)", medianOf(e), e.size(),
+    summary.printf("  landmark error median %.4f m (%zu landmarks%s)", medianOf(e), e.size(),
                  idsDropped ? ", each to the nearest true one" : "");
     if (ev.smoothed)
-      std::fprintf(stdout, "  smoothed (temper %g): ATE %.4f m, landmark error median %.4f m",
+      summary.printf("  smoothed (temper %g): ATE %.4f m, landmark error median %.4f m",
                    temper, ev.smoothed->ate_aligned_m.rmse, medianOf(ev.smoothed_map_errors_m));
   }
 }
@@ -139,8 +139,8 @@ int runSlamCommand(const Args& a) {
   const Dataset& d = *owned;
   SlamRunner runner(d, p);
 
-  const std::filesystem::path out(a.value("out"));
-  std::filesystem::create_directories(out);
+  OutputDir out(a.value("out"), a.has("force"));
+  installStopHandlers();
   const SlamOptions& slamOpts = runner.filter().options();
   SlamFrameFiles files;
   files.open(out, static_cast<std::size_t>(std::min(slamOpts.slam_islands, slamOpts.slam_particles)));
@@ -148,7 +148,13 @@ int runSlamCommand(const Args& a) {
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
   SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
-  const SlamRunSummary sum = runSlam(runner, [&](const SlamFrameResult& r) {
+  // A stop signal: the frame callback keeps the last frame's path and map and ends the run.
+  struct Stopped {};
+  SlamRunSummary partial;
+  double lastT = std::nan("");
+  auto each = [&](const SlamFrameResult& r) {
+    partial.mean_track.push_back({r.time_s, r.estimate});
+    lastT = r.time_s;
     if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
     if (r.odometry_correction.enabled) {
       odo.t.push_back(r.time_s);
@@ -161,19 +167,31 @@ int runSlamCommand(const Args& a) {
                 << r.landmark_count << " landmarks, " << r.candidate_count << " candidates)";
       lastPct = pct;
     }
-  });
+    if (stopSignal() && !runner.done()) {
+      partial.frames = partial.mean_track.size();
+      partial.best_path = slamPathPoses(r.best_path);
+      partial.map = r.map;
+      throw Stopped{};
+    }
+  };
+  SlamRunSummary sum;
+  try {
+    sum = runSlam(runner, each);
+  } catch (const Stopped&) {
+    sum = std::move(partial);
+  }
   std::cerr << "\n";
-  writeRunFiles(out, runner, sum, odo);
+  files.csv.commit();
+  if (files.icsv.is_open()) files.icsv.commit();
+  writeRunFiles(out.path(), runner, sum, odo);
   p.save((out / "params.json").string());
-  if (!files.csv) throw Error((out / "frames.csv").string() + ": write failed");
-  if (files.icsv.is_open() && !files.icsv)
-    throw Error((out / "islands.csv").string() + ": write failed");
-  std::fprintf(stdout, "frames %zu  landmarks %zu  log evidence %.3f", sum.frames, sum.map.size(),
-               runner.filter().state().log_evidence);
+  RunSummary summary;
+  summary.printf("frames %zu  landmarks %zu  log evidence %.3f", sum.frames, sum.map.size(),
+                 runner.filter().state().log_evidence);
   if (slamOpts.slam_islands > 1) {
     const auto ev = runner.filter().islandLogEvidence();
     const auto best = static_cast<std::size_t>(std::max_element(ev.begin(), ev.end()) - ev.begin());
-    std::fprintf(stdout, " (island %zu of %zu: %.3f)", best, ev.size(), ev[best]);
+    summary.printf(" (island %zu of %zu: %.3f)", best, ev.size(), ev[best]);
   }
   if (!d.groundTruthTrack().empty()) {
     SlamEvaluationInputs in;
@@ -191,18 +209,19 @@ int runSlamCommand(const Args& a) {
         return castRayToScene(*world, o, dir, hit);
       };
     const SlamRunEvaluation ev = evaluateSlamRun(d, sum, in, EvaluationOptions::fromParams(p));
-    printEvaluation(ev, sum, slamOpts.slam_smooth_temper, in.ids_dropped);
+    printEvaluation(summary, ev, sum, slamOpts.slam_smooth_temper, in.ids_dropped);
     if (ev.reference == SlamRunEvaluation::Reference::SceneCast ||
         ev.reference == SlamRunEvaluation::Reference::Triangulated) {
-      std::ofstream le = openOutput(out / "landmark_errors.csv");
+      OutputFile le = openOutput(out / "landmark_errors.csv");
       writeSlamLandmarkErrorsCsv(le, sum.map, ev.reference_map, ev.map_errors_m,
                                  ev.refined ? &ev.refined_map_errors_m : nullptr);
+      le.commit();
     }
   }
-  std::fprintf(stdout, "\n");
+  summary.printf("\n");
   if (d.info().odometry_synthetic)  // say it wherever the figures go (params.json has the flag)
-    std::fprintf(stdout, "odometry: %s\n", d.info().odometry_source.c_str());
-  return std::fflush(stdout) == 0 ? 0 : 1;
+    summary.printf("odometry: %s\n", d.info().odometry_source.c_str());
+  return finishRun(out, summary, sum.frames, n, lastT);
 }
 
 Command makeCommand() {
@@ -211,7 +230,7 @@ Command makeCommand() {
   c.summary = "FastSLAM of a bearing-only or camera log (no map given)";
   c.usage =
       "monoscope-cli slam --dataset PATH|--demo [--robot N] [--params FILE] "
-      "[--set name=value ...] --out DIR";
+      "[--set name=value ...] --out DIR [--force]";
   c.details =
       "Runs FastSLAM (1.0, or 2.0 with slam_proposal=fastslam2) with Davison's depth-histogram\n"
       "landmark initialization (parameters slam_*, the motion alphas and seed; see\n"
@@ -231,6 +250,8 @@ Command makeCommand() {
       "  odometry_correction.csv  with --set odometry_correction=on: the turn scale, drift and\n"
       "               objective per frame (docs/odometry.md)\n"
       "  params.json  the parameters used\n"
+      "  summary.txt  'complete: N frames' or 'partial: stopped by SIGINT after frame K of N\n"
+      "               (t = T s)', then the summary printed on stdout\n"
       "  landmark_errors.csv  camera logs with ground truth: each landmark, its reference\n"
       "               point and error\n"
       "and prints the aligned ATE and the median landmark error when the log has ground truth.\n"
@@ -240,11 +261,16 @@ Command makeCommand() {
       "(simulator logs) or triangulated from the true poses. Simulator loop:\n"
       "--params eval/slam_camera.json.\n"
       "MRCLAM: --dataset .../MRCLAM_Dataset6 --robot N --params eval/slam_mrclam.json\n"
-      "(docs/slam.md).";
+      "(docs/slam.md).\n"
+      "DIR must be new or empty, or hold an earlier run, which --force replaces. SIGINT or\n"
+      "SIGTERM stops the run after the current frame: every file is written for the frames done\n"
+      "(no end-of-run refinement or smoothing) and the exit status is 130 (SIGINT) or 143\n"
+      "(SIGTERM); a second signal stops at once.";
   c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
                {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
                {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},
-               {"out", 1, false, "DIR", "output folder (created)"}};
+               {"out", 1, false, "DIR", "output folder (created)"},
+               forceOption()};
   for (auto& o : paramOptions()) c.options.push_back(o);
   c.run = runSlamCommand;
   return c;

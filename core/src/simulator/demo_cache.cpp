@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 #include "monoscope/simulator.h"
 #include "sim_internal.h"
@@ -51,7 +52,7 @@ std::string ensureDemoLog(const ParamSet& p, const ProgressFn& progress,
   try {
     simulateLog(o, tmp.string(), progress);
     // Image paths in images.txt are relative, so the folder can be renamed.
-    std::ofstream(tmp / ".complete") << key;
+    writeFileAtomic((tmp / ".complete").string(), key);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

@@ -9,6 +9,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
 #include "monoscope/parallel.h"
 #include "monoscope/simulator.h"
@@ -124,12 +125,10 @@ SimulatedLog simulateLog(const SimulatorOptions& o, const std::string& outDir,
 
   ds->finalize();
   writeNativeLog(*ds, outDir);
-  {
-    std::ofstream s(fs::path(outDir) / "simulator.txt");
-    s << "# the simulator options that made this log (monoscope simulator version "
-      << kSimulatorVersion << ")\n"
-      << o.canonical() << "texture_source=" << world.texture_source << "\n";
-  }
+  writeFileAtomic((fs::path(outDir) / "simulator.txt").string(),
+                  "# the simulator options that made this log (monoscope simulator version " +
+                      std::to_string(kSimulatorVersion) + ")\n" + o.canonical() +
+                      "texture_source=" + world.texture_source + "\n");
   out.frames = n;
   out.landmarks = map.size();
   if (o.sim_surf_map)
