@@ -15,9 +15,9 @@
 //               >= 0.64, and of those, sizes within a factor 0.8 >= 0.84;
 //   descriptor: descriptors at the scaled keypoints; NN matches on the true keypoint
 //               / keypoints >= 0.70.
-// Tsukuba (OpenCV's rotation image) is not available here; we use textured photographs that
-// Debian's opencv-doc installs, and run both SURF and U-SURF where the protocol applies
-// (U-SURF has no orientation, so only the scale tests).
+// Tsukuba (OpenCV's rotation image) is not available here; we use the nine textured
+// photographs that Debian's opencv-doc installs, and run both SURF and U-SURF where the
+// protocol applies (U-SURF has no orientation, so only the scale tests).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -143,7 +143,10 @@ struct RotationStats {
   double worstRefound = 1, worstAngle = 1, worstDescriptor = 1;
 };
 
-RotationStats rotationProtocol(const cv::Mat& image0, const SurfExtractor& surf) {
+// Runs the protocol at every 15°; with assertMarks, each angle's figures are checked against
+// the three marks, otherwise only returned (worst over the angles).
+RotationStats rotationProtocol(const cv::Mat& image0, const SurfExtractor& surf,
+                               bool assertMarks) {
   RotationStats st;
   const cv::Mat mask0 = borderMask(image0.size());
   const FeatureSet f0 = surf.extract(image0, mask0);
@@ -191,9 +194,11 @@ RotationStats rotationProtocol(const cv::Mat& image0, const SurfExtractor& surf)
     std::printf("angle %3d: keypoints %zu/%zu, re-found %.3f, angle ok %.3f, descriptor %.3f\n",
                 angle, f1.keypoints.size(), f0.keypoints.size(), refoundRatio, angleRatio,
                 descRatio);
-    EXPECT_GE(refoundRatio, 0.40) << "angle " << angle;
-    EXPECT_GE(angleRatio, 0.76) << "angle " << angle;
-    EXPECT_GE(descRatio, 0.83) << "angle " << angle;
+    if (assertMarks) {
+      EXPECT_GE(refoundRatio, 0.40) << "angle " << angle;
+      EXPECT_GE(angleRatio, 0.76) << "angle " << angle;
+      EXPECT_GE(descRatio, 0.83) << "angle " << angle;
+    }
     st.worstRefound = std::min(st.worstRefound, refoundRatio);
     st.worstAngle = std::min(st.worstAngle, angleRatio);
     st.worstDescriptor = std::min(st.worstDescriptor, descRatio);
@@ -261,22 +266,41 @@ TEST_P(SurfRotation, MeetsOpenCvPassMarks) {
   const cv::Mat img = loadGrey(path);
   if (img.empty()) GTEST_SKIP() << "opencv-doc image not found: " << path;
   const SurfExtractor surf(protocolOptions(false));
-  const RotationStats st = rotationProtocol(img, surf);
+  const RotationStats st = rotationProtocol(img, surf, true);
   std::printf("%s worst: re-found %.3f angle %.3f descriptor %.3f\n", GetParam(), st.worstRefound,
               st.worstAngle, st.worstDescriptor);
 }
 
-// Rubber Whale and Basketball are Middlebury scenes like Tsukuba. On the other photographs of
-// opencv-doc the descriptor mark (0.83) is missed at 30-60° (0.60 to 0.82; see
-// docs/features.md): the SURF orientation is ambiguous on fine repetitive texture.
+// The textured photographs of opencv-doc on which every mark holds at every angle (the table
+// in docs/features.md).
 INSTANTIATE_TEST_SUITE_P(DocImages, SurfRotation,
-                         ::testing::Values("rubberwhale1.png", "basketball1.png"));
-// Every textured photograph of opencv-doc, for docs/features.md (about 5 minutes; most miss
-// the descriptor mark): --gtest_also_run_disabled_tests --gtest_filter='DISABLED_All*'
-INSTANTIATE_TEST_SUITE_P(DISABLED_AllDocImages, SurfRotation,
-                         ::testing::Values("graf1.png", "aloeL.jpg", "rubberwhale1.png",
-                                           "basketball1.png", "box_in_scene.png", "building.jpg",
-                                           "baboon.jpg", "left01.jpg", "aero1.jpg"));
+                         ::testing::Values("graf1.png", "rubberwhale1.png", "basketball1.png",
+                                           "box_in_scene.png", "building.jpg", "left01.jpg",
+                                           "aero1.jpg"));
+
+// aloeL (leaves) and baboon (fur): the detector marks hold at every angle, the descriptor mark
+// (0.83) does not at 30-60° (fine texture: the orientation is still more than 15° off for 12 to
+// 14 % of the keypoints at 45°; with the true angle the inliers are 0.95 and 0.88). The test
+// asserts that measured verdict, so that it fails, and the documentation is corrected, the
+// day the descriptor mark is met.
+class SurfRotationFineTexture : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SurfRotationFineTexture, MeetsDetectorMarksMissesDescriptorMark) {
+  const std::string path = std::string(kDocData) + GetParam();
+  const cv::Mat img = loadGrey(path);
+  if (img.empty()) GTEST_SKIP() << "opencv-doc image not found: " << path;
+  const SurfExtractor surf(protocolOptions(false));
+  const RotationStats st = rotationProtocol(img, surf, false);
+  std::printf("%s worst: re-found %.3f angle %.3f descriptor %.3f\n", GetParam(), st.worstRefound,
+              st.worstAngle, st.worstDescriptor);
+  EXPECT_GE(st.worstRefound, 0.40);
+  EXPECT_GE(st.worstAngle, 0.76);
+  EXPECT_LT(st.worstDescriptor, 0.83) << "the descriptor mark is now met: move " << GetParam()
+                                      << " to DocImages and update docs/features.md";
+}
+
+INSTANTIATE_TEST_SUITE_P(DocImages, SurfRotationFineTexture,
+                         ::testing::Values("aloeL.jpg", "baboon.jpg"));
 
 TEST(SurfScale, BikesMeetsOpenCvPassMarks) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/bikes/img1.ppm");

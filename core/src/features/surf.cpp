@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <emmintrin.h>
+
 #include <opencv2/core.hpp>
 
 #include "features/surf_internal.h"
@@ -282,21 +284,6 @@ inline bool haarInside(const Integral& I, int x, int y, int h) {
   return x - h >= 0 && y - h >= 0 && x + h + 1 <= I.width && y + h + 1 <= I.height;
 }
 
-// floor(atan2(y, x) / 5°), the 5° bin in [0, 72) of the direction (x, y) in image
-// coordinates, without a division or an arctangent: within the octant the bin is the number of
-// tan(5°·k), k = 1..8, below min(|x|,|y|) / max(|x|,|y|), compared as products.
-inline int angleBin5(float y, float x) {
-  static constexpr float kTan[8] = {0.0874886635f, 0.176326981f, 0.267949192f, 0.363970234f,
-                                    0.466307658f, 0.577350269f, 0.700207538f, 0.839099631f};
-  const float ax = std::fabs(x), ay = std::fabs(y);
-  const float mn = std::min(ax, ay), mx = std::max(ax, ay);
-  int k = 0;
-  for (int i = 0; i < 8; ++i) k += mn >= mx * kTan[i];
-  const int q = ay > ax ? 17 - k : k;  // floor(φ / 5°) of φ = atan2(|y|, |x|), 0..17
-  if (y >= 0.0f) return x >= 0.0f ? q : 35 - q;  // θ = φ, or 180° − φ
-  return x >= 0.0f ? 71 - q : 36 + q;            // θ = 360° − φ, or 180° + φ
-}
-
 // ---------------------------------------------------------------- orientation
 
 // The 113 points (a, b) of the integer grid with a² + b² <= 36, row by row (a = −6..6, b
@@ -322,6 +309,21 @@ const OriTable& oriTable() {
   return t;
 }
 
+// cos and sin of φ = 5°·q, q = 0..71.
+struct CircleTable {
+  std::array<double, 72> cos{}, sin{};
+  CircleTable() {
+    for (int q = 0; q < 72; ++q) {
+      cos[static_cast<std::size_t>(q)] = std::cos(q * (3.14159265358979323846 / 36.0));
+      sin[static_cast<std::size_t>(q)] = std::sin(q * (3.14159265358979323846 / 36.0));
+    }
+  }
+};
+const CircleTable& circleTable() {
+  static const CircleTable t;
+  return t;
+}
+
 // Haar responses of side 2h at the continuous position (x, y), the box corners read at
 // sub-pixel positions: every corner has the same fractional offset (h is whole), so the
 // response is the bilinear blend of the four whole-pixel responses around it, i.e. exact
@@ -332,14 +334,13 @@ typedef std::uint32_t u32x4 __attribute__((vector_size(16)));
 typedef std::int32_t i32x4 __attribute__((vector_size(16)));
 typedef float f32x4 __attribute__((vector_size(16)));
 
+// Lanes: shift (a, b) = (0,0), (1,0), (0,1), (1,1) of the entry (row0, col).
 inline u32x4 corner4(const std::uint32_t* row0, const std::uint32_t* row1, int col) {
-  std::uint64_t a, b;  // (row, col) and (row, col+1) of two consecutive rows
-  std::memcpy(&a, row0 + col, sizeof a);
-  std::memcpy(&b, row1 + col, sizeof b);
-  u32x4 v;
-  std::memcpy(&v, &a, sizeof a);
-  std::memcpy(reinterpret_cast<char*>(&v) + sizeof a, &b, sizeof b);
-  return v;  // lanes: shift (a, b) = (0,0), (1,0), (0,1), (1,1)
+  // Two 64-bit loads joined in registers ((row, col) and (row, col+1) of two consecutive rows);
+  // assembling them through memory would stall on store forwarding.
+  const __m128i a = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(row0 + col));
+  const __m128i b = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(row1 + col));
+  return reinterpret_cast<u32x4>(_mm_unpacklo_epi64(a, b));
 }
 
 // The six integral rows and the vertical blend weight of one row of samples at height y.
@@ -379,15 +380,53 @@ inline void haarSubpixel(const SubpixelRows& R, float x, int h, float* dx, float
   *dy = (py[0] + py[1]) + (py[2] + py[3]);
 }
 
+// The wavelets of haar() at the continuous position (x + gx, y + gy), 0 <= gx, gy < 1: the
+// bilinear blend of the four whole-pixel responses at (x, y), (x+1, y), (x, y+1), (x+1, y+1),
+// i.e. box sums with area-weighted sub-pixel edges. The twelve corners are read in pairs of
+// adjacent entries (see corner4 below) and blended in 4-lane vectors. Caller guarantees
+// haarInside at (x, y) and at (x+1, y+1).
+inline void haarBilinear(const Integral& I, int x, int y, int h, float gx, float gy, float* dx,
+                         float* dy) {
+  const std::uint32_t* p = I.ptr();
+  const std::size_t st = I.stride;
+  const std::uint32_t* r0 = p + static_cast<std::size_t>(y - h) * st;
+  const std::uint32_t* r1 = p + static_cast<std::size_t>(y) * st;
+  const std::uint32_t* r2 = r1 + st;
+  const std::uint32_t* r3 = p + static_cast<std::size_t>(y + h + 1) * st;
+  const int x0 = x - h, x1 = x, x2 = x + 1, x3 = x + h + 1;
+  const u32x4 A0 = corner4(r0, r0 + st, x0), A1 = corner4(r0, r0 + st, x1),
+              A2 = corner4(r0, r0 + st, x2), A3 = corner4(r0, r0 + st, x3);
+  const u32x4 D0 = corner4(r3, r3 + st, x0), D1 = corner4(r3, r3 + st, x1),
+              D2 = corner4(r3, r3 + st, x2), D3 = corner4(r3, r3 + st, x3);
+  const u32x4 B0 = corner4(r1, r2, x0), B3 = corner4(r1, r2, x3);
+  const u32x4 C0 = corner4(r2, r2 + st, x0), C3 = corner4(r2, r2 + st, x3);
+  const u32x4 right = D3 - A3 - D2 + A2, left = D1 - A1 - D0 + A0;
+  const u32x4 bottom = D3 - C3 - D0 + C0, top = B3 - A3 - B0 + A0;
+  const f32x4 fx = __builtin_convertvector(reinterpret_cast<i32x4>(right - left), f32x4);
+  const f32x4 fy = __builtin_convertvector(reinterpret_cast<i32x4>(bottom - top), f32x4);
+  const f32x4 w = {(1 - gx) * (1 - gy), gx * (1 - gy), (1 - gx) * gy, gx * gy};
+  const f32x4 px = fx * w, py = fy * w;
+  *dx = (px[0] + px[1]) + (px[2] + px[3]);
+  *dy = (py[0] + py[1]) + (py[2] + py[3]);
+}
+
 // Degrees in [0, 360). Haar wavelets of side 2h ≈ 4s at the 113 points of the radius-6 grid
-// (spacing s), read at their exact sub-pixel positions, one row of samples at a time.
+// (spacing s), read at their exact sub-pixel positions, one row of samples at a time, Gaussian
+// weighted: vectors v_i = r_i·e^{iθ_i}. The orientation window is a raised cosine over the
+// whole circle, K(θ − φ) = (1 + cos(θ − φ))/2, instead of Bay's hard π/3 sector: the window
+// sum S(φ) = Σ v_i K(θ_i − φ) = A/2 + (R·e^{iφ} + B·e^{−iφ})/4 with A = Σ v_i, R = Σ r_i and
+// B = Σ r_i e^{2iθ_i} is exact in closed form (no angle bins, no arctangent per sample), and
+// continuous in the data, so a small change of the image no longer moves samples across a
+// sector edge. The angle is that of S(φ) at the φ (72 steps of 5°) where |S| is largest.
+// Measured on the rotation protocol at 45° (docs/features.md): samples more than 15° off fell
+// from 18 % to 12 % (aloeL) and from 25 % to 14 % (baboon) against the π/3 sector.
 float orientationDeg(const Integral& I, float x, float y, float s) {
   const OriTable& t = oriTable();
   const int h = std::max(1, cvRound(2.0f * s));
   const float R = 6.0f * s + static_cast<float>(h) + 2.0f;
   const bool inside = x - R >= 0.0f && y - R >= 0.0f && x + R <= static_cast<float>(I.width) &&
                       y + R <= static_cast<float>(I.height);
-  float bx[72] = {}, by[72] = {};
+  float ax = 0.0f, ay = 0.0f, bx = 0.0f, by = 0.0f, r0 = 0.0f;
   int k = 0;
   for (int a = -6; a <= 6; ++a) {
     const int jm = t.halfWidth[static_cast<std::size_t>(a + 6)];
@@ -404,25 +443,24 @@ float orientationDeg(const Integral& I, float x, float y, float s) {
       }
       float dx, dy;
       haarSubpixel(rows, cx, h, &dx, &dy);
-      if (dx == 0.0f && dy == 0.0f) continue;
+      const float r2 = dx * dx + dy * dy;
+      if (r2 == 0.0f) continue;
       const float w = t.w[static_cast<std::size_t>(k)];
-      const float fx = w * dx, fy = w * dy;
-      const int bin = angleBin5(fy, fx);
-      bx[bin] += fx;
-      by[bin] += fy;
+      const float r = std::sqrt(r2);
+      const float wr = w / r;
+      ax += w * dx;
+      ay += w * dy;
+      bx += wr * (dx * dx - dy * dy);
+      by += wr * (2.0f * dx * dy);
+      r0 += w * r;
     }
   }
-  // Window of 60° = 12 bins of 5°, sliding in 5° steps: exactly the discrete search. Prefix
-  // sums over the bins, extended by 12 for the wrap-around, give each window in O(1).
-  double cx[85], cy[85];
-  cx[0] = cy[0] = 0.0;
-  for (int q = 0; q < 84; ++q) {
-    cx[q + 1] = cx[q] + bx[q % 72];
-    cy[q + 1] = cy[q] + by[q % 72];
-  }
+  const CircleTable& c = circleTable();
   double best = -1.0, bestX = 0.0, bestY = 0.0;
-  for (int w0 = 0; w0 < 72; ++w0) {
-    const double sx = cx[w0 + 12] - cx[w0], sy = cy[w0 + 12] - cy[w0];
+  for (int q = 0; q < 72; ++q) {
+    const double co = c.cos[q], si = c.sin[q];
+    const double sx = 0.5 * ax + 0.25 * (r0 * co + bx * co + by * si);
+    const double sy = 0.5 * ay + 0.25 * (r0 * si + by * co - bx * si);
     const double n2 = sx * sx + sy * sy;
     if (n2 > best) {
       best = n2;
@@ -495,17 +533,18 @@ void sampleResponses(const Integral& I, float x, float y, float s, float angDeg,
     const float rx = x - v * si, ry = y + v * co;  // start of the sample row
     for (int l = 0; l < 20; ++l) {
       const float u = (static_cast<float>(l) - 9.5f) * s;
-      const int px = cvRound(rx + u * co), py = cvRound(ry + u * si);
+      const float qx = rx + u * co, qy = ry + u * si;
+      const int px = cvFloor(qx), py = cvFloor(qy);
       float* a = du + k * 20 + l;
       float* b = dv + k * 20 + l;
-      if (!inside && !haarInside(I, px, py, h)) {
+      if (!inside && !(haarInside(I, px, py, h) && haarInside(I, px + 1, py + 1, h))) {
         *a = *b = 0.0f;
         continue;
       }
-      int dx, dy;
-      haar(I, px, py, h, &dx, &dy);
+      float fx, fy;
+      haarBilinear(I, px, py, h, qx - static_cast<float>(px), qy - static_cast<float>(py), &fx,
+                   &fy);
       const float w = t.w[k][l];
-      const float fx = static_cast<float>(dx), fy = static_cast<float>(dy);
       *a = w * (fx * co + fy * si);
       *b = w * (fy * co - fx * si);
     }
