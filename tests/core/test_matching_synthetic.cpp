@@ -144,7 +144,8 @@ TEST(MatchingSynthetic, PairsHaveTruthAndCalibratedPredictions) {
 // hungarian-desc at every non-match cost, and than nn with SIFT. With SIFT the claim does NOT hold
 // against the strict ratio tests (0.6, 0.7): there the Hungarian stays below them, by less than
 // one point of precision. With SURF (w_space 0.01, as on the Oxford pairs) it holds against them
-// too (0.981 / 0.800 against ratio 0.6's 0.978 / 0.742), but nn's recall is above the
+// (0.984 / 0.861 against ratio 0.6's 0.981 / 0.836) but not against ratio 0.8 and 0.9 (asserted
+// as measured), and nn's recall is above the
 // Hungarian's ceiling (near-duplicate detections: nn credits two landmarks for one feature); there
 // the Hungarian's highest-recall point must be far more precise than nn and within 0.03 of its
 // recall.
@@ -157,6 +158,11 @@ void checkSynthetic(const std::string& extractor) {
   for (const auto& [name, margin] : claimMargins(pairs, extractor, w_space, &top)) {
     if (!surf && (name == "ratio 0.6" || name == "ratio 0.7")) {
       EXPECT_GT(margin, -0.01) << extractor << ": " << name;
+    } else if (surf && (name == "ratio 0.8" || name == "ratio 0.9")) {
+      // Measured verdict, asserted: with the raised-cosine SURF orientation and bilinear
+      // descriptor samples these are not beaten (ratio 0.8: 0.9533 against 0.9537 at equal
+      // recall; ratio 0.9: recall 0.9296 above the Hungarian's ceiling).
+      EXPECT_LE(margin, 0.0) << extractor << ": " << name << " is now beaten; claim it";
     } else if (surf && name == "nn") {
       const MatchScore nn = scoreSimulatedPairs(pairs, withMatcher("nn"), 3.0);
       EXPECT_GT(top.precision, nn.precision + 0.1) << extractor;
@@ -170,7 +176,7 @@ void checkSynthetic(const std::string& extractor) {
   EXPECT_GT(def.precision, 0.85) << extractor;
 }
 
-TEST(MatchingSynthetic, HungarianBeatsAllButStrictRatioTestsSurf) { checkSynthetic("surf"); }
+TEST(MatchingSynthetic, HungarianBeatsAllButLooseRatioTestsAndNnSurf) { checkSynthetic("surf"); }
 
 TEST(MatchingSynthetic, HungarianBeatsAllButStrictRatioTestsSift) { checkSynthetic("sift"); }
 
