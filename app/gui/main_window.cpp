@@ -48,6 +48,7 @@ MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, bool keepR
       sessionUpdate_([this] {
         if (dataset_) controller_->setParams(params(), rerunMode_->currentIndex() == 1);
       }, 150, this),
+      viewUpdate_([this] { refreshShownViews(); }, 0, this),
       autosavePath_(std::move(autosavePath)),
       keepRecent_(keepRecent) {
   controller_ = new SessionController(this);
@@ -75,10 +76,148 @@ MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, bool keepR
 
 MainWindow::~MainWindow() = default;
 
-QStringList MainWindow::viewNames() {
-  return {"window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
-          "islands", "preview"};
+const std::vector<MainWindow::ViewSpec>& MainWindow::viewSpecs() {
+  // One row per view, in tab order (the image pane first). `make` creates the view under the
+  // parent and returns its row: the page, the widget grabbed and the adapter.
+  static const std::vector<ViewSpec> specs = {
+      {"image", "", [](MainWindow& w, QWidget* parent) {
+         // The image with its overlays, and the bearing strip for bearing-only logs.
+         auto* left = new QWidget(parent);
+         auto* lcol = new QVBoxLayout(left);
+         lcol->setContentsMargins(0, 0, 0, 0);
+         w.imageView_ = new widgets::ImageView(left);
+         w.imageView_->setObjectName("imageView");
+         w.bearingStrip_ = new widgets::BearingStrip(left);
+         w.bearingStrip_->setObjectName("bearingStrip");
+         lcol->addWidget(w.imageView_, 1);
+         lcol->addWidget(w.bearingStrip_);
+         return ViewRow{{}, {}, left, w.imageView_, [&w] {
+                          w.imageView_->setModel(imageModel(*w.dataset_, *w.result_, w.comparison()));
+                          w.bearingStrip_->setModel(bearingModel(*w.dataset_, *w.result_));
+                        }};
+       }},
+      {"preview", "Motion preview", [](MainWindow& w, QWidget* parent) {
+         w.preview_ = new widgets::MotionPreviewView(parent);
+         w.preview_->setObjectName("motionPreview");
+         return ViewRow{{}, {}, w.preview_, w.preview_, {}};  // follows the parameters only
+       }},
+      {"map", "Map", [](MainWindow& w, QWidget* parent) {
+         auto* v = new widgets::MapView(parent);
+         return ViewRow{{}, {}, v, v, [&w, v] { v->setModel(mapModel(*w.dataset_, *w.result_, *w.track_)); }};
+       }},
+      {"particles", "Particles", [](MainWindow& w, QWidget* parent) {
+         auto* v = new widgets::ParticleHistogramView(parent);
+         return ViewRow{{}, {}, v, v,
+                        [&w, v] { v->setModel(particleModel(*w.dataset_, *w.result_, *w.track_)); }};
+       }},
+      {"landmark-histogram", "Landmark histogram", [](MainWindow& w, QWidget* parent) {
+         // The candidate box above the histogram.
+         auto* page = new QWidget(parent);
+         auto* col = new QVBoxLayout(page);
+         col->setContentsMargins(0, 0, 0, 0);
+         auto* line = new QHBoxLayout;
+         line->addWidget(new QLabel("Candidate:", page));
+         w.candidateBox_ = new QComboBox(page);
+         w.candidateBox_->setObjectName("candidateBox");
+         line->addWidget(w.candidateBox_, 1);
+         col->addLayout(line);
+         w.depthView_ = new widgets::DepthHistogramView(page);
+         col->addWidget(w.depthView_, 1);
+         connect(w.candidateBox_, QOverload<int>::of(&QComboBox::activated), &w,
+                 [&w](int i) { w.selectCandidate(w.candidateBox_->itemData(i).toInt()); });
+         return ViewRow{{}, {}, page, w.depthView_, [&w] {
+                          w.depthView_->setModel(depthModel(*w.result_, w.selectedCandidate_));
+                          w.fillCandidateBox();
+                        }};
+       }},
+      {"assignment", "Assignment", [](MainWindow& w, QWidget* parent) {
+         auto* v = new widgets::AssignmentView(parent);
+         return ViewRow{{}, {}, v, v, [&w, v] { v->setModel(assignmentModel(*w.result_)); }};
+       }},
+      {"correction", "Odometry correction", [](MainWindow& w, QWidget* parent) {
+         auto* v = new widgets::SeriesView(parent);
+         v->setObjectName("correctionView");
+         v->setModel(correctionModel({}, -1));
+         return ViewRow{{}, {}, v, v, [&w, v] {
+                          v->setModel(correctionModel(*w.track_, static_cast<long>(w.result_->frame)));
+                        }};
+       }},
+      {"islands", "Islands", [](MainWindow& w, QWidget* parent) {
+         auto* v = new widgets::SeriesView(parent);
+         v->setObjectName("islandView");
+         v->setModel(islandModel({}, -1));
+         return ViewRow{{}, {}, v, v, [&w, v] {
+                          v->setModel(islandModel(*w.track_, static_cast<long>(w.result_->frame)));
+                        }};
+       }},
+  };
+  return specs;
 }
+
+QStringList MainWindow::viewNames() {
+  QStringList names{"window"};
+  for (const auto& s : viewSpecs()) names << s.name;
+  return names;
+}
+
+MainWindow::ViewRow* MainWindow::row(const QString& name) {
+  for (auto& r : rows_)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+const MainWindow::ViewRow* MainWindow::row(const QString& name) const {
+  return const_cast<MainWindow*>(this)->row(name);
+}
+
+bool MainWindow::shown(const ViewRow& r) const {
+  return r.title.isEmpty() || views_->currentWidget() == r.page;
+}
+
+void MainWindow::adapt(ViewRow& r) {
+  if (!r.stale) return;
+  r.stale = false;
+  if (!r.adapt || !dataset_ || !result_ || !track_) return;
+  r.adapt();
+  ++r.updates;
+}
+
+void MainWindow::refreshShownViews() {
+  for (auto& r : rows_)
+    if (shown(r)) adapt(r);
+}
+
+QWidget* MainWindow::view(const QString& name) {
+  ViewRow* r = row(name);
+  if (!r) return nullptr;
+  adapt(*r);
+  return r->widget;
+}
+
+int MainWindow::viewUpdates(const QString& name) const {
+  const ViewRow* r = row(name);
+  return r ? r->updates : 0;
+}
+
+widgets::ImageView* MainWindow::imageView() { return static_cast<widgets::ImageView*>(view("image")); }
+widgets::MapView* MainWindow::mapView() { return static_cast<widgets::MapView*>(view("map")); }
+widgets::ParticleHistogramView* MainWindow::particleView() {
+  return static_cast<widgets::ParticleHistogramView*>(view("particles"));
+}
+widgets::AssignmentView* MainWindow::assignmentView() {
+  return static_cast<widgets::AssignmentView*>(view("assignment"));
+}
+widgets::DepthHistogramView* MainWindow::depthView() {
+  return static_cast<widgets::DepthHistogramView*>(view("landmark-histogram"));
+}
+QComboBox* MainWindow::candidateBox() {
+  view("landmark-histogram");
+  return candidateBox_;
+}
+widgets::SeriesView* MainWindow::correctionView() {
+  return static_cast<widgets::SeriesView*>(view("correction"));
+}
+widgets::SeriesView* MainWindow::islandView() { return static_cast<widgets::SeriesView*>(view("islands")); }
 
 const ParamSet& MainWindow::params() const { return panel_->params(); }
 
@@ -87,64 +226,31 @@ void MainWindow::buildUi() {
   setObjectName("MainWindow");
 
   auto* split = new QSplitter(Qt::Horizontal, this);
-  // Left: the image with its overlays, and the bearing strip for bearing-only logs.
-  auto* left = new QWidget(split);
-  auto* lcol = new QVBoxLayout(left);
-  lcol->setContentsMargins(0, 0, 0, 0);
-  imageView_ = new widgets::ImageView(left);
-  imageView_->setObjectName("imageView");
-  bearingStrip_ = new widgets::BearingStrip(left);
-  bearingStrip_->setObjectName("bearingStrip");
-  lcol->addWidget(imageView_, 1);
-  lcol->addWidget(bearingStrip_);
-  // Right: the view tabs.
+  // Left: the image pane; right: the view tabs.
   views_ = new QTabWidget(split);
   views_->setObjectName("views");
-  mapView_ = new widgets::MapView(views_);
-  particleView_ = new widgets::ParticleHistogramView(views_);
-  depthPage_ = new QWidget(views_);
-  {
-    auto* col = new QVBoxLayout(depthPage_);
-    col->setContentsMargins(0, 0, 0, 0);
-    auto* row = new QHBoxLayout;
-    row->addWidget(new QLabel("Candidate:", depthPage_));
-    candidateBox_ = new QComboBox(depthPage_);
-    candidateBox_->setObjectName("candidateBox");
-    row->addWidget(candidateBox_, 1);
-    col->addLayout(row);
-    depthView_ = new widgets::DepthHistogramView(depthPage_);
-    col->addWidget(depthView_, 1);
-    connect(candidateBox_, QOverload<int>::of(&QComboBox::activated), this,
-            [this](int i) { selectCandidate(candidateBox_->itemData(i).toInt()); });
+  for (const auto& spec : viewSpecs()) {
+    const bool pane = *spec.title == 0;
+    ViewRow r = spec.make(*this, pane ? static_cast<QWidget*>(split) : views_);
+    r.name = spec.name;
+    r.title = spec.title;
+    if (!pane) views_->addTab(r.page, r.title);
+    rows_.push_back(std::move(r));
   }
-  assignmentView_ = new widgets::AssignmentView(views_);
-  correctionView_ = new widgets::SeriesView(views_);
-  correctionView_->setObjectName("correctionView");
-  correctionView_->setModel(correctionModel({}, -1));
-  islandView_ = new widgets::SeriesView(views_);
-  islandView_->setObjectName("islandView");
-  islandView_->setModel(islandModel({}, -1));
-  preview_ = new widgets::MotionPreviewView(views_);
-  preview_->setObjectName("motionPreview");
-  views_->addTab(preview_, "Motion preview");
-  views_->addTab(mapView_, "Map");
-  views_->addTab(particleView_, "Particles");
-  views_->addTab(depthPage_, "Landmark histogram");
-  views_->addTab(assignmentView_, "Assignment");
-  views_->addTab(correctionView_, "Odometry correction");
-  views_->addTab(islandView_, "Islands");
-  split->addWidget(left);
+  split->addWidget(row("image")->page);
   split->addWidget(views_);
   split->setStretchFactor(0, 1);
   split->setStretchFactor(1, 1);
   setCentralWidget(split);
+  connect(views_, &QTabWidget::currentChanged, this, [this] { viewUpdate_.request(); });
   // The assignment's rows are the image view's predictions, its columns the features.
-  connect(assignmentView_, &widgets::AssignmentView::cellClicked, this,
-          [this](int row, int col) { imageView_->selectPair(row, col); });
-  connect(imageView_, &widgets::ImageView::featureSelected, this, [this](int f) {
+  auto* assignment = static_cast<widgets::AssignmentView*>(row("assignment")->widget);
+  connect(assignment, &widgets::AssignmentView::cellClicked, this,
+          [this](int r, int col) { imageView_->selectPair(r, col); });
+  connect(imageView_, &widgets::ImageView::featureSelected, this, [this, assignment](int f) {
     const auto& mp = imageView_->model().matched_prediction;
-    const int row = f >= 0 && static_cast<std::size_t>(f) < mp.size() ? mp[static_cast<std::size_t>(f)] : -1;
-    assignmentView_->selectCell(row, f);
+    const int r = f >= 0 && static_cast<std::size_t>(f) < mp.size() ? mp[static_cast<std::size_t>(f)] : -1;
+    assignment->selectCell(r, f);
   });
 
   auto* pdock = new QDockWidget("Parameters", this);
@@ -241,15 +347,9 @@ void MainWindow::buildMenus() {
   connect(shot, &QAction::triggered, this, [this] {
     const QString path = QFileDialog::getSaveFileName(this, "Screenshot", "monoscope.png", "PNG (*.png)");
     if (path.isEmpty()) return;
-    QWidget* cur = views_->currentWidget();
     QString name = "window";
-    if (cur == mapView_) name = "map";
-    else if (cur == particleView_) name = "particles";
-    else if (cur == depthPage_) name = "landmark-histogram";
-    else if (cur == assignmentView_) name = "assignment";
-    else if (cur == correctionView_) name = "correction";
-    else if (cur == islandView_) name = "islands";
-    else if (cur == preview_) name = "preview";
+    for (const auto& r : rows_)
+      if (!r.title.isEmpty() && r.page == views_->currentWidget()) name = r.name;
     if (!grabView(name).save(path, "PNG")) QMessageBox::warning(this, "Screenshot", "Cannot write " + path);
   });
   file->addSeparator();
@@ -274,7 +374,7 @@ void MainWindow::buildMenus() {
   view->addSeparator();
   auto* threeD = view->addAction("Map in &3-D");
   threeD->setCheckable(true);
-  connect(threeD, &QAction::toggled, mapView_, &widgets::MapView::set3d);
+  connect(threeD, &QAction::toggled, mapView(), &widgets::MapView::set3d);
   for (auto* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
 
   auto* help = menuBar()->addMenu("&Help");
@@ -342,6 +442,7 @@ void MainWindow::seek(long frame) { controller_->seek(frame); }
 void MainWindow::waitIdle() {
   sessionUpdate_.flush();
   controller_->waitIdle();
+  viewUpdate_.flush();
 }
 
 void MainWindow::onOpened(std::shared_ptr<const Dataset> d, const QString& path) {
@@ -364,7 +465,7 @@ void MainWindow::onOpened(std::shared_ptr<const Dataset> d, const QString& path)
   status_->setText(msg);
   bearingStrip_->setVisible(dataset_->info().has_bearings);
   imageView_->setVisible(dataset_->info().has_images || !dataset_->info().has_bearings);
-  if (views_->currentWidget() == preview_) views_->setCurrentWidget(mapView_);
+  if (views_->currentWidget() == preview_) views_->setCurrentWidget(row("map")->page);
   addRecent(path);
 }
 
@@ -373,15 +474,8 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   if (!dataset_ || !r) return;
   result_ = r;
   track_ = std::move(track);
-  imageView_->setModel(imageModel(*dataset_, *r, comparison()));
-  bearingStrip_->setModel(bearingModel(*dataset_, *r));
-  mapView_->setModel(mapModel(*dataset_, *r, *track_));
-  particleView_->setModel(particleModel(*dataset_, *r, *track_));
-  depthView_->setModel(depthModel(*r, selectedCandidate_));
-  fillCandidateBox();
-  assignmentView_->setModel(assignmentModel(*r));
-  correctionView_->setModel(correctionModel(*track_, static_cast<long>(r->frame)));
-  islandView_->setModel(islandModel(*track_, static_cast<long>(r->frame)));
+  for (auto& v : rows_) v.stale = true;
+  viewUpdate_.request();  // one adaptation of the shown views, however many results come
   timeline_->setCurrent(static_cast<long>(r->frame));
 }
 
@@ -520,8 +614,11 @@ void MainWindow::dropEvent(QDropEvent* e) {
 
 void MainWindow::selectCandidate(int id) {
   selectedCandidate_ = id;
-  if (result_) depthView_->setModel(depthModel(*result_, selectedCandidate_));
-  fillCandidateBox();
+  if (ViewRow* r = row("landmark-histogram")) {
+    r->stale = true;
+    adapt(*r);
+  }
+  if (!result_) fillCandidateBox();
 }
 
 void MainWindow::fillCandidateBox() {
@@ -539,21 +636,15 @@ QImage MainWindow::grabView(const QString& view) {
   previewUpdate_.flush();
   for (auto* v : findChildren<widgets::VtkView*>()) v->flushRender();
   QApplication::processEvents();
-  auto grabTab = [&](QWidget* w) -> QImage {
-    views_->setCurrentWidget(w == depthView_ ? depthPage_ : w);
+  ViewRow* r = row(view);
+  if (!r) return grab().toImage();
+  if (!r->title.isEmpty()) {
+    views_->setCurrentWidget(r->page);
     QApplication::processEvents();
-    if (auto* v = qobject_cast<widgets::VtkView*>(w)) return v->grabView();
-    return w->grab().toImage();
-  };
-  if (view == "image") return imageView_->grab().toImage();
-  if (view == "assignment") return grabTab(assignmentView_);
-  if (view == "particles") return grabTab(particleView_);
-  if (view == "landmark-histogram") return grabTab(depthView_);
-  if (view == "map") return grabTab(mapView_);
-  if (view == "correction") return grabTab(correctionView_);
-  if (view == "islands") return grabTab(islandView_);
-  if (view == "preview") return grabTab(preview_);
-  return grab().toImage();
+  }
+  adapt(*r);
+  if (auto* v = qobject_cast<widgets::VtkView*>(r->widget)) return v->grabView();
+  return r->widget->grab().toImage();
 }
 
 }  // namespace monoscope::gui

@@ -1,9 +1,16 @@
 // The main window: wires the views (widgets/) to a session running in a worker thread
 // (SessionController). It owns no estimator logic and draws nothing itself: results arrive as
 // core's per-frame structs and result_adapters.h turns them into the views' models.
+//
+// The views are a table (viewSpecs(): one row per view: its name for --view and screenshots,
+// its tab title, how to make it, its adapter). A new result marks every view stale; only the
+// visible ones are adapted, once per event-loop pass however many results arrived (a
+// Coalescer, as CTK coalesces renders); a hidden view catches up when it is shown or asked for.
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <vector>
 
 #include <QImage>
 #include <QMainWindow>
@@ -51,17 +58,23 @@ class MainWindow : public QMainWindow {
 
   widgets::ParamPanel* paramPanel() const { return panel_; }
   widgets::MotionPreviewView* previewView() const { return preview_; }
-  widgets::ImageView* imageView() const { return imageView_; }
-  widgets::MapView* mapView() const { return mapView_; }
-  widgets::ParticleHistogramView* particleView() const { return particleView_; }
-  widgets::AssignmentView* assignmentView() const { return assignmentView_; }
-  widgets::DepthHistogramView* depthView() const { return depthView_; }
-  QComboBox* candidateBox() const { return candidateBox_; }
+  // The views, brought up to date with the current result first (a hidden view is adapted
+  // only when shown or asked for).
+  widgets::ImageView* imageView();
+  widgets::MapView* mapView();
+  widgets::ParticleHistogramView* particleView();
+  widgets::AssignmentView* assignmentView();
+  widgets::DepthHistogramView* depthView();
+  QComboBox* candidateBox();
+  widgets::SeriesView* correctionView();
+  widgets::SeriesView* islandView();
+  // The widget of view `name` (viewNames() but "window"), up to date; nullptr if unknown.
+  QWidget* view(const QString& name);
+  // How many times view `name` was adapted to a result (tests check only visible ones are).
+  int viewUpdates(const QString& name) const;
   // The landmark candidate whose depth histogram is shown (-1: automatic); kept across frames
   // until the user picks another, also after it converts (the view then says so).
   void selectCandidate(int id);
-  widgets::SeriesView* correctionView() const { return correctionView_; }
-  widgets::SeriesView* islandView() const { return islandView_; }
   widgets::Timeline* timeline() const { return timeline_; }
   const ParamSet& params() const;
   void setParams(const ParamSet& p);
@@ -86,9 +99,7 @@ class MainWindow : public QMainWindow {
   // The image view's comparison overlay: "" (none), "nn" or "ratio" (View menu).
   void setComparison(const QString& matcher);
 
-  // Finishes pending work and renders, then grabs the whole window or one view
-  // ("window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
-  // "islands", "preview").
+  // Finishes pending work and renders, then grabs the whole window or one view (viewNames()).
   QImage grabView(const QString& view = "window");
   static QStringList viewNames();
 
@@ -107,6 +118,27 @@ class MainWindow : public QMainWindow {
   void dropEvent(QDropEvent* e) override;
 
  private:
+  // One view of the table: made by its spec, adapted from result_ and track_.
+  struct ViewRow {
+    QString name, title;          // title "" = the left pane, not a tab
+    QWidget* page = nullptr;      // the tab page (or the pane)
+    QWidget* widget = nullptr;    // the view itself (grabbed by grabView)
+    std::function<void()> adapt;  // fills the view's model; empty = not result-driven
+    bool stale = false;
+    int updates = 0;
+  };
+  struct ViewSpec {
+    const char* name;
+    const char* title;
+    std::function<ViewRow(MainWindow& w, QWidget* parent)> make;
+  };
+  static const std::vector<ViewSpec>& viewSpecs();
+  ViewRow* row(const QString& name);
+  const ViewRow* row(const QString& name) const;
+  bool shown(const ViewRow& r) const;
+  void adapt(ViewRow& r);
+  void refreshShownViews();
+
   void buildUi();
   void buildMenus();
   void onParamsChanged(const QString& name);
@@ -118,21 +150,16 @@ class MainWindow : public QMainWindow {
   void autosave();
   void addRecent(const QString& path);
   void rebuildRecentMenu();
+  void fillCandidateBox();
 
+  std::vector<ViewRow> rows_;
   widgets::ParamPanel* panel_ = nullptr;
   widgets::MotionPreviewView* preview_ = nullptr;
   widgets::ImageView* imageView_ = nullptr;
   widgets::BearingStrip* bearingStrip_ = nullptr;
-  widgets::MapView* mapView_ = nullptr;
-  widgets::ParticleHistogramView* particleView_ = nullptr;
   widgets::DepthHistogramView* depthView_ = nullptr;
-  QWidget* depthPage_ = nullptr;  // the tab: candidate box above the histogram
   QComboBox* candidateBox_ = nullptr;
   int selectedCandidate_ = -1;
-  void fillCandidateBox();
-  widgets::AssignmentView* assignmentView_ = nullptr;
-  widgets::SeriesView* correctionView_ = nullptr;
-  widgets::SeriesView* islandView_ = nullptr;
   widgets::Timeline* timeline_ = nullptr;
   QTabWidget* views_ = nullptr;
   QComboBox* rerunMode_ = nullptr;
@@ -142,6 +169,7 @@ class MainWindow : public QMainWindow {
   QMenu* recentMenu_ = nullptr;
   widgets::Coalescer previewUpdate_;
   widgets::Coalescer sessionUpdate_;
+  widgets::Coalescer viewUpdate_;  // adapts the shown views to the latest result
   SessionController* controller_ = nullptr;
   std::shared_ptr<const Dataset> dataset_;
   std::shared_ptr<const FrameResult> result_;

@@ -6,10 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "monoscope/estimators.h"
+#include "monoscope/matching.h"
 #include "monoscope/replay.h"
-#include "monoscope/slam.h"
-#include "monoscope/slam_refine.h"
 
 namespace monoscope::gui {
 
@@ -29,21 +27,11 @@ QImage frameImage(const Dataset& d, std::size_t k) {
 }
 
 namespace {
-// The landmark predictions of a result: the replay carries them; for other estimators they
-// are computed from the estimate (the views show where the estimator expects the landmarks).
-std::shared_ptr<const std::vector<LandmarkPrediction>> predictionsOf(const Dataset& d,
-                                                                     const FrameResult& r) {
-  if (auto* rr = dynamic_cast<const ReplayFrameResult*>(&r))
-    return std::shared_ptr<const std::vector<LandmarkPrediction>>(&rr->predictions, [](auto*) {});
-  if (!r.has_estimate) return nullptr;
-  return std::make_shared<const std::vector<LandmarkPrediction>>(predictLandmarks(d, r.estimate));
-}
-}  // namespace
-
-namespace {
-const MclFrameResult* mclOf(const FrameResult& r) {
-  const auto* mr = dynamic_cast<const MclSessionResult*>(&r);
-  return mr ? &mr->mcl : nullptr;
+// The landmark predictions from a result's estimate: where the estimator expects the log's
+// landmarks (for the replay these are its own predictions: its estimate is the odometry).
+std::optional<std::vector<LandmarkPrediction>> predictionsOf(const Dataset& d, const FrameResult& r) {
+  if (!r.has_estimate) return std::nullopt;
+  return predictLandmarks(d, r.estimate);
 }
 
 bool hasMatch(const MatchResult& mr) {
@@ -107,14 +95,7 @@ std::vector<std::pair<int, int>> descriptorPairs(const MatchResult& mr, double r
 }
 }  // namespace
 
-std::optional<CameraMatch> cameraMatchOf(const FrameResult& r) {
-  if (const MclFrameResult* mcl = mclOf(r))
-    return CameraMatch{&mcl->keypoints, &mcl->match_input, &mcl->match, &mcl->match_landmark_ids};
-  if (const auto* sr = dynamic_cast<const SlamFrameResult*>(&r))
-    if (!sr->keypoints.empty())
-      return CameraMatch{&sr->keypoints, &sr->match.input, &sr->match.match, &sr->match.row_ids};
-  return std::nullopt;
-}
+std::optional<CameraMatch> cameraMatchOf(const FrameResult& r) { return r.association(); }
 
 bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m, const Comparison& cmp) {
   return addMatchOverlay(CameraMatch{&r.keypoints, &r.match_input, &r.match, &r.match_landmark_ids}, m,
@@ -255,42 +236,46 @@ std::vector<double> datasetBounds(const Dataset& d) {
 
 widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate) {
   widgets::DepthHistogramModel m;
-  const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
-  if (!sr || (sr->candidates.empty() && candidate < 0)) return m;
-  const SlamCandidate* c = nullptr;
-  for (const auto& cc : sr->candidates) {
+  const auto cands = r.landmarkCandidates();
+  if (!cands || (cands->empty() && candidate < 0)) return m;
+  const auto converted = r.convertedCandidates();
+  auto isConverted = [&](int id) {
+    return std::find(converted.begin(), converted.end(), id) != converted.end();
+  };
+  const CandidateFacet* c = nullptr;
+  for (const auto& cc : *cands) {
     if (cc.id == candidate) c = &cc;
     // By default the live candidate observed most often (ties: the newest): a new one is flat.
     if (candidate < 0 && cc.alive > 0 && (!c || cc.frames >= c->frames)) c = &cc;
   }
   if (!c && candidate >= 0) {
-    const bool conv = std::find(sr->converged_ids.begin(), sr->converged_ids.end(), candidate) !=
-                      sr->converged_ids.end();
+    const bool conv = isConverted(candidate);
     m.title = "candidate " + std::to_string(candidate) +
               (conv ? ": converted into a landmark at this frame"
                     : ": no longer a candidate (converted or dropped earlier)");
     m.converted = conv;
     return m;
   }
-  if (!c) c = &sr->candidates.back();
+  if (!c) c = &cands->back();
   m.title = "candidate " + std::to_string(c->id) + " (" + std::to_string(c->alive) +
             " hypotheses alive, " + std::to_string(c->frames) + " observations)";
-  m.depths_m = c->depth_m;
-  m.weights = c->weight;
-  for (auto p : c->pruned) m.pruned.push_back(p != 0);
+  if (c->depth_m) m.depths_m = *c->depth_m;
+  if (c->weight) m.weights = *c->weight;
+  if (c->pruned)
+    for (auto p : *c->pruned) m.pruned.push_back(p != 0);
   m.mean_m = c->mean_depth_m;
   m.sigma_m = c->sigma_depth_m;
-  m.converted = std::find(sr->converged_ids.begin(), sr->converged_ids.end(), c->id) != sr->converged_ids.end();
+  m.converted = isConverted(c->id);
   return m;
 }
 
 std::vector<std::pair<int, std::string>> candidateChoices(const FrameResult& r, int selected) {
   std::vector<std::pair<int, std::string>> out;
-  const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
-  if (!sr) return out;
+  const auto cands = r.landmarkCandidates();
+  if (!cands) return out;
   out.emplace_back(-1, "automatic: the live candidate observed most often");
   bool found = false;
-  for (const auto& c : sr->candidates) {
+  for (const auto& c : *cands) {
     out.emplace_back(c.id, std::to_string(c.id) + ": " + std::to_string(c.frames) +
                                " observations, " + std::to_string(c.alive) + " hypotheses alive");
     found = found || c.id == selected;
@@ -302,14 +287,9 @@ std::vector<std::pair<int, std::string>> candidateChoices(const FrameResult& r, 
 widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResult& r,
                                               const std::vector<FrameSummary>& track) {
   widgets::ParticleHistogramModel m;
-  if (const auto* mr = dynamic_cast<const MclSessionResult*>(&r)) {
-    m.particles = mr->mcl.particles_after;
-    m.weights = mr->mcl.weights_after;
-  }
-  if (const auto* sr = dynamic_cast<const SlamFrameResult*>(&r)) {
-    m.particles = sr->particles;
-    m.weights = sr->weights;
-  }
+  const ParticleCloudFacet cloud = r.particleCloud();
+  if (cloud.poses) m.particles = *cloud.poses;
+  if (cloud.weights) m.weights = *cloud.weights;
   for (const auto& s : track)
     for (const auto& [name, v] : s.metrics)
       if (name == "neff_ratio") {
@@ -342,51 +322,45 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
   widgets::MapTrajectory est{"estimate", {}, 40, 80, 220};
   for (const auto& s : track)
     if (s.frame <= k && s.has_estimate) est.poses.push_back(s.estimate);
-  if (const auto* mr = dynamic_cast<const MclSessionResult*>(&r)) {
-    m.particles = mr->mcl.particles_after;
-    m.weights = mr->mcl.weights_after;
-  }
-  const auto* sr = dynamic_cast<const SlamFrameResult*>(&r);
-  if (sr) {
-    m.particles = sr->particles;
-    m.weights = sr->weights;
-  }
+  const ParticleCloudFacet cloud = r.particleCloud();
+  if (cloud.poses) m.particles = *cloud.poses;
+  if (cloud.weights) m.weights = *cloud.weights;
   // The replay's estimate is the odometry itself: drawn once, as the odometry.
-  if (est.poses.size() > 1 && !dynamic_cast<const ReplayFrameResult*>(&r)) m.trajectories.push_back(est);
+  if (est.poses.size() > 1 && !r.estimateIsOdometry()) m.trajectories.push_back(est);
   std::vector<int> seen;
   for (const auto& b : d.frame(k).bearings) seen.push_back(b.landmark_id);
   if (const auto preds = predictionsOf(d, r))
     for (const auto& p : *preds)
       if (p.visible && d.camera()) seen.push_back(p.landmark_id);
-  if (sr)  // camera logs: the landmarks matched this frame
-    for (const auto& q : sr->pairs)
-      if (q.kind == SlamPair::Landmark) seen.push_back(q.landmark_id);
-  if (sr) {
-    // SLAM: the best particle's map with its covariances (the true map stays hidden), and the
-    // candidates' histogram means along their rays.
-    for (const auto& l : sr->map) {
+  for (int id : r.matchedLandmarks()) seen.push_back(id);  // camera logs: matched this frame
+  auto isSeen = [&](int id) { return std::find(seen.begin(), seen.end(), id) != seen.end(); };
+  if (const auto map = r.estimatedMap()) {
+    // An estimated map with its covariances (the true map stays hidden), and the candidates'
+    // histogram means along their rays.
+    for (const auto& l : *map) {
       widgets::MapLandmark ml;
-      ml.position = l.mean;
-      ml.covariance = l.cov;
+      ml.position = l.position;
+      ml.covariance = l.covariance;
       ml.id = l.id;
-      ml.matched = std::find(seen.begin(), seen.end(), l.id) != seen.end();
+      ml.matched = isSeen(l.id);
       m.landmarks.push_back(ml);
     }
-    for (const auto& c : sr->candidates)
-      if (c.alive > 0) m.candidates.push_back(c.point(c.mean_depth_m));
-    // The last frame of a camera run with slam_refine: the bundle-adjusted path and map.
-    if (sr->refined) {
-      widgets::MapTrajectory rt{"refined", {}, 0, 150, 150};
-      for (const auto& q : sr->refined->path) rt.poses.push_back(q.pose);
-      m.trajectories.push_back(rt);
-      for (const auto& l : sr->refined->map) m.refined_landmarks.push_back(l.mean);
-    }
-    // The last frame: the cloud's smoothed path and map (slam_smooth_temper).
-    if (sr->smoothed) {
-      widgets::MapTrajectory st{"smoothed", {}, 140, 65, 180};
-      for (const auto& q : sr->smoothed->path) st.poses.push_back(q.pose);
-      m.trajectories.push_back(st);
-      for (const auto& l : sr->smoothed->map) m.smoothed_landmarks.push_back(l.mean);
+    if (const auto cands = r.landmarkCandidates())
+      for (const auto& c : *cands)
+        if (c.alive > 0) m.candidates.push_back(c.mean_point);
+    // The whole-run estimates of the last frame: the bundle-adjusted (slam_refine) and the
+    // smoothed (slam_smooth_temper) path and map.
+    for (const auto& w : r.wholeRunEstimates()) {
+      const bool refined = w.name == "refined";
+      widgets::MapTrajectory t{w.name, w.path, 0, 150, 150};
+      if (!refined) {
+        t.r = 140;
+        t.g = 65;
+        t.b = 180;
+      }
+      m.trajectories.push_back(std::move(t));
+      auto& into = refined ? m.refined_landmarks : m.smoothed_landmarks;
+      into.insert(into.end(), w.map.begin(), w.map.end());
     }
   } else if (d.landmarks())
     for (const auto& l : d.landmarks()->landmarks) {
@@ -394,7 +368,7 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
       ml.position = l.position;
       ml.id = l.id;
       ml.covariance.diagonal() = l.position_sd.cwiseAbs2();
-      ml.matched = std::find(seen.begin(), seen.end(), l.id) != seen.end();
+      ml.matched = isSeen(l.id);
       m.landmarks.push_back(ml);
     }
   m.has_estimate = r.has_estimate;
@@ -442,20 +416,6 @@ widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, lon
   return m;
 }
 
-namespace {
-// The island k of a metric named "island_bf_<k>"; -1 for any other name (or a malformed k).
-long islandOfMetric(const std::string& name) {
-  static const std::string prefix = "island_bf_";
-  if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return -1;
-  long k = 0;
-  for (std::size_t i = prefix.size(); i < name.size(); ++i) {
-    if (name[i] < '0' || name[i] > '9' || k >= 1000) return -1;  // slam_islands is at most 1000
-    k = 10 * k + (name[i] - '0');
-  }
-  return k < 1000 ? k : -1;
-}
-}  // namespace
-
 widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long current) {
   widgets::SeriesModel m;
   m.x_label = "t [s]";
@@ -471,7 +431,7 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
   for (const auto& f : track) {
     const double t = f.time_s - t0;
     if (static_cast<long>(f.frame) == current) cur = &f;
-    for (const auto& [name, v] : f.metrics) {
+    for (const auto& [name, index, v] : f.series) {
       if (name == "best_island") {
         // Drawn as steps: the island holds until the frame it changes.
         if (!best.v.empty() && best.v.back() != v) {
@@ -483,8 +443,8 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
       } else if (name == "island_margin") {
         margin.t.push_back(t);
         margin.v.push_back(v);
-      } else if (const long ki = islandOfMetric(name); ki >= 0) {
-        const auto k = static_cast<std::size_t>(ki);
+      } else if (name == "island_bf" && index >= 0) {
+        const auto k = static_cast<std::size_t>(index);
         while (bf.size() <= k) {
           const std::size_t i = bf.size();
           const auto* c = kColours[i % 8];
@@ -512,10 +472,10 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
     m.cursor_t = cur->time_s - t0;
     long bestIsland = -1, leader = -1;
     double lead = -1.0;
-    for (const auto& [name, v] : cur->metrics) {
+    for (const auto& [name, index, v] : cur->series) {
       if (name == "best_island") bestIsland = static_cast<long>(v);
       if (name == "island_margin") lead = v;
-      if (const long ki = islandOfMetric(name); ki >= 0 && v == 0.0 && leader < 0) leader = ki;
+      if (name == "island_bf" && index >= 0 && v == 0.0 && leader < 0) leader = index;
     }
     if (bestIsland >= 0) title << ": best particle in " << bestIsland;
     if (leader >= 0) title << ", leader " << leader;

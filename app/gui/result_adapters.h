@@ -49,12 +49,8 @@ bool addMatchOverlay(const MclFrameResult& r, widgets::ImageViewModel* m, const 
 
 // A camera-log frame's matcher data, from MCL or from SLAM (whose rows are the landmarks in view
 // and then the candidates in view; row_ids holds either id).
-struct CameraMatch {
-  const std::vector<cv::KeyPoint>* keypoints = nullptr;
-  const MatchInput* input = nullptr;
-  const MatchResult* match = nullptr;
-  const std::vector<int>* row_ids = nullptr;
-};
+// The result's association facet (session.h).
+using CameraMatch = AssociationFacet;
 // The result's camera data; nullopt for results without (bearing logs, other estimators).
 std::optional<CameraMatch> cameraMatchOf(const FrameResult& r);
 bool addMatchOverlay(const CameraMatch& c, widgets::ImageViewModel* m, const Comparison& cmp = {});
@@ -67,9 +63,10 @@ widgets::AssignmentViewModel assignmentModel(const FrameResult& r);
 // per-frame metrics "odo_turn_scale", "odo_drift_rad_per_m", "odo_objective"; no series when
 // the run has no odometry correction. `current`: the frame of the cursor (-1: none).
 widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, long current);
-// The islands of a SLAM run (slam_islands > 1) over time, from the frames' metrics
+// The islands of a SLAM run (slam_islands > 1) over time, from the frames' typed series
 // (SlamFrameResult::island_log_evidence documents them): panel 0, each island's log evidence
-// minus the leader's ("island_bf_<k>", nats, drawn no lower than kIslandFloorNats); panel 1,
+// minus the leader's (series "island_bf", index k, nats, drawn no lower than
+// kIslandFloorNats); panel 1,
 // the best particle's island ("best_island", drawn as steps: a change at frame k adds the point
 // (t_k, previous island) before (t_k, new island)); panel 2, the leader's margin over the
 // runner-up ("island_margin", nats). The title names the current frame's best island, the

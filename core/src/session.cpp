@@ -76,7 +76,8 @@ void Session::stepOnce() {
     summaries_.resize(k + 1);
     computed_.resize(k + 1, false);
   }
-  summaries_[k] = FrameSummary{k, r->time_s, r->has_estimate, r->estimate, r->metrics};
+  summaries_[k] = FrameSummary{k, r->time_s, r->has_estimate, r->estimate, r->metrics, r->series(),
+                              r->timings_ms};
   computed_[k] = true;
   current_ = static_cast<long>(k);
   currentResult_ = r;

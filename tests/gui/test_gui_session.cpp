@@ -232,3 +232,33 @@ TEST(GuiHeadlessSession, ScreenshotOfAFrameAndBadDatasetExit) {
   r = test::runCommand(gui + " --offscreen --dataset " + dir + " --view bogus --screenshot " + out + "/x.png");
   EXPECT_EQ(r.exitCode, 2);
 }
+
+// Only the shown views are adapted to a new result (the map tab and the image pane here), once
+// per event-loop pass however many results arrive; a hidden view catches up when shown.
+TEST(GuiSession, OnlyTheShownViewsFollowTheResults) {
+  const std::string dir = writeSmallLog(test::tempDir("log"));
+  auto w = shownWindow();
+  w->openPath(QString::fromStdString(dir));
+  w->waitIdle();
+  ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
+  const int map0 = w->viewUpdates("map"), image0 = w->viewUpdates("image");
+  EXPECT_GE(map0, 1);
+  for (long k = 1; k <= 10; ++k) {
+    w->seek(k);
+    w->waitIdle();
+  }
+  EXPECT_EQ(w->viewUpdates("map"), map0 + 10);
+  EXPECT_EQ(w->viewUpdates("image"), image0 + 10);
+  EXPECT_EQ(w->viewUpdates("particles"), 0);
+  EXPECT_EQ(w->viewUpdates("assignment"), 0);
+  // Five results delivered before the event loop runs: one adaptation, of the last.
+  const auto track = std::make_shared<std::vector<FrameSummary>>();
+  for (int i = 0; i < 5; ++i) w->onResult(w->result(), track);
+  QApplication::processEvents();
+  EXPECT_EQ(w->viewUpdates("map"), map0 + 11);
+  // Showing a hidden view adapts it once.
+  w->grabView("particles");
+  EXPECT_EQ(w->viewUpdates("particles"), 1);
+  w->grabView("particles");
+  EXPECT_EQ(w->viewUpdates("particles"), 1);
+}

@@ -3,6 +3,7 @@
 // the main window's wiring between them; the odometry-correction and the islands metrics -> the
 // series view.
 #include <cmath>
+#include <limits>
 
 #include <QApplication>
 #include <QTest>
@@ -12,6 +13,7 @@
 #include "main_window.h"
 #include "monoscope/estimators.h"
 #include "monoscope/matching.h"
+#include "monoscope/slam.h"
 #include "monoscope_widgets/assignment_view.h"
 #include "monoscope_widgets/chart_views.h"
 #include "monoscope_widgets/image_view.h"
@@ -282,16 +284,17 @@ std::vector<FrameSummary> islandTrack(int frames) {
       if (x < lead) second = std::max(second, x);
     const int leader = static_cast<int>(std::max_element(e, e + 4) - e);
     const int best = k >= 30 && k < 35 ? 1 : leader;
-    s.metrics = {{"neff_ratio", 0.5}, {"log_evidence", lead}, {"best_island", double(best)}};
-    if (k > 0) s.metrics.push_back({"island_margin", lead - second});
-    for (int i = 0; i < 4; ++i) s.metrics.push_back({"island_bf_" + std::to_string(i), e[i] - lead});
+    s.metrics = {{"neff_ratio", 0.5}, {"log_evidence", lead}};
+    s.series = {{"best_island", -1, double(best)}};
+    if (k > 0) s.series.push_back({"island_margin", -1, lead - second});
+    for (int i = 0; i < 4; ++i) s.series.push_back({"island_bf", i, e[i] - lead});
     track.push_back(s);
   }
   return track;
 }
 }  // namespace
 
-TEST(ResultAdapters, IslandSeriesFromTheMetricsAndItsBaseline) {
+TEST(ResultAdapters, IslandSeriesFromTheTypedSeriesAndItsBaseline) {
   const auto track = islandTrack(60);
   const auto m = gui::islandModel(track, 32);
   // Four log Bayes factor series (panel 0), the best island (1), the margin (2).
@@ -325,20 +328,41 @@ TEST(ResultAdapters, IslandSeriesFromTheMetricsAndItsBaseline) {
   EXPECT_DOUBLE_EQ(m.cursor_t, 8.0);
   // Frame 32: island 2 (0.1 * 12 - 0.19 = 1.01) leads island 0 (-0.32) by 1.33 nats.
   EXPECT_EQ(m.title, "islands: best particle in 1, leader 2 by 1.3 nats");
-  // Malformed island metric names are ignored, not fatal.
+  // Metric names are never parsed (old-style names are ignored); an island_bf value without
+  // an island index is ignored too.
   std::vector<FrameSummary> odd = track;
   for (auto& s : odd) {
-    s.metrics.push_back({"island_bf_x", -1.0});
-    s.metrics.push_back({"island_bf_", 0.0});
-    s.metrics.push_back({"island_bf_99999999999999999999", 0.0});
+    s.metrics.push_back({"island_bf_7", -1.0});
+    s.series.push_back({"island_bf", -1, 0.0});
   }
   EXPECT_EQ(gui::islandModel(odd, 32).series.size(), 6u);
   EXPECT_EQ(gui::islandModel(odd, 32).title, m.title);
   // A run without islands: no series, and the view says so.
   std::vector<FrameSummary> plain = track;
-  for (auto& s : plain) s.metrics.resize(2);
+  for (auto& s : plain) s.series.clear();
   const auto none = gui::islandModel(plain, 30);
   EXPECT_TRUE(none.series.empty());
   EXPECT_EQ(none.title, "no islands in this run (slam_islands = 1, or not a SLAM run)");
   expectSeriesView(m, "island_view", none, "");
+}
+
+// A SLAM frame's typed island series say what its island metrics say (slam.h documents them).
+TEST(ResultAdapters, SlamIslandSeriesMatchTheIslandMetrics) {
+  SlamFrameResult r;
+  r.island_log_evidence = {-3.0, -1.0, -std::numeric_limits<double>::infinity(), -1.5};
+  r.best_island = 3;
+  const auto s = r.series();
+  ASSERT_EQ(s.size(), 5u);
+  EXPECT_EQ(s[0].series, "best_island");
+  EXPECT_DOUBLE_EQ(s[0].value, 3.0);
+  EXPECT_EQ(s[1].series, "island_margin");
+  EXPECT_DOUBLE_EQ(s[1].value, 0.5);
+  EXPECT_EQ(s[2].series, "island_bf");
+  EXPECT_EQ(s[2].index, 0);
+  EXPECT_DOUBLE_EQ(s[2].value, -2.0);
+  EXPECT_EQ(s[3].index, 1);
+  EXPECT_DOUBLE_EQ(s[3].value, 0.0);
+  EXPECT_EQ(s[4].index, 3);  // island 2 has no mass: no value
+  r.island_log_evidence.resize(1);
+  EXPECT_TRUE(r.series().empty());  // no islands
 }

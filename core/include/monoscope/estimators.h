@@ -42,6 +42,12 @@ struct SessionParams {
 // MCL's per-frame result as a session result (particles are kept for the views).
 struct MclSessionResult : FrameResult {
   MclFrameResult mcl;
+  ParticleCloudFacet particleCloud() const override {
+    return {&mcl.particles_after, &mcl.weights_after};
+  }
+  std::optional<AssociationFacet> association() const override {
+    return AssociationFacet{&mcl.keypoints, &mcl.match_input, &mcl.match, &mcl.match_landmark_ids};
+  }
 };
 
 // The estimator `name` over `dataset`; throws Error for an unknown name, or when the estimator

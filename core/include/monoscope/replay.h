@@ -27,6 +27,7 @@ struct LandmarkPrediction {
 struct ReplayFrameResult : FrameResult {
   std::shared_ptr<const Dataset> dataset;  // keeps the frame's data alive
   std::vector<LandmarkPrediction> predictions;  // every map landmark, visible or not
+  bool estimateIsOdometry() const override { return true; }
 };
 
 class ReplayFilter final : public SteppableFilter {

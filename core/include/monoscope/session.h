@@ -17,18 +17,72 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <list>
 #include <map>
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <optional>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "monoscope/geometry.h"
 #include "monoscope/params.h"
 
+namespace cv {
+class KeyPoint;
+}
+
 namespace monoscope {
+
+struct MatchInput;
+struct MatchResult;
+
+// Facets: the parts of a frame result that views draw, whatever the estimator. A result
+// exposes them through FrameResult's virtual accessors below; each estimator's result type
+// overrides the ones it has (the defaults mean "none"). Views ask for facets, never for result
+// types, so a new estimator needs no GUI edit. Pointers point into the result and live as long
+// as it does.
+struct ParticleCloudFacet {  // the particles after this frame
+  const std::vector<Pose2>* poses = nullptr;
+  const std::vector<double>* weights = nullptr;  // normalised; null = uniform
+};
+struct AssociationFacet {  // camera logs: the frame's features against the predictions
+  const std::vector<cv::KeyPoint>* keypoints = nullptr;  // columns of the match
+  const MatchInput* input = nullptr;                     // rows: the predictions
+  const MatchResult* match = nullptr;
+  const std::vector<int>* row_ids = nullptr;  // landmark (or candidate) id per row
+};
+struct MapPointEstimate {  // one landmark of an estimated map (world, m)
+  int id = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // m^2
+};
+struct CandidateFacet {  // a landmark candidate: depth hypotheses along its ray
+  int id = -1;
+  int frames = 0;  // observations since creation
+  int alive = 0;   // hypotheses not pruned
+  const std::vector<double>* depth_m = nullptr;
+  const std::vector<double>* weight = nullptr;
+  const std::vector<std::uint8_t>* pruned = nullptr;  // 1 = pruned
+  double mean_depth_m = 0.0, sigma_depth_m = 0.0;
+  Eigen::Vector3d mean_point = Eigen::Vector3d::Zero();  // the world point at the mean depth
+};
+struct TrajectoryFacet {  // a whole-run estimate besides the filter's ("refined", "smoothed")
+  std::string name;
+  std::vector<Pose2> path;
+  std::vector<Eigen::Vector3d> map;  // its landmarks, if any
+};
+// One value of a typed per-frame series: `series` names the quantity, `index` tells members
+// of a family apart (island k's evidence) so that no one encodes them in a name to parse back.
+struct SeriesValue {
+  std::string series;  // e.g. "island_bf" (nats), "best_island", "island_margin" (nats)
+  int index = -1;      // member of the family, -1 = none
+  double value = 0.0;
+};
 
 // The common part of every estimator's per-frame result. Estimators derive their own.
 struct FrameResult {
@@ -42,6 +96,25 @@ struct FrameResult {
   // Scalars worth plotting over time ("neff_ratio", "landmarks", ...): the session keeps them
   // for every frame (see Session::summaries).
   std::vector<std::pair<std::string, double>> metrics;
+
+  // Facets (see above); defaults: the estimator has none.
+  virtual ParticleCloudFacet particleCloud() const { return {}; }
+  virtual std::optional<AssociationFacet> association() const { return std::nullopt; }
+  // The map the estimator builds (nullopt: it uses the log's given map, if any).
+  virtual std::optional<std::vector<MapPointEstimate>> estimatedMap() const { return std::nullopt; }
+  // Ids of estimated-map landmarks matched at this frame.
+  virtual std::vector<int> matchedLandmarks() const { return {}; }
+  // Landmark candidates after this frame (nullopt: the estimator has no candidates at all),
+  // and the ids of those that became landmarks at this frame.
+  virtual std::optional<std::vector<CandidateFacet>> landmarkCandidates() const {
+    return std::nullopt;
+  }
+  virtual std::vector<int> convertedCandidates() const { return {}; }
+  virtual std::vector<TrajectoryFacet> wholeRunEstimates() const { return {}; }
+  // True when the estimate is the odometry itself (dead reckoning): drawn once, as odometry.
+  virtual bool estimateIsOdometry() const { return false; }
+  // Typed per-frame series; the session keeps them with the frame's summary.
+  virtual std::vector<SeriesValue> series() const { return {}; }
 };
 
 // What the session keeps of every computed frame, after the result itself is evicted.
@@ -51,6 +124,8 @@ struct FrameSummary {
   bool has_estimate = false;
   Pose2 estimate;
   std::vector<std::pair<std::string, double>> metrics;
+  std::vector<SeriesValue> series;                       // FrameResult::series()
+  std::vector<std::pair<std::string, double>> timings_ms;  // FrameResult::timings_ms
 };
 
 // An opaque, immutable copy of an estimator's whole state (particles, maps, RNG state, ...).

@@ -532,6 +532,16 @@ struct SlamFrameResult : FrameResult {
   // The odometry correction's estimate after this frame (enabled = odometry_correction on);
   // also in metrics as odo_turn_scale, odo_drift_rad_per_m, odo_objective when on.
   OdometryCorrectionResult odometry_correction;
+  // Facets for the views (session.h; slam_result_facets.cpp). series(): the islands' typed
+  // series (best_island, island_margin, island_bf per island) as island_log_evidence says.
+  ParticleCloudFacet particleCloud() const override;
+  std::optional<AssociationFacet> association() const override;
+  std::optional<std::vector<MapPointEstimate>> estimatedMap() const override;
+  std::vector<int> matchedLandmarks() const override;
+  std::optional<std::vector<CandidateFacet>> landmarkCandidates() const override;
+  std::vector<int> convertedCandidates() const override { return converged_ids; }
+  std::vector<TrajectoryFacet> wholeRunEstimates() const override;
+  std::vector<SeriesValue> series() const override;
 };
 
 // The filter proper, independent of any log.
