@@ -3,6 +3,7 @@
 file(GLOB MONOSCOPE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(monoscope-cli ${MONOSCOPE_CLI_SOURCES})
 target_link_libraries(monoscope-cli PRIVATE monoscope::core)
+target_compile_definitions(monoscope-cli PRIVATE MONOSCOPE_VERSION="${PROJECT_VERSION}")
 monoscope_warnings(monoscope-cli)
 monoscope_assert_no_qt(monoscope-cli)
 install(TARGETS monoscope-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -18,6 +18,10 @@ int main(int argc, char** argv) {
     printCommands(std::cerr);
     return 2;
   }
+  if (args[0] == "--version" || args[0] == "-v") {
+    std::cout << "monoscope-cli " << MONOSCOPE_VERSION << "\n";
+    return 0;
+  }
   if (args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     printCommands(std::cout);
     return 0;

@@ -10,6 +10,7 @@ monoscope_warnings(monoscope_gui_app)
 
 add_executable(monoscope main.cpp)
 target_link_libraries(monoscope PRIVATE monoscope_gui_app)
+target_compile_definitions(monoscope PRIVATE MONOSCOPE_VERSION="${PROJECT_VERSION}")
 vtk_module_autoinit(TARGETS monoscope MODULES ${VTK_LIBRARIES})
 monoscope_warnings(monoscope)
 install(TARGETS monoscope RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

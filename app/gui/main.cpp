@@ -1,5 +1,6 @@
-// monoscope: the GUI. `monoscope --help` lists the options; `--offscreen --screenshot FILE`
-// renders the window headless (under Xvfb) and exits.
+// monoscope: the GUI. `monoscope --help` lists the options (`--help-all` Qt's too);
+// `monoscope PATH` opens a log; `--offscreen --screenshot FILE` renders the window (or one
+// view, --view) headless (under Xvfb) and exits.
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -7,8 +8,10 @@
 #include <vector>
 
 #include <QApplication>
+#include <QCommandLineParser>
 #include <QDir>
 #include <QElapsedTimer>
+#include <QSettings>
 #include <QStandardPaths>
 #include <QWindow>
 
@@ -20,33 +23,11 @@
 
 namespace {
 
-const char* kUsage =
-    "usage: monoscope [--dataset PATH | --demo] [--params FILE] [--set NAME=VALUE ...]\n"
-    "       monoscope --offscreen --screenshot OUT.png [--dataset PATH | --demo] [--frame N]\n"
-    "                 [--view window|image|assignment|particles|landmark-histogram|map|\n"
-    "                         correction|islands|preview]\n"
-    "                 [--size WxH] [--params FILE] [--set NAME=VALUE ...]\n"
-    "\n"
-    "options:\n"
-    "  --dataset PATH       open a log: a native log folder, an MRCLAM folder (PATH#robotN\n"
-    "                       picks the robot), a TUM RGB-D folder or a CARMEN log file\n"
-    "  --demo               open the simulator's demo log (generated once into the cache)\n"
-    "  --frame N            with --screenshot: run to frame N first (default 0)\n"
-    "  --view NAME          with --screenshot: grab one view instead of the window\n"
-    "  --params FILE        load a JSON parameter file (docs/parameters.md)\n"
-    "  --set NAME=VALUE     override one parameter (repeatable; after --params)\n"
-    "  --offscreen          render without showing a window (Qt's offscreen platform; the\n"
-    "                       VTK views still need an X server: run under xvfb-run)\n"
-    "  --screenshot FILE    write a PNG of the window and exit (0 on success)\n"
-    "  --size WxH           window size for --screenshot (default 1200x800)\n"
-    "  --help               show this help\n"
-    "\n"
-    "exit status: 0 ok, 1 error, 2 usage error, 3 no OpenGL context\n";
-
 struct Options {
   bool offscreen = false;
   std::string screenshot;
   int width = 1200, height = 800;
+  bool sizeGiven = false;
   std::string paramsFile;
   std::vector<std::string> sets;
   std::string dataset;
@@ -55,68 +36,101 @@ struct Options {
   std::string view = "window";
 };
 
-[[noreturn]] void usageError(const std::string& msg) {
-  std::cerr << "monoscope: " << msg << "\n" << kUsage;
+[[noreturn]] void usageError(const QCommandLineParser& parser, const std::string& msg) {
+  std::cerr << "monoscope: " << msg << "\n" << parser.helpText().toStdString();
   std::exit(2);
 }
 
+// The command line, parsed with QCommandLineParser before any window exists (so --help,
+// --version and usage errors need no display). Qt's own options (-platform, -style, ...) are
+// accepted and left to QApplication; --help-all lists them.
 Options parse(int argc, char** argv) {
-  Options o;
-  auto need = [&](int& i) -> std::string {
-    if (i + 1 >= argc) usageError(std::string(argv[i]) + " needs a value");
-    return argv[++i];
-  };
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    } else if (a == "--offscreen") {
-      o.offscreen = true;
-    } else if (a == "--screenshot") {
-      o.screenshot = need(i);
-    } else if (a == "--size") {
-      const std::string s = need(i);
-      int w = 0, h = 0;
-      char x = 0, extra = 0;
-      if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 64 ||
-          h < 64 || w > 8192 || h > 8192)
-        usageError("--size must be WxH with 64 <= W, H <= 8192, got '" + s + "'");
-      o.width = w;
-      o.height = h;
-    } else if (a == "--dataset") {
-      o.dataset = need(i);
-    } else if (a == "--demo") {
-      o.demo = true;
-    } else if (a == "--frame") {
-      const std::string f = need(i);
-      char* end = nullptr;
-      o.frame = std::strtol(f.c_str(), &end, 10);
-      if (f.empty() || *end != '\0' || o.frame < 0) usageError("--frame must be a frame index >= 0, got '" + f + "'");
-    } else if (a == "--view") {
-      o.view = need(i);
-      const auto names = monoscope::gui::MainWindow::viewNames();
-      if (!names.contains(QString::fromStdString(o.view)))
-        usageError("--view must be one of " + names.join("|").toStdString() + ", got '" + o.view + "'");
-    } else if (a == "--params") {
-      o.paramsFile = need(i);
-    } else if (a == "--set") {
-      o.sets.push_back(need(i));
-    } else if (a.rfind("--set=", 0) == 0) {
-      o.sets.push_back(a.substr(6));
-    } else {
-      usageError("unknown argument '" + a + "'");
-    }
+  QCoreApplication pre(argc, argv);
+  QCommandLineParser parser;
+  parser.setApplicationDescription(
+      "Monoscope: localization and SLAM with a single perspective camera.\n"
+      "Opens PATH (or --dataset PATH): a native log folder, an MRCLAM folder (PATH#robotN picks\n"
+      "the robot), a TUM RGB-D folder or a CARMEN log file.\n"
+      "Headless: monoscope --offscreen --screenshot OUT.png [--view NAME] [--size WxH] ...\n"
+      "Exit status: 0 ok, 1 error, 2 usage error, 3 no OpenGL context.");
+  parser.setSingleDashWordOptionMode(QCommandLineParser::ParseAsLongOptions);
+  parser.addHelpOption();
+  parser.addVersionOption();
+  const QString views = monoscope::gui::MainWindow::viewNames().join("|");
+  const QCommandLineOption dataset("dataset", "Open a log (as PATH).", "PATH");
+  const QCommandLineOption demo("demo", "Open the simulator's demo log (generated once into the cache).");
+  const QCommandLineOption frame("frame", "With --screenshot: run to frame N first (default 0).", "N");
+  const QCommandLineOption view("view", "With --screenshot: grab one view (" + views + ") instead of the window.", "NAME");
+  const QCommandLineOption params("params", "Load a JSON parameter file (docs/parameters.md).", "FILE");
+  const QCommandLineOption set("set", "Override one parameter (repeatable; after --params).", "NAME=VALUE");
+  const QCommandLineOption offscreen("offscreen", "Render without showing a window (the VTK views still need an X server: run under xvfb-run).");
+  const QCommandLineOption screenshot("screenshot", "Write a PNG of the window (or --view) and exit (0 on success).", "FILE");
+  const QCommandLineOption size("size", "Size of the window, or of the view with --view, for --screenshot (default 1200x800).", "WxH");
+  for (const auto& o : {dataset, demo, frame, view, params, set, offscreen, screenshot, size}) parser.addOption(o);
+  // Qt's standard options: accepted here, consumed by QApplication (listed by --help-all).
+  for (const char* q : {"platform", "platformpluginpath", "platformtheme", "plugin", "style",
+                        "stylesheet", "display", "geometry", "qwindowgeometry", "qwindowtitle",
+                        "qwindowicon", "session", "title", "name"}) {
+    QCommandLineOption o(q, "Qt option", "value");
+    o.setFlags(QCommandLineOption::HiddenFromHelp);
+    parser.addOption(o);
   }
-  if (!o.dataset.empty() && o.demo) usageError("give --dataset PATH or --demo, not both");
+  for (const char* q : {"reverse", "widgetcount", "nograb", "dograb", "sync"}) {
+    QCommandLineOption o(q, "Qt option");
+    o.setFlags(QCommandLineOption::HiddenFromHelp);
+    parser.addOption(o);
+  }
+  parser.addPositionalArgument("PATH", "The log to open (the desktop file's %f).", "[PATH]");
+  if (!parser.parse(pre.arguments())) usageError(parser, parser.errorText().toStdString());
+  parser.process(pre.arguments());  // --help, --help-all, --version: print and exit 0
+
+  Options o;
+  o.offscreen = parser.isSet(offscreen);
+  o.screenshot = parser.value(screenshot).toStdString();
+  if (parser.isSet(size)) {
+    const std::string s = parser.value(size).toStdString();
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 64 ||
+        h < 64 || w > 8192 || h > 8192)
+      usageError(parser, "--size must be WxH with 64 <= W, H <= 8192, got '" + s + "'");
+    o.width = w;
+    o.height = h;
+    o.sizeGiven = true;
+  }
+  o.dataset = parser.value(dataset).toStdString();
+  const QStringList pos = parser.positionalArguments();
+  if (pos.size() > 1) usageError(parser, "give at most one PATH, got " + std::to_string(pos.size()));
+  if (!pos.isEmpty()) {
+    if (!o.dataset.empty()) usageError(parser, "give PATH or --dataset PATH, not both");
+    o.dataset = pos.front().toStdString();
+  }
+  o.demo = parser.isSet(demo);
+  if (parser.isSet(frame)) {
+    const std::string f = parser.value(frame).toStdString();
+    char* end = nullptr;
+    o.frame = std::strtol(f.c_str(), &end, 10);
+    if (f.empty() || *end != '\0' || o.frame < 0)
+      usageError(parser, "--frame must be a frame index >= 0, got '" + f + "'");
+  }
+  if (parser.isSet(view)) {
+    o.view = parser.value(view).toStdString();
+    if (!monoscope::gui::MainWindow::viewNames().contains(QString::fromStdString(o.view)))
+      usageError(parser, "--view must be one of " + views.toStdString() + ", got '" + o.view + "'");
+  }
+  o.paramsFile = parser.value(params).toStdString();
+  for (const auto& v : parser.values(set)) o.sets.push_back(v.toStdString());
+  if (!o.dataset.empty() && o.demo) usageError(parser, "give a PATH or --demo, not both");
   if (o.offscreen && o.screenshot.empty())
-    usageError("--offscreen needs --screenshot FILE (there is no window to interact with)");
+    usageError(parser, "--offscreen needs --screenshot FILE (there is no window to interact with)");
   return o;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  QCoreApplication::setApplicationName("monoscope");
+  QCoreApplication::setApplicationVersion(MONOSCOPE_VERSION);
   const Options opt = parse(argc, argv);
 
   // Parameters first: a bad file or --set is a usage error before any window exists.
@@ -129,7 +143,10 @@ int main(int argc, char** argv) {
   }
   for (const auto& s : opt.sets) {
     std::string why;
-    if (!params.applyOverride(s, &why)) usageError("--set " + s + ": " + why);
+    if (!params.applyOverride(s, &why)) {
+      std::cerr << "monoscope: --set " << s << ": " << why << "\n";
+      return 2;
+    }
   }
 
   const bool headless = opt.offscreen || !opt.screenshot.empty();
@@ -173,7 +190,7 @@ int main(int argc, char** argv) {
   if (!opt.dataset.empty()) window.openPath(QString::fromStdString(opt.dataset));
   if (opt.demo) window.openDemo();
   if (!headless) {
-    window.resize(1400, 900);
+    if (!QSettings().contains("window/geometry")) window.resize(1400, 900);  // else as left
     window.show();
     return app.exec();
   }
@@ -211,7 +228,10 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  const QImage img = window.grabView(QString::fromStdString(opt.view));
+  // --size is the window's size, or with --view the view's own.
+  const bool oneView = opt.view != "window";
+  const QImage img = window.grabView(QString::fromStdString(opt.view),
+                                     oneView && opt.sizeGiven ? QSize(opt.width, opt.height) : QSize());
   if (img.isNull() || !img.save(QString::fromStdString(opt.screenshot), "PNG")) {
     std::cerr << "monoscope: cannot write screenshot '" << opt.screenshot << "'\n";
     return 1;

@@ -9,13 +9,18 @@
 #include <QDragEnterEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QGridLayout>
 #include <QHBoxLayout>
+#include <QIcon>
+#include <QPixmap>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
+#include <QCloseEvent>
 #include <QSettings>
+#include <QShortcut>
 #include <QSignalBlocker>
 #include <QSplitter>
 #include <QStatusBar>
@@ -24,6 +29,8 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 
 #include "monoscope/error.h"
@@ -72,6 +79,49 @@ MainWindow::MainWindow(const ParamSet& initial, QString autosavePath, bool keepR
     cancel_->setEnabled(busy);
     if (!busy) progress_->setVisible(false);
   });
+  buildShortcuts();
+  syncEstimatorBox();
+  if (keepRecent_) restoreLayout();
+}
+
+// Timeline keys work wherever the focus is (text editors keep their own arrows and space).
+void MainWindow::buildShortcuts() {
+  const std::pair<int, std::function<void()>> keys[] = {
+      {Qt::Key_Left, [this] { timeline_->step(-1); }},
+      {Qt::Key_Right, [this] { timeline_->step(1); }},
+      {Qt::Key_PageUp, [this] { timeline_->step(-10); }},
+      {Qt::Key_PageDown, [this] { timeline_->step(10); }},
+      {Qt::Key_Home, [this] { timeline_->goTo(0); }},
+      {Qt::Key_End, [this] { timeline_->goTo(static_cast<long>(timeline_->frameCount()) - 1); }},
+      {Qt::Key_Space, [this] { timeline_->setPlaying(!timeline_->playing()); }}};
+  for (const auto& [key, fn] : keys) {
+    auto* sc = new QShortcut(QKeySequence(key), this);
+    sc->setContext(Qt::ApplicationShortcut);
+    connect(sc, &QShortcut::activated, this, fn);
+  }
+}
+
+void MainWindow::syncEstimatorBox() {
+  const QSignalBlocker block(estimatorBox_);
+  estimatorBox_->setCurrentText(QString::fromStdString(params().choice("session_estimator")));
+}
+
+void MainWindow::restoreLayout() {
+  QSettings s;
+  restoreGeometry(s.value("window/geometry").toByteArray());
+  restoreState(s.value("window/state").toByteArray());
+  const int tab = s.value("window/view", -1).toInt();
+  if (tab >= 0 && tab < views_->count()) views_->setCurrentIndex(tab);
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  if (keepRecent_) {
+    QSettings s;
+    s.setValue("window/geometry", saveGeometry());
+    s.setValue("window/state", saveState());
+    s.setValue("window/view", views_->currentIndex());
+  }
+  QMainWindow::closeEvent(e);
 }
 
 MainWindow::~MainWindow() = default;
@@ -80,7 +130,7 @@ const std::vector<MainWindow::ViewSpec>& MainWindow::viewSpecs() {
   // One row per view, in tab order (the image pane first). `make` creates the view under the
   // parent and returns its row: the page, the widget grabbed and the adapter.
   static const std::vector<ViewSpec> specs = {
-      {"image", "", [](MainWindow& w, QWidget* parent) {
+      {"image", "", Place::Pane, [](MainWindow& w, QWidget* parent) {
          // The image with its overlays, and the bearing strip for bearing-only logs.
          auto* left = new QWidget(parent);
          auto* lcol = new QVBoxLayout(left);
@@ -90,27 +140,111 @@ const std::vector<MainWindow::ViewSpec>& MainWindow::viewSpecs() {
          w.bearingStrip_ = new widgets::BearingStrip(left);
          w.bearingStrip_->setObjectName("bearingStrip");
          lcol->addWidget(w.imageView_, 1);
+         // One toggle per matching outcome, with its count at this frame.
+         auto* outcomeBox = new QWidget(left);
+         outcomeBox->setMinimumWidth(100);  // never widens the window
+         auto* outcomes = new QHBoxLayout(outcomeBox);
+         outcomes->setContentsMargins(2, 0, 2, 0);
+         struct Outcome {
+           widgets::FeatureOutcome o;
+           const char* name;
+           QColor colour;
+         };
+         const Outcome kinds[] = {{widgets::FeatureOutcome::Matched, "matched", QColor(40, 200, 70)},
+                                  {widgets::FeatureOutcome::NewCandidate, "new candidate", QColor(250, 150, 20)},
+                                  {widgets::FeatureOutcome::Unmatched, "unmatched", QColor(170, 170, 170)},
+                                  {widgets::FeatureOutcome::GatedOut, "gated out", QColor(230, 40, 40)}};
+         std::vector<std::pair<QToolButton*, Outcome>> buttons;
+         for (const auto& k : kinds) {
+           auto* b = new QToolButton(outcomeBox);
+           b->setObjectName(QString("outcome ") + k.name);
+           b->setText(k.name);
+           b->setCheckable(true);
+           b->setChecked(true);
+           b->setAutoRaise(true);
+           QPixmap swatch(10, 10);
+           swatch.fill(k.colour);
+           b->setIcon(QIcon(swatch));
+           b->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+           b->setToolTip(QString("Show or hide the features whose outcome is: ") + k.name);
+           const widgets::FeatureOutcome o = k.o;
+           connect(b, &QToolButton::toggled, w.imageView_, [&w, o](bool on) { w.imageView_->setOutcomeVisible(o, on); });
+           outcomes->addWidget(b);
+           buttons.emplace_back(b, k);
+         }
+         outcomes->addStretch(1);
+         lcol->addWidget(outcomeBox);
          lcol->addWidget(w.bearingStrip_);
-         return ViewRow{{}, {}, left, w.imageView_, [&w] {
+         return ViewRow{{}, {}, Place::Tab, left, w.imageView_, [&w, buttons] {
                           w.imageView_->setModel(imageModel(*w.dataset_, *w.result_, w.comparison()));
                           w.bearingStrip_->setModel(bearingModel(*w.dataset_, *w.result_));
+                          for (const auto& [b, k] : buttons)
+                            b->setText(QString("%1 %2").arg(k.name).arg(w.imageView_->outcomeCount(k.o)));
                         }};
        }},
-      {"preview", "Motion preview", [](MainWindow& w, QWidget* parent) {
+      {"preview", "Motion preview", Place::Tab, [](MainWindow& w, QWidget* parent) {
          w.preview_ = new widgets::MotionPreviewView(parent);
          w.preview_->setObjectName("motionPreview");
-         return ViewRow{{}, {}, w.preview_, w.preview_, {}};  // follows the parameters only
+         return ViewRow{{}, {}, Place::Tab, w.preview_, w.preview_, {}};  // follows the parameters only
        }},
-      {"map", "Map", [](MainWindow& w, QWidget* parent) {
-         auto* v = new widgets::MapView(parent);
-         return ViewRow{{}, {}, v, v, [&w, v] { v->setModel(mapModel(*w.dataset_, *w.result_, *w.track_)); }};
+      {"map", "Map", Place::Tab, [](MainWindow& w, QWidget* parent) {
+         // The legend above the map: one toggle per layer, with Fit and Follow robot.
+         auto* page = new QWidget(parent);
+         auto* col = new QVBoxLayout(page);
+         col->setContentsMargins(0, 0, 0, 0);
+         col->setSpacing(0);
+         // Its own minimum width stays small: the legend never widens the window.
+         auto* legendBox = new QWidget(page);
+         legendBox->setMinimumWidth(100);
+         auto* legend = new QGridLayout(legendBox);
+         legend->setContentsMargins(2, 2, 2, 2);
+         legend->setSpacing(0);
+         auto* v = new widgets::MapView(page);
+         int i = 0;
+         auto place = [&](QToolButton* b) {
+           b->setAutoRaise(true);
+           legend->addWidget(b, i / 7, i % 7);
+           ++i;
+         };
+         for (const auto& layer : widgets::MapView::layerNames()) {
+           auto* b = new QToolButton(legendBox);
+           b->setObjectName(QString::fromStdString("layer " + layer));
+           b->setText(QString::fromStdString(layer == "ground truth" ? "truth" : layer));
+           b->setToolTip(QString::fromStdString("Show or hide the " + layer));
+           b->setCheckable(true);
+           b->setChecked(true);
+           unsigned char c[3];
+           widgets::MapView::layerColour(layer, c);
+           QPixmap swatch(10, 10);
+           swatch.fill(QColor(c[0], c[1], c[2]));
+           b->setIcon(QIcon(swatch));
+           b->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+           connect(b, &QToolButton::toggled, v, [v, layer](bool on) { v->setLayerVisible(layer, on); });
+           place(b);
+         }
+         auto* fit = new QToolButton(legendBox);
+         fit->setObjectName("mapFit");
+         fit->setText("Fit");
+         fit->setToolTip("Frame the whole log (the view keeps your zoom and pan otherwise)");
+         connect(fit, &QToolButton::clicked, v, &widgets::MapView::fit);
+         place(fit);
+         auto* follow = new QToolButton(legendBox);
+         follow->setObjectName("mapFollow");
+         follow->setText("Follow robot");
+         follow->setToolTip("Keep the estimate at the centre");
+         follow->setCheckable(true);
+         connect(follow, &QToolButton::toggled, v, &widgets::MapView::setFollow);
+         place(follow);
+         col->addWidget(legendBox);
+         col->addWidget(v, 1);
+         return ViewRow{{}, {}, Place::Tab, page, v, [&w, v] { v->setModel(mapModel(*w.dataset_, *w.result_, *w.track_)); }};
        }},
-      {"particles", "Particles", [](MainWindow& w, QWidget* parent) {
+      {"particles", "Particles", Place::Tab, [](MainWindow& w, QWidget* parent) {
          auto* v = new widgets::ParticleHistogramView(parent);
-         return ViewRow{{}, {}, v, v,
+         return ViewRow{{}, {}, Place::Tab, v, v,
                         [&w, v] { v->setModel(particleModel(*w.dataset_, *w.result_, *w.track_)); }};
        }},
-      {"landmark-histogram", "Landmark histogram", [](MainWindow& w, QWidget* parent) {
+      {"landmark-histogram", "Landmark histogram", Place::Tab, [](MainWindow& w, QWidget* parent) {
          // The candidate box above the histogram.
          auto* page = new QWidget(parent);
          auto* col = new QVBoxLayout(page);
@@ -125,29 +259,67 @@ const std::vector<MainWindow::ViewSpec>& MainWindow::viewSpecs() {
          col->addWidget(w.depthView_, 1);
          connect(w.candidateBox_, QOverload<int>::of(&QComboBox::activated), &w,
                  [&w](int i) { w.selectCandidate(w.candidateBox_->itemData(i).toInt()); });
-         return ViewRow{{}, {}, page, w.depthView_, [&w] {
+         return ViewRow{{}, {}, Place::Tab, page, w.depthView_, [&w] {
                           w.depthView_->setModel(depthModel(*w.result_, w.selectedCandidate_));
                           w.fillCandidateBox();
                         }};
        }},
-      {"assignment", "Assignment", [](MainWindow& w, QWidget* parent) {
+      {"assignment", "Assignment", Place::Tab, [](MainWindow& w, QWidget* parent) {
          auto* v = new widgets::AssignmentView(parent);
-         return ViewRow{{}, {}, v, v, [&w, v] { v->setModel(assignmentModel(*w.result_)); }};
+         return ViewRow{{}, {}, Place::Tab, v, v, [&w, v] { v->setModel(assignmentModel(*w.result_)); }};
        }},
-      {"correction", "Odometry correction", [](MainWindow& w, QWidget* parent) {
+      {"correction", "Odometry correction", Place::Tab, [](MainWindow& w, QWidget* parent) {
          auto* v = new widgets::SeriesView(parent);
          v->setObjectName("correctionView");
          v->setModel(correctionModel({}, -1));
-         return ViewRow{{}, {}, v, v, [&w, v] {
+         return ViewRow{{}, {}, Place::Tab, v, v, [&w, v] {
                           v->setModel(correctionModel(*w.track_, static_cast<long>(w.result_->frame)));
                         }};
        }},
-      {"islands", "Islands", [](MainWindow& w, QWidget* parent) {
+      {"islands", "Islands", Place::Tab, [](MainWindow& w, QWidget* parent) {
          auto* v = new widgets::SeriesView(parent);
          v->setObjectName("islandView");
          v->setModel(islandModel({}, -1));
-         return ViewRow{{}, {}, v, v, [&w, v] {
+         return ViewRow{{}, {}, Place::Tab, v, v, [&w, v] {
                           v->setModel(islandModel(*w.track_, static_cast<long>(w.result_->frame)));
+                        }};
+       }},
+      {"series", "Plots", Place::Dock, [](MainWindow& w, QWidget* parent) {
+         // Any per-frame quantity over time, the cursor at the current frame; click to seek.
+         auto* box = new QWidget(parent);
+         auto* col = new QVBoxLayout(box);
+         col->setContentsMargins(0, 0, 0, 0);
+         w.seriesChoice_ = new QComboBox(box);
+         w.seriesChoice_->setObjectName("seriesChoice");
+         w.seriesChoice_->setFocusPolicy(Qt::StrongFocus);
+         col->addWidget(w.seriesChoice_);
+         auto* v = new widgets::SeriesView(box);
+         v->setObjectName("seriesView");
+         v->setMinimumHeight(160);
+         widgets::SeriesModel none;
+         none.title = "no frames computed yet: open a log";
+         v->setModel(none);
+         col->addWidget(v, 1);
+         connect(w.seriesChoice_, QOverload<int>::of(&QComboBox::activated), &w, [&w] {
+           if (ViewRow* r = w.row("series")) {
+             r->stale = true;
+             w.adapt(*r);
+           }
+         });
+         connect(v, &widgets::SeriesView::timeClicked, &w, [&w](double t) { w.seekTime(t); });
+         return ViewRow{{}, {}, Place::Dock, box, v, [&w, v] {
+                          const QString keep = w.seriesChoice_->currentText();
+                          {
+                            const QSignalBlocker block(w.seriesChoice_);
+                            w.seriesChoice_->clear();
+                            for (const auto& c : seriesChoices(*w.dataset_, *w.track_))
+                              w.seriesChoice_->addItem(QString::fromStdString(c));
+                            const int i = w.seriesChoice_->findText(keep);
+                            if (i >= 0) w.seriesChoice_->setCurrentIndex(i);
+                          }
+                          v->setModel(metricSeriesModel(*w.dataset_, *w.track_,
+                                                        w.seriesChoice_->currentText().toStdString(),
+                                                        static_cast<long>(w.result_->frame)));
                         }};
        }},
   };
@@ -171,7 +343,20 @@ const MainWindow::ViewRow* MainWindow::row(const QString& name) const {
 }
 
 bool MainWindow::shown(const ViewRow& r) const {
-  return r.title.isEmpty() || views_->currentWidget() == r.page;
+  switch (r.place) {
+    case Place::Pane: return true;
+    case Place::Tab: return views_->currentWidget() == r.page;
+    case Place::Dock: return r.page->isVisible();
+  }
+  return false;
+}
+
+void MainWindow::seekTime(double sinceStart) {
+  if (!dataset_ || dataset_->empty()) return;
+  const double t = dataset_->frame(0).t + sinceStart;
+  long k = 0;
+  for (std::size_t i = 0; i < dataset_->size() && dataset_->frame(i).t <= t; ++i) k = static_cast<long>(i);
+  seek(k);
 }
 
 void MainWindow::adapt(ViewRow& r) {
@@ -217,6 +402,11 @@ QComboBox* MainWindow::candidateBox() {
 widgets::SeriesView* MainWindow::correctionView() {
   return static_cast<widgets::SeriesView*>(view("correction"));
 }
+widgets::SeriesView* MainWindow::seriesView() { return static_cast<widgets::SeriesView*>(view("series")); }
+QComboBox* MainWindow::seriesChoice() {
+  view("series");
+  return seriesChoice_;
+}
 widgets::SeriesView* MainWindow::islandView() { return static_cast<widgets::SeriesView*>(view("islands")); }
 
 const ParamSet& MainWindow::params() const { return panel_->params(); }
@@ -230,11 +420,26 @@ void MainWindow::buildUi() {
   views_ = new QTabWidget(split);
   views_->setObjectName("views");
   for (const auto& spec : viewSpecs()) {
-    const bool pane = *spec.title == 0;
-    ViewRow r = spec.make(*this, pane ? static_cast<QWidget*>(split) : views_);
+    QDockWidget* dock = nullptr;
+    QWidget* parent = views_;
+    if (spec.place == Place::Pane) parent = split;
+    if (spec.place == Place::Dock) {
+      dock = new QDockWidget(spec.title, this);
+      dock->setObjectName(QString(spec.name) + "Dock");
+      parent = dock;
+    }
+    ViewRow r = spec.make(*this, parent);
     r.name = spec.name;
     r.title = spec.title;
-    if (!pane) views_->addTab(r.page, r.title);
+    r.place = spec.place;
+    if (spec.place == Place::Tab) views_->addTab(r.page, r.title);
+    if (dock) {
+      dock->setWidget(r.page);
+      addDockWidget(Qt::BottomDockWidgetArea, dock);
+      dock->hide();  // View > Plots
+      connect(dock, &QDockWidget::visibilityChanged, this, [this] { viewUpdate_.request(); });
+      r.page = dock;
+    }
     rows_.push_back(std::move(r));
   }
   split->addWidget(row("image")->page);
@@ -273,6 +478,23 @@ void MainWindow::buildUi() {
   connect(panel_, &widgets::ParamPanel::paramsChanged, this,
           [this](const ParamSet&, const QString& name) { onParamsChanged(name); });
 
+  // The toolbar: the estimator, without hunting for it among the parameters.
+  auto* bar = addToolBar("Session");
+  bar->setObjectName("sessionToolbar");
+  bar->addWidget(new QLabel(" Estimator: ", bar));
+  estimatorBox_ = new QComboBox(bar);
+  estimatorBox_->setObjectName("estimatorBox");
+  estimatorBox_->setFocusPolicy(Qt::StrongFocus);
+  const auto* est = params().table().find("session_estimator");
+  for (const auto& c : est->choices) estimatorBox_->addItem(QString::fromStdString(c));
+  estimatorBox_->setToolTip(QString::fromStdString(est->help));
+  bar->addWidget(estimatorBox_);
+  connect(estimatorBox_, QOverload<int>::of(&QComboBox::activated), this, [this](int) {
+    std::string why;
+    if (!panel_->setValue("session_estimator", estimatorBox_->currentText().toStdString(), &why))
+      status_->setText(QString::fromStdString(why));
+  });
+
   auto* tdock = new QDockWidget("Timeline", this);
   tdock->setObjectName("timelineDock");
   tdock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
@@ -292,7 +514,10 @@ void MainWindow::buildUi() {
   cancel_->setText("Cancel");
   cancel_->setEnabled(false);
   statusBar()->addPermanentWidget(cancel_);
-  connect(cancel_, &QToolButton::clicked, controller_, &SessionController::cancel);
+  connect(cancel_, &QToolButton::clicked, this, [this] {
+    cancelled_ = true;
+    controller_->cancel();
+  });
 }
 
 void MainWindow::buildMenus() {
@@ -349,7 +574,7 @@ void MainWindow::buildMenus() {
     if (path.isEmpty()) return;
     QString name = "window";
     for (const auto& r : rows_)
-      if (!r.title.isEmpty() && r.page == views_->currentWidget()) name = r.name;
+      if (r.place == Place::Tab && r.page == views_->currentWidget()) name = r.name;
     if (!grabView(name).save(path, "PNG")) QMessageBox::warning(this, "Screenshot", "Cannot write " + path);
   });
   file->addSeparator();
@@ -385,6 +610,7 @@ void MainWindow::buildMenus() {
 }
 
 void MainWindow::onParamsChanged(const QString& name) {
+  syncEstimatorBox();
   const auto* d = params().table().find(name.toStdString());
   status_->setText(name + " = " + QString::fromStdString(d->format(params().raw(name.toStdString()))));
   previewUpdate_.request();   // coalesced: many edits, one resample and one render
@@ -406,6 +632,7 @@ void MainWindow::updatePreview() { preview_->setPreview(sampleMotionPreview(para
 
 void MainWindow::setParams(const ParamSet& p) {
   panel_->setParams(p);
+  syncEstimatorBox();
   previewUpdate_.request();
   sessionUpdate_.request();
   autosave();
@@ -434,6 +661,14 @@ void MainWindow::openPath(const QString& path) {
 void MainWindow::openDemo() {
   lastError_.clear();
   status_->setText("Opening the demo log (generated once, then cached) ...");
+  // The replay shows no particles: on the demo, MCL is the default that shows something.
+  if (params().choice("session_estimator") == "replay") {
+    std::string why;
+    panel_->setValue("session_estimator", "mcl", &why);
+    sessionUpdate_.cancel();
+    status_->setText("Opening the demo log with MCL (session_estimator; the replay shows no "
+                     "estimator) ...");
+  }
   controller_->openDemo(params());
 }
 
@@ -466,6 +701,8 @@ void MainWindow::onOpened(std::shared_ptr<const Dataset> d, const QString& path)
   bearingStrip_->setVisible(dataset_->info().has_bearings);
   imageView_->setVisible(dataset_->info().has_images || !dataset_->info().has_bearings);
   if (views_->currentWidget() == preview_) views_->setCurrentWidget(row("map")->page);
+  static_cast<widgets::MapView*>(row("map")->widget)->fit();  // another log: frame it
+  imageView_->resetView();
   addRecent(path);
 }
 
@@ -476,6 +713,11 @@ void MainWindow::onResult(std::shared_ptr<const FrameResult> r,
   track_ = std::move(track);
   for (auto& v : rows_) v.stale = true;
   viewUpdate_.request();  // one adaptation of the shown views, however many results come
+  if (cancelled_) {
+    cancelled_ = false;
+    status_->setText(QString("Cancelled: stopped at frame %1 (the results up to it are kept)")
+                         .arg(r->frame));
+  }
   timeline_->setCurrent(static_cast<long>(r->frame));
 }
 
@@ -543,23 +785,65 @@ bool MainWindow::exportData(const QString& kind, const QString& path, QString* w
     } else if (kind == "kitti") {
       writeKittiTrajectory(out, est);
     } else if (kind == "map") {
-      if (!dataset_->landmarks()) throw Error("this log has no landmark map");
-      dataset_->landmarks()->write(out);
+      // What the session estimated (SLAM's map at the current frame), else the log's map.
+      if (const auto map = result_->estimatedMap()) {
+        LandmarkMap lm;
+        for (const auto& l : *map) {
+          Landmark x;
+          x.id = l.id;
+          x.position = l.position;
+          x.position_sd = l.covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+          lm.landmarks.push_back(x);
+        }
+        std::sort(lm.landmarks.begin(), lm.landmarks.end(),
+                  [](const Landmark& a, const Landmark& b) { return a.id < b.id; });
+        lm.write(out);
+      } else {
+        if (!dataset_->landmarks()) throw Error("this log has no landmark map and the estimator builds none");
+        dataset_->landmarks()->write(out);
+      }
     } else if (kind == "metrics") {
-      std::ofstream f(out);
-      if (!f) throw Error(out + ": cannot write");
-      f << "frame,t_s,est_x_m,est_y_m,est_beta_rad,gt_x_m,gt_y_m,gt_beta_rad\n";
-      f.precision(10);
+      // One column per metric and per stage timing seen in any frame (empty where absent).
+      std::vector<std::string> metrics, stages;
+      auto note = [](std::vector<std::string>& names, const std::string& n) {
+        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+      };
       if (track_)
         for (const auto& s : *track_) {
-          const Frame& fr = dataset_->frame(s.frame);
-          const Pose2& p = s.estimate;
-          f << s.frame << "," << fr.t << "," << p.x << "," << p.y << "," << p.beta;
-          if (fr.ground_truth) f << "," << fr.ground_truth->x << "," << fr.ground_truth->y << "," << fr.ground_truth->beta;
-          else f << ",,,";
-          f << "\n";
+          for (const auto& [n, v] : s.metrics) note(metrics, n);
+          for (const auto& [n, v] : s.timings_ms) note(stages, n);
         }
-      if (!f) throw Error(out + ": write failed");
+      const std::string tmp = out + ".part";
+      {
+        std::ofstream f(tmp);
+        if (!f) throw Error(out + ": cannot write");
+        f << "frame,t_s,est_x_m,est_y_m,est_beta_rad,gt_x_m,gt_y_m,gt_beta_rad";
+        for (const auto& n : metrics) f << "," << n;
+        for (const auto& n : stages) f << ",time_" << n << "_ms";
+        f << "\n";
+        f.precision(10);
+        auto value = [&f](const std::vector<std::pair<std::string, double>>& kv, const std::string& n) {
+          f << ",";
+          for (const auto& [k, v] : kv)
+            if (k == n) {
+              f << v;
+              return;
+            }
+        };
+        if (track_)
+          for (const auto& s : *track_) {
+            const Frame& fr = dataset_->frame(s.frame);
+            const Pose2& p = s.estimate;
+            f << s.frame << "," << fr.t << "," << p.x << "," << p.y << "," << p.beta;
+            if (fr.ground_truth) f << "," << fr.ground_truth->x << "," << fr.ground_truth->y << "," << fr.ground_truth->beta;
+            else f << ",,,";
+            for (const auto& n : metrics) value(s.metrics, n);
+            for (const auto& n : stages) value(s.timings_ms, n);
+            f << "\n";
+          }
+        if (!f) throw Error(out + ": write failed");
+      }
+      if (std::rename(tmp.c_str(), out.c_str()) != 0) throw Error(out + ": cannot write");
     } else {
       throw Error("unknown export '" + kind.toStdString() + "'");
     }
@@ -631,20 +915,35 @@ void MainWindow::fillCandidateBox() {
   }
 }
 
-QImage MainWindow::grabView(const QString& view) {
+QImage MainWindow::grabView(const QString& view, QSize size) {
   waitIdle();
   previewUpdate_.flush();
   for (auto* v : findChildren<widgets::VtkView*>()) v->flushRender();
   QApplication::processEvents();
   ViewRow* r = row(view);
   if (!r) return grab().toImage();
-  if (!r->title.isEmpty()) {
-    views_->setCurrentWidget(r->page);
+  if (r->place != Place::Pane) {
+    if (r->place == Place::Tab) views_->setCurrentWidget(r->page);
+    else r->page->show();
     QApplication::processEvents();
   }
+  if (size.isValid()) {
+    // Exactly this size: the view fixed, the window (or a dock, floated) grown around it.
+    if (r->place == Place::Dock) static_cast<QDockWidget*>(r->page)->setFloating(true);
+    r->widget->setFixedSize(size);
+    if (r->place == Place::Dock) r->page->adjustSize();
+    else resize(this->size().expandedTo(minimumSizeHint()));
+    for (int i = 0; i < 3; ++i) QApplication::processEvents();
+  }
   adapt(*r);
-  if (auto* v = qobject_cast<widgets::VtkView*>(r->widget)) return v->grabView();
-  return r->widget->grab().toImage();
+  QImage img;
+  if (auto* v = qobject_cast<widgets::VtkView*>(r->widget)) img = v->grabView();
+  else img = r->widget->grab().toImage();
+  if (size.isValid()) {
+    r->widget->setMinimumSize(0, 0);
+    r->widget->setMaximumSize(QWIDGETSIZE_MAX, QWIDGETSIZE_MAX);
+  }
+  return img;
 }
 
 }  // namespace monoscope::gui

@@ -52,6 +52,7 @@ class MainWindow : public QMainWindow {
  public:
   // autosavePath: where the current parameters are kept between runs ("" = not kept;
   // headless runs and tests pass ""). Same for the recent-files list (`keepRecent`).
+  // keepRecent also keeps the window's layout (docks, size, current view) with QSettings.
   explicit MainWindow(const ParamSet& initial, QString autosavePath = {}, bool keepRecent = false,
                       QWidget* parent = nullptr);
   ~MainWindow() override;
@@ -68,6 +69,8 @@ class MainWindow : public QMainWindow {
   QComboBox* candidateBox();
   widgets::SeriesView* correctionView();
   widgets::SeriesView* islandView();
+  widgets::SeriesView* seriesView();  // the Plots dock's chart
+  QComboBox* seriesChoice();          // its metric
   // The widget of view `name` (viewNames() but "window"), up to date; nullptr if unknown.
   QWidget* view(const QString& name);
   // How many times view `name` was adapted to a result (tests check only visible ones are).
@@ -100,7 +103,8 @@ class MainWindow : public QMainWindow {
   void setComparison(const QString& matcher);
 
   // Finishes pending work and renders, then grabs the whole window or one view (viewNames()).
-  QImage grabView(const QString& view = "window");
+  // `size` (a view only): the view is laid out at exactly that size first (--size).
+  QImage grabView(const QString& view = "window", QSize size = {});
   static QStringList viewNames();
 
   bool loadParams(const QString& path, QString* why);
@@ -109,18 +113,25 @@ class MainWindow : public QMainWindow {
   bool paramsModified() const;
 
   // Exports of the frames computed so far; each writes `<base>.params.json` beside it with the
-  // parameters used. kind: "tum", "kitti" (estimated trajectory), "map" (landmarks),
-  // "metrics" (per-frame CSV: frame, time, estimate, ground truth, timings).
+  // parameters used. kind: "tum", "kitti" (estimated trajectory), "map" (the landmarks: the
+  // session's estimated map when the estimator builds one, else the log's), "metrics"
+  // (per-frame CSV: frame, time, estimate, ground truth, every metric and stage timing).
   bool exportData(const QString& kind, const QString& path, QString* why);
 
+  // The estimator box of the toolbar (session_estimator).
+  QComboBox* estimatorBox() const { return estimatorBox_; }
+
  protected:
+  void closeEvent(QCloseEvent* e) override;
   void dragEnterEvent(QDragEnterEvent* e) override;
   void dropEvent(QDropEvent* e) override;
 
  private:
   // One view of the table: made by its spec, adapted from result_ and track_.
+  enum class Place { Pane, Tab, Dock };  // the left pane, a tab, a dock (hidden at first)
   struct ViewRow {
-    QString name, title;          // title "" = the left pane, not a tab
+    QString name, title;
+    Place place = Place::Tab;
     QWidget* page = nullptr;      // the tab page (or the pane)
     QWidget* widget = nullptr;    // the view itself (grabbed by grabView)
     std::function<void()> adapt;  // fills the view's model; empty = not result-driven
@@ -130,6 +141,7 @@ class MainWindow : public QMainWindow {
   struct ViewSpec {
     const char* name;
     const char* title;
+    Place place;
     std::function<ViewRow(MainWindow& w, QWidget* parent)> make;
   };
   static const std::vector<ViewSpec>& viewSpecs();
@@ -151,8 +163,14 @@ class MainWindow : public QMainWindow {
   void addRecent(const QString& path);
   void rebuildRecentMenu();
   void fillCandidateBox();
+  void buildShortcuts();
+  void syncEstimatorBox();
+  void restoreLayout();
+  void seekTime(double sinceStart);  // the last frame at or before that time (s from frame 0)
 
   std::vector<ViewRow> rows_;
+  QComboBox* estimatorBox_ = nullptr;
+  bool cancelled_ = false;  // the user cancelled: the next result says where it stopped
   widgets::ParamPanel* panel_ = nullptr;
   widgets::MotionPreviewView* preview_ = nullptr;
   widgets::ImageView* imageView_ = nullptr;
@@ -160,6 +178,7 @@ class MainWindow : public QMainWindow {
   widgets::DepthHistogramView* depthView_ = nullptr;
   QComboBox* candidateBox_ = nullptr;
   int selectedCandidate_ = -1;
+  QComboBox* seriesChoice_ = nullptr;
   widgets::Timeline* timeline_ = nullptr;
   QTabWidget* views_ = nullptr;
   QComboBox* rerunMode_ = nullptr;

@@ -1,6 +1,7 @@
 #include "result_adapters.h"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <string>
 
@@ -237,7 +238,16 @@ std::vector<double> datasetBounds(const Dataset& d) {
 widgets::DepthHistogramModel depthModel(const FrameResult& r, int candidate) {
   widgets::DepthHistogramModel m;
   const auto cands = r.landmarkCandidates();
-  if (!cands || (cands->empty() && candidate < 0)) return m;
+  if (!cands) {
+    m.empty_message = "No landmark candidates: this estimator initialises no landmarks.\n"
+                      "SLAM does (pick slam in the toolbar's Estimator box).";
+    return m;
+  }
+  if (cands->empty() && candidate < 0) {
+    m.empty_message = "No landmark candidate at this frame:\nevery observed landmark is "
+                      "already mapped, or none was seen yet.";
+    return m;
+  }
   const auto converted = r.convertedCandidates();
   auto isConverted = [&](int id) {
     return std::find(converted.begin(), converted.end(), id) != converted.end();
@@ -290,6 +300,11 @@ widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResul
   const ParticleCloudFacet cloud = r.particleCloud();
   if (cloud.poses) m.particles = *cloud.poses;
   if (cloud.weights) m.weights = *cloud.weights;
+  if (m.particles.empty())
+    m.empty_message = cloud.poses ? "No particles at this frame."
+                                  : "No particles: this estimator keeps none (the replay is dead "
+                                    "reckoning).\nPick mcl, mcl-global or slam in the toolbar's "
+                                    "Estimator box.";
   for (const auto& s : track)
     for (const auto& [name, v] : s.metrics)
       if (name == "neff_ratio") {
@@ -335,8 +350,15 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
   for (int id : r.matchedLandmarks()) seen.push_back(id);  // camera logs: matched this frame
   auto isSeen = [&](int id) { return std::find(seen.begin(), seen.end(), id) != seen.end(); };
   if (const auto map = r.estimatedMap()) {
-    // An estimated map with its covariances (the true map stays hidden), and the candidates'
-    // histogram means along their rays.
+    // An estimated map with its covariances, the log's true map under it (when it has one),
+    // and the candidates' histogram means along their rays.
+    if (d.landmarks())
+      for (const auto& l : d.landmarks()->landmarks) {
+        widgets::MapLandmark tl;
+        tl.position = l.position;
+        tl.id = l.id;
+        m.true_landmarks.push_back(tl);
+      }
     for (const auto& l : *map) {
       widgets::MapLandmark ml;
       ml.position = l.position;
@@ -486,6 +508,80 @@ widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long cu
     }
   }
   m.title = title.str();
+  return m;
+}
+
+namespace {
+constexpr const char* kPositionError = "position error [m]";
+constexpr const char* kHeadingError = "heading error [deg]";
+
+std::string typedLabel(const SeriesValue& v) {
+  return v.index < 0 ? v.series : v.series + "[" + std::to_string(v.index) + "]";
+}
+std::string timingLabel(const std::string& stage) { return "time: " + stage + " [ms]"; }
+
+// The value of `choice` at frame s, if it has one.
+std::optional<double> valueAt(const Dataset& d, const FrameSummary& s, const std::string& choice) {
+  if (choice == kPositionError || choice == kHeadingError) {
+    const auto& gt = d.frame(s.frame).ground_truth;
+    if (!gt || !s.has_estimate) return std::nullopt;
+    if (choice == kPositionError) return std::hypot(s.estimate.x - gt->x, s.estimate.y - gt->y);
+    return std::fabs(rad2deg(wrapPi(s.estimate.beta - gt->beta)));
+  }
+  for (const auto& [n, v] : s.metrics)
+    if (n == choice) return v;
+  for (const auto& v : s.series)
+    if (typedLabel(v) == choice) return v.value;
+  for (const auto& [n, v] : s.timings_ms)
+    if (timingLabel(n) == choice) return v;
+  return std::nullopt;
+}
+}  // namespace
+
+std::vector<std::string> seriesChoices(const Dataset& d, const std::vector<FrameSummary>& track) {
+  std::vector<std::string> out;
+  auto note = [&](const std::string& n) {
+    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  };
+  for (const auto& s : track)
+    if (s.has_estimate && d.frame(s.frame).ground_truth) {
+      note(kPositionError);
+      note(kHeadingError);
+      break;
+    }
+  for (const auto& s : track) {
+    for (const auto& [n, v] : s.metrics) note(n);
+    for (const auto& v : s.series) note(typedLabel(v));
+    for (const auto& [n, v] : s.timings_ms) note(timingLabel(n));
+  }
+  return out;
+}
+
+widgets::SeriesModel metricSeriesModel(const Dataset& d, const std::vector<FrameSummary>& track,
+                                       const std::string& choice, long current) {
+  widgets::SeriesModel m;
+  m.x_label = "t [s]";
+  const double t0 = track.empty() ? 0.0 : d.frame(0).t;
+  widgets::Series s{choice, {}, {}, 30, 80, 200, 0};
+  for (const auto& f : track)
+    if (const auto v = valueAt(d, f, choice)) {
+      s.t.push_back(f.time_s - t0);
+      s.v.push_back(*v);
+    }
+  if (s.t.empty()) {
+    m.title = track.empty() ? "no frames computed yet: open a log" :
+              choice.empty() ? "no per-frame metric in this run" :
+                               "no values of " + choice + " in the frames computed so far";
+    return m;
+  }
+  m.title = choice;
+  m.y_label = choice;
+  m.series.push_back(std::move(s));
+  for (const auto& f : track)
+    if (static_cast<long>(f.frame) == current) {
+      m.has_cursor = true;
+      m.cursor_t = f.time_s - t0;
+    }
   return m;
 }
 

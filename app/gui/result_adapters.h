@@ -74,6 +74,15 @@ widgets::SeriesModel correctionModel(const std::vector<FrameSummary>& track, lon
 // series (and a title that says why) for runs without islands.
 inline constexpr double kIslandFloorNats = -30.0;
 widgets::SeriesModel islandModel(const std::vector<FrameSummary>& track, long current);
+// The time-series dock: every per-frame quantity of the frames computed so far, by label:
+// "position error [m]" and "heading error [deg]" (against the log's ground truth, when it has
+// one), each metric (its name), each typed series ("island_bf[2]"), each stage's timing
+// ("time: predict [ms]"); in first-seen order.
+std::vector<std::string> seriesChoices(const Dataset& d, const std::vector<FrameSummary>& track);
+// One of them over time (s from the first frame), with the cursor at frame `current`; a title
+// that says what is missing when nothing is there.
+widgets::SeriesModel metricSeriesModel(const Dataset& d, const std::vector<FrameSummary>& track,
+                                       const std::string& choice, long current);
 widgets::BearingStripModel bearingModel(const Dataset& d, const FrameResult& r);
 // `track`: the session's summaries of the frames computed so far, in frame order.
 widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,

@@ -23,7 +23,9 @@ class SessionWorker : public QObject {
       std::string dir = path.toStdString();
       if (demo) {
         emit progress(0, 1, "generating the demo log");
-        dir = ensureDemoLog(params, [this](std::size_t d, std::size_t t) {
+        // The demo log is the default one whatever is being tuned: an estimator's parameter
+        // (or the seed) changed in the panel never regenerates it.
+        dir = ensureDemoLog(ParamSet(), [this](std::size_t d, std::size_t t) {
           emit progress(static_cast<int>(d), static_cast<int>(t), "generating the demo log");
           return !cancel_->load();
         });

@@ -7,8 +7,12 @@
 //  * seeking far; a motion alpha changed through the panel changes the particle histogram,
 //    and setting it back (or loading the saved parameters) restores it exactly.
 // Regenerate the baselines with MONOSCOPE_UPDATE_BASELINES=1 (docs/headless.md).
+#include <algorithm>
+#include <cmath>
+
 #include <QApplication>
 #include <QComboBox>
+#include <QFile>
 #include <QLabel>
 #include <QTest>
 #include <gtest/gtest.h>
@@ -260,4 +264,93 @@ TEST(GuiDemo, MotionAlphaChangesTheParticlesAndSettingItBackRestoresThem) {
   EXPECT_FALSE(w->windowTitle().contains("modified"));
   EXPECT_DOUBLE_EQ(w->params().real("alpha_rot"), 0.5);
   EXPECT_TRUE(identical(w->grabView("particles"), changed));
+}
+
+// The demo opened with the default estimator (the replay, which shows no particles) runs MCL.
+TEST(GuiDemo, TheDemosDefaultEstimatorShowsParticles) {
+  auto w = demoWindow(ParamSet());
+  ASSERT_TRUE(w->dataset());
+  EXPECT_EQ(w->params().choice("session_estimator"), "mcl");
+  ASSERT_TRUE(w->result());
+  EXPECT_FALSE(w->particleView()->model().particles.empty());
+}
+
+// Exports write what the session estimated: SLAM's map (not the log's), metrics with timings.
+TEST(GuiDemo, SlamExportsTheEstimatedMapAndTimedMetrics) {
+  auto w = demoWindow(demoParams("slam"));
+  ASSERT_TRUE(w->dataset());
+  w->seek(kFrame);
+  w->waitIdle();
+  ASSERT_TRUE(w->result());
+  const auto est = w->result()->estimatedMap();
+  ASSERT_TRUE(est);
+  ASSERT_FALSE(est->empty());
+  const std::string out = test::tempDir("export");
+  QString err;
+  ASSERT_TRUE(w->exportData("map", QString::fromStdString(out + "/map.txt"), &err)) << err.toStdString();
+  const LandmarkMap written = LandmarkMap::read(out + "/map.txt");
+  ASSERT_EQ(written.size(), est->size());
+  for (const auto& l : *est) {
+    const Landmark* x = written.find(l.id);
+    ASSERT_TRUE(x) << l.id;
+    EXPECT_NEAR((x->position - l.position).norm(), 0.0, 1e-6);
+  }
+  EXPECT_NE(written.size(), w->dataset()->landmarks() ? w->dataset()->landmarks()->size() : 0u);
+  ASSERT_TRUE(w->exportData("metrics", QString::fromStdString(out + "/m.csv"), &err)) << err.toStdString();
+  const std::string csv = test::readFile(out + "/m.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_NE(header.find("time_"), std::string::npos) << header;
+  EXPECT_NE(header.find("_ms"), std::string::npos) << header;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), kFrame + 2);
+  EXPECT_TRUE(QFile::exists(QString::fromStdString(out + "/m.csv.params.json")));
+  EXPECT_TRUE(QFile::exists(QString::fromStdString(out + "/map.txt.params.json")));
+}
+
+// Views with nothing to show say what is missing.
+TEST(GuiDemo, EmptyStatesSayWhatIsMissing) {
+  auto w = demoWindow(demoParams("mcl"));
+  ASSERT_TRUE(w->dataset());
+  EXPECT_NE(w->depthView()->model().empty_message.find("SLAM"), std::string::npos)
+      << w->depthView()->model().empty_message;
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("landmark-histogram"), "demo_landmark-histogram_mcl", kTolerance, &msg))
+      << msg.toStdString();
+}
+
+// The Plots dock: any per-frame quantity over time, the cursor at the current frame, a click
+// seeks there; its baseline.
+TEST(GuiDemo, PlotsDockChartsAnyMetricAndClickSeeks) {
+  auto w = demoWindow(demoParams("mcl"));
+  ASSERT_TRUE(w->dataset());
+  w->seek(kFrame);
+  w->waitIdle();
+  QComboBox* choice = w->seriesChoice();
+  ASSERT_TRUE(choice);
+  EXPECT_GE(choice->findText("position error [m]"), 0);
+  EXPECT_GE(choice->findText("neff_ratio"), 0);
+  bool timing = false;
+  for (int i = 0; i < choice->count(); ++i) timing = timing || choice->itemText(i).startsWith("time: ");
+  EXPECT_TRUE(timing);
+  choice->setCurrentIndex(choice->findText("position error [m]"));
+  emit choice->activated(choice->currentIndex());
+  const auto& m = w->seriesView()->model();
+  ASSERT_EQ(m.series.size(), 1u);
+  EXPECT_EQ(m.series[0].t.size(), static_cast<std::size_t>(kFrame + 1));
+  EXPECT_TRUE(m.has_cursor);
+  QString msg;
+  EXPECT_TRUE(test::matchesBaseline(w->grabView("series", QSize(700, 300)), "demo_series", kTolerance, &msg))
+      << msg.toStdString();
+  // Click at the time of frame 10.
+  auto* v = w->seriesView();
+  const double t10 = w->dataset()->frame(10).t - w->dataset()->frame(0).t + 1e-3;
+  int x = -1;
+  for (int px = 0; px < v->width(); ++px)
+    if (std::isfinite(v->timeAt(QPoint(px, v->height() / 2))) && v->timeAt(QPoint(px, v->height() / 2)) >= t10) {
+      x = px;
+      break;
+    }
+  ASSERT_GE(x, 0);
+  QTest::mouseClick(v, Qt::LeftButton, {}, QPoint(x, v->height() / 2));
+  w->waitIdle();
+  EXPECT_NEAR(static_cast<double>(w->result()->frame), 10.0, 1.0);
 }

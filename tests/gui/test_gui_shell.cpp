@@ -107,6 +107,8 @@ TEST(GuiShell, AlphaChangeInPanelUpdatesPreviewCoalesced) {
   // Five quick edits, as a user dragging the value: one resample, one render.
   for (double v : {0.16, 0.17, 0.18, 0.19, 0.3}) sb->setValue(v);
   EXPECT_EQ(w->params().real("alpha_for"), 0.3);
+  // However loaded the machine: wait for the one render (at most 10 s), then a little more.
+  for (int i = 0; i < 500 && w->previewView()->renderCount() == rendersBefore; ++i) QTest::qWait(20);
   QTest::qWait(200);
   const auto after = w->previewView()->preview().samples;
   ASSERT_EQ(before.size(), after.size());

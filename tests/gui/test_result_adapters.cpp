@@ -180,6 +180,7 @@ TEST(ResultAdapters, AssignmentCellClickHighlightsThePairInTheImage) {
   ASSERT_EQ(av->model().cost.size(), 5u);
   ASSERT_EQ(w.imageView()->model().features.size(), 7u);
   w.grabView("assignment");  // the tab is current and laid out
+  av->setGatedOnly(false);  // feature 5 is gated out for every landmark: shown on request
   QPoint at(-1, -1);
   for (int y = 0; y < av->height() && at.x() < 0; y += 2)
     for (int x = 0; x < av->width(); x += 2)

@@ -243,6 +243,18 @@ TEST(Views, TimelineKeysAndPlayRequestFramesInOrder) {
   t.setPlaying(true);
   EXPECT_TRUE(QTest::qWaitFor([&] { return !t.playing(); }, 5000));
   ASSERT_FALSE(requested.empty());
-  for (std::size_t i = 0; i < requested.size(); ++i) EXPECT_EQ(requested[i], 11 + long(i));
+  // At 1x the frames come in order; a display slower than the log skips to the frame due and
+  // counts the ones it dropped.
+  for (std::size_t i = 0; i < requested.size(); ++i) EXPECT_GT(requested[i], i ? requested[i - 1] : 10L);
+  EXPECT_EQ(static_cast<long>(requested.size()) + t.droppedFrames(), 39);
   EXPECT_EQ(t.current(), 49);
+  // As fast as possible: every frame, in order.
+  t.setCurrent(10);
+  t.setSpeed(0.0);
+  requested.clear();
+  t.setPlaying(true);
+  EXPECT_TRUE(QTest::qWaitFor([&] { return !t.playing(); }, 5000));
+  ASSERT_EQ(requested.size(), 39u);
+  for (std::size_t i = 0; i < requested.size(); ++i) EXPECT_EQ(requested[i], 11 + long(i));
+  EXPECT_EQ(t.droppedFrames(), 0);
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <QMouseEvent>
+
 #include <vtkAxis.h>
 #include <vtkChartLegend.h>
 #include <vtkChartMatrix.h>
@@ -95,12 +97,30 @@ void addBars(vtkChartXY* c, const std::vector<double>& h, double lo, double hi,
   fixRange(c, vtkAxis::LEFT, 0, std::max(1e-6, 1.1 * top));
 }
 
-void addMarker(vtkChartXY* c, double x, double top) {
+// A vertical line at x: red (the truth) unless a grey level is given (the current frame).
+void addMarker(vtkChartXY* c, double x, double top, int grey = -1) {
   auto t = table2("x", {x, x}, "y", {0, top});
   vtkPlot* p = c->AddPlot(vtkChart::LINE);
   p->SetInputData(t, 0, 1);
-  p->SetColor(200, 40, 40, 255);
+  if (grey >= 0) {
+    const auto g = static_cast<unsigned char>(grey);
+    p->SetColor(g, g, g, 255);
+  } else {
+    p->SetColor(200, 40, 40, 255);
+  }
   p->SetWidth(2);
+}
+
+// A centred message in the view (what is missing), hidden until shown.
+void setUpMessage(vtkTextActor* m, vtkRenderer* ren) {
+  m->GetTextProperty()->SetFontSize(14);
+  m->GetTextProperty()->SetColor(0.25, 0.25, 0.25);
+  m->GetTextProperty()->SetJustificationToCentered();
+  m->GetTextProperty()->SetVerticalJustificationToCentered();
+  m->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+  m->SetPosition(0.5, 0.5);
+  m->SetVisibility(false);
+  ren->AddActor2D(m);
 }
 
 }  // namespace
@@ -118,6 +138,7 @@ ParticleHistogramView::ParticleHistogramView(QWidget* parent) : VtkView(parent) 
   actor_->GetScene()->SetRenderer(renderer());
   renderer()->AddActor(actor_);
   renderer()->SetBackground(1, 1, 1);
+  setUpMessage(message_, renderer());
 }
 
 ParticleHistogramView::~ParticleHistogramView() = default;
@@ -129,6 +150,10 @@ void ParticleHistogramView::setModel(ParticleHistogramModel m) {
 
 void ParticleHistogramView::rebuildScene() {
   const auto& m = model_;
+  const bool empty = m.particles.empty() && !m.empty_message.empty();
+  message_->SetInput(m.empty_message.c_str());
+  message_->SetVisibility(empty);
+  actor_->SetVisibility(!empty);
   const float W = static_cast<float>(width() * devicePixelRatioF());
   const float H = static_cast<float>(height() * devicePixelRatioF());
   // charts_: 0 = x (top left), 1 = y (top right), 2 = beta (bottom left), 3 = N_eff.
@@ -180,7 +205,7 @@ void ParticleHistogramView::rebuildScene() {
     p->SetInputData(t, 0, 1);
     p->SetColor(30, 140, 60, 255);
     p->SetWidth(1.5);
-    if (m.current_frame >= 0) addMarker(c, double(m.current_frame), 1.0);
+    if (m.current_frame >= 0) addMarker(c, double(m.current_frame), 1.0, 110);  // grey: "now"
   }
   fixRange(c, vtkAxis::BOTTOM, 0, std::max<double>(1, double(f.size())));
   fixRange(c, vtkAxis::LEFT, 0, 1.05);
@@ -193,6 +218,7 @@ DepthHistogramView::DepthHistogramView(QWidget* parent) : VtkView(parent) {
   actor_->GetScene()->SetRenderer(renderer());
   renderer()->AddActor(actor_);
   renderer()->SetBackground(1, 1, 1);
+  setUpMessage(message_, renderer());
 }
 
 DepthHistogramView::~DepthHistogramView() = default;
@@ -204,6 +230,10 @@ void DepthHistogramView::setModel(DepthHistogramModel m) {
 
 void DepthHistogramView::rebuildScene() {
   const auto& m = model_;
+  const bool empty = m.depths_m.empty() && !m.empty_message.empty();
+  message_->SetInput(m.empty_message.c_str());
+  message_->SetVisibility(empty);
+  actor_->SetVisibility(!empty);
   chart_->ClearPlots();
   std::string title = m.title.empty() ? "no candidate selected" : m.title;
   if (m.converted) title += "  (converted: depth " + std::to_string(m.mean_m).substr(0, 5) + " m)";
@@ -258,6 +288,20 @@ SeriesView::SeriesView(QWidget* parent) : VtkView(parent) {
 }
 
 SeriesView::~SeriesView() = default;
+
+double SeriesView::timeAt(const QPoint& pos) const {
+  vtkAxis* a = chart_->GetAxis(vtkAxis::BOTTOM);
+  const float x = static_cast<float>(pos.x() * devicePixelRatioF());
+  const float x0 = a->GetPoint1()[0], x1 = a->GetPoint2()[0];
+  if (model_.series.empty() || !(x1 > x0) || x < x0 || x > x1) return std::nan("");
+  return a->GetMinimum() + (x - x0) / (x1 - x0) * (a->GetMaximum() - a->GetMinimum());
+}
+
+void SeriesView::mousePressEvent(QMouseEvent* e) {
+  const double t = timeAt(e->pos());
+  if (e->button() == Qt::LeftButton && std::isfinite(t)) emit timeClicked(t);
+  VtkView::mousePressEvent(e);
+}
 
 void SeriesView::setModel(SeriesModel m) {
   model_ = std::move(m);

@@ -8,6 +8,7 @@
 #include <QPainter>
 #include <QPainterPath>
 #include <QToolTip>
+#include <QWheelEvent>
 
 #include "monoscope_widgets/map_view.h"  // covarianceEllipse
 
@@ -65,10 +66,49 @@ void ImageView::selectPair(int prediction, int feature) {
 
 QTransform ImageView::imageToWidget() const {
   const QSize is = model_.image.isNull() ? QSize(640, 480) : model_.image.size();
-  const double s = std::min(width() / double(is.width()), height() / double(is.height()));
-  const double ox = 0.5 * (width() - s * is.width()), oy = 0.5 * (height() - s * is.height());
+  const double s = zoom_ * std::min(width() / double(is.width()), height() / double(is.height()));
+  const double ox = 0.5 * (width() - s * is.width()) + pan_.x();
+  const double oy = 0.5 * (height() - s * is.height()) + pan_.y();
   return QTransform(s, 0, 0, s, ox, oy);
 }
+
+void ImageView::setOutcomeVisible(FeatureOutcome o, bool on) {
+  hidden_[static_cast<int>(o)] = !on;
+  update();
+}
+
+int ImageView::outcomeCount(FeatureOutcome o) const {
+  return static_cast<int>(std::count(model_.outcome.begin(), model_.outcome.end(), o));
+}
+
+bool ImageView::featureShown(std::size_t f) const {
+  const FeatureOutcome o = f < model_.outcome.size() ? model_.outcome[f] : FeatureOutcome::Unmatched;
+  return outcomeVisible(o);
+}
+
+void ImageView::zoomAt(const QPointF& wp, double factor) {
+  const QPointF ip = imageToWidget().inverted().map(wp);  // the pixel under the cursor stays put
+  zoom_ = std::clamp(zoom_ * factor, 1.0, 64.0);
+  const QPointF now = imageToWidget().map(ip);
+  pan_ += wp - now;
+  if (zoom_ == 1.0) pan_ = QPointF();
+  update();
+}
+
+void ImageView::resetView() {
+  zoom_ = 1.0;
+  pan_ = QPointF();
+  update();
+}
+
+void ImageView::wheelEvent(QWheelEvent* e) {
+  zoomAt(e->position(), std::pow(1.25, e->angleDelta().y() / 120.0));
+  e->accept();
+}
+
+void ImageView::mouseDoubleClickEvent(QMouseEvent*) { resetView(); }
+
+void ImageView::mouseReleaseEvent(QMouseEvent*) { panning_ = false; }
 
 int ImageView::featureAt(const QPointF& wp) const {
   const QPointF p = imageToWidget().inverted().map(wp);
@@ -76,6 +116,7 @@ int ImageView::featureAt(const QPointF& wp) const {
   int best = -1;
   double bestD = 8.0 / std::max(scale, 1e-6);
   for (std::size_t i = 0; i < model_.features.size(); ++i) {
+    if (!featureShown(i)) continue;
     const double d = std::hypot(model_.features[i].x - p.x(), model_.features[i].y - p.y());
     if (d < bestD) {
       bestD = d;
@@ -132,9 +173,12 @@ void ImageView::paintEvent(QPaintEvent*) {
   }
   auto W = [&](double x, double y) { return T.map(QPointF(x, y)); };
 
-  // Predictions with ellipses.
+  // Predictions with ellipses: only those inside the image.
+  const QRectF inside = model_.image.isNull() ? QRectF() : QRectF(QPointF(0, 0), QSizeF(model_.image.size()));
+  auto inView = [&](const ImagePrediction& pr) { return inside.isNull() || inside.contains(pr.x, pr.y); };
   for (std::size_t i = 0; i < model_.predictions.size(); ++i) {
     const auto& pr = model_.predictions[i];
+    if (!inView(pr)) continue;
     const bool sel = static_cast<int>(i) == selectedPrediction_;
     for (double k : {1.0, 3.0}) {
       QPainterPath path;
@@ -153,6 +197,7 @@ void ImageView::paintEvent(QPaintEvent*) {
   }
   // Assignment lines.
   for (std::size_t f = 0; f < model_.features.size(); ++f) {
+    if (!featureShown(f)) continue;
     const auto& ft = model_.features[f];
     const FeatureOutcome o = f < model_.outcome.size() ? model_.outcome[f] : FeatureOutcome::Unmatched;
     const int mp = f < model_.matched_prediction.size() ? model_.matched_prediction[f] : -1;
@@ -174,6 +219,7 @@ void ImageView::paintEvent(QPaintEvent*) {
       if (f < 0 || pr < 0 || f >= static_cast<int>(model_.features.size()) ||
           pr >= static_cast<int>(model_.predictions.size()))
         continue;
+      if (!featureShown(static_cast<std::size_t>(f))) continue;
       const auto& ft = model_.features[static_cast<std::size_t>(f)];
       const auto& pp = model_.predictions[static_cast<std::size_t>(pr)];
       p.drawLine(W(ft.x, ft.y), W(pp.x, pp.y));
@@ -181,6 +227,7 @@ void ImageView::paintEvent(QPaintEvent*) {
   }
   // Keypoints.
   for (std::size_t f = 0; f < model_.features.size(); ++f) {
+    if (!featureShown(f)) continue;
     const auto& ft = model_.features[f];
     const FeatureOutcome o = f < model_.outcome.size() ? model_.outcome[f] : FeatureOutcome::Unmatched;
     const QPointF c = W(ft.x, ft.y);
@@ -198,8 +245,14 @@ void ImageView::paintEvent(QPaintEvent*) {
   }
   // Caption and legend.
   p.setPen(Qt::white);
+  int inViewCount = 0;
+  for (const auto& pr : model_.predictions) inViewCount += inView(pr);
   QString legend = QString::fromStdString(model_.caption) +
-                   QString("   %1 features, %2 predictions").arg(model_.features.size()).arg(model_.predictions.size());
+                   QString("   %1 features, %2 predictions in view").arg(model_.features.size()).arg(inViewCount);
+  if (!model_.outcome.empty())
+    legend += QString("   matched %1, new %2, unmatched %3, gated out %4")
+                  .arg(outcomeCount(FeatureOutcome::Matched)).arg(outcomeCount(FeatureOutcome::NewCandidate))
+                  .arg(outcomeCount(FeatureOutcome::Unmatched)).arg(outcomeCount(FeatureOutcome::GatedOut));
   if (showComparison_ && !model_.comparison_name.empty())
     legend += "   comparing: " + QString::fromStdString(model_.comparison_name);
   p.fillRect(QRect(0, 0, width(), 18), QColor(0, 0, 0, 150));
@@ -207,6 +260,12 @@ void ImageView::paintEvent(QPaintEvent*) {
 }
 
 void ImageView::mouseMoveEvent(QMouseEvent* e) {
+  if (panning_) {
+    pan_ += e->pos() - panFrom_;
+    panFrom_ = e->pos();
+    update();
+    return;
+  }
   const int f = featureAt(e->pos());
   if (f >= 0) {
     emit featureHovered(f);
@@ -218,6 +277,10 @@ void ImageView::mouseMoveEvent(QMouseEvent* e) {
 
 void ImageView::mousePressEvent(QMouseEvent* e) {
   const int f = featureAt(e->pos());
+  if ((f < 0 && e->button() == Qt::LeftButton) || e->button() == Qt::MiddleButton) {
+    panning_ = zoom_ > 1.0 || e->button() == Qt::MiddleButton;  // a drag from an empty spot pans
+    panFrom_ = e->pos();
+  }
   selectFeature(f);
   emit featureSelected(f);
 }

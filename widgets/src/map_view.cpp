@@ -1,13 +1,23 @@
 #include "monoscope_widgets/map_view.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCellData.h>
+#include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkLegendScaleActor.h>
+#include <vtkObjectFactory.h>
+#include <vtkRenderWindowInteractor.h>
+#include <vtkTextProperty.h>
+#include <vtkAxisActor2D.h>
+#include <vtkProperty2D.h>
+#include <vtkRenderWindow.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
@@ -16,6 +26,36 @@
 #include <vtkUnsignedCharArray.h>
 
 namespace monoscope::widgets {
+
+// 2-D: a left drag pans (never tilts); 3-D: the trackball's rotation. The wheel and a right
+// drag zoom, a middle drag pans, in both.
+class MapInteractorStyle : public vtkInteractorStyleTrackballCamera {
+ public:
+  static MapInteractorStyle* New();
+  vtkTypeMacro(MapInteractorStyle, vtkInteractorStyleTrackballCamera)
+  bool twoD = true;
+  void OnLeftButtonDown() override {
+    if (!twoD) {
+      vtkInteractorStyleTrackballCamera::OnLeftButtonDown();
+      return;
+    }
+    FindPokedRenderer(Interactor->GetEventPosition()[0], Interactor->GetEventPosition()[1]);
+    if (!CurrentRenderer) return;
+    GrabFocus(EventCallbackCommand);
+    StartPan();
+  }
+  void OnLeftButtonUp() override {
+    if (!twoD) {
+      vtkInteractorStyleTrackballCamera::OnLeftButtonUp();
+      return;
+    }
+    if (State == VTKIS_PAN) {
+      EndPan();
+      if (Interactor) ReleaseFocus();
+    }
+  }
+};
+vtkStandardNewMacro(MapInteractorStyle)
 
 std::vector<Eigen::Vector2d> covarianceEllipse(const Eigen::Vector2d& c, const Eigen::Matrix2d& C,
                                                double k, int n) {
@@ -32,6 +72,8 @@ std::vector<Eigen::Vector2d> covarianceEllipse(const Eigen::Vector2d& c, const E
 }
 
 namespace {
+constexpr std::size_t kFullEllipses = 50;  // beyond this many landmarks, 1-sigma only
+
 vtkActor* attach(vtkPolyData* pd, vtkActor* actor, vtkRenderer* ren) {
   vtkNew<vtkPolyDataMapper> m;
   m->SetInputData(pd);
@@ -67,7 +109,64 @@ struct Lines {
 };
 }  // namespace
 
+const std::vector<std::string>& MapView::layerNames() {
+  static const std::vector<std::string> names = {
+      "ground truth", "odometry", "estimate", "smoothed", "refined", "particles",
+      "landmarks", "candidates", "ellipses", "true map", "grid"};
+  return names;
+}
+
+void MapView::layerColour(const std::string& layer, unsigned char rgb[3]) {
+  static const std::pair<const char*, std::array<unsigned char, 3>> colours[] = {
+      {"ground truth", {30, 160, 60}}, {"odometry", {150, 150, 150}}, {"estimate", {40, 80, 220}},
+      {"smoothed", {140, 65, 180}},    {"refined", {0, 150, 150}},    {"particles", {90, 90, 255}},
+      {"landmarks", {40, 40, 40}},     {"candidates", {230, 130, 30}}, {"ellipses", {170, 120, 200}},
+      {"true map", {120, 120, 120}},   {"grid", {215, 215, 215}}};
+  for (const auto& [n, c] : colours)
+    if (layer == n) {
+      std::copy(c.begin(), c.end(), rgb);
+      return;
+    }
+  rgb[0] = rgb[1] = rgb[2] = 0;
+}
+
+void MapView::setLayerVisible(const std::string& layer, bool on) {
+  hidden_.erase(std::remove(hidden_.begin(), hidden_.end(), layer), hidden_.end());
+  if (!on) hidden_.push_back(layer);
+  requestRender();
+}
+
+bool MapView::layerVisible(const std::string& layer) const {
+  return std::find(hidden_.begin(), hidden_.end(), layer) == hidden_.end();
+}
+
+double MapView::cameraScale() const { return renderer()->GetActiveCamera()->GetParallelScale(); }
+
+std::array<double, 3> MapView::cameraFocus() const {
+  std::array<double, 3> f{};
+  renderer()->GetActiveCamera()->GetFocalPoint(f.data());
+  return f;
+}
+
+std::array<double, 3> MapView::cameraDirection() const {
+  std::array<double, 3> d{};
+  renderer()->GetActiveCamera()->GetDirectionOfProjection(d.data());
+  return d;
+}
+
+void MapView::fit() {
+  autoFit_ = true;
+  requestRender();
+}
+
+void MapView::setFollow(bool on) {
+  follow_ = on;
+  requestRender();
+}
+
 MapView::MapView(QWidget* parent) : VtkView(parent) {
+  attach(grid_, gridActor_, renderer())->GetProperty()->SetLineWidth(1);
+  attach(truth_, truthActor_, renderer())->GetProperty()->SetLineWidth(1.5);
   attach(trajectories_, trajectoryActor_, renderer())->GetProperty()->SetLineWidth(2);
   attach(ellipses_, ellipseActor_, renderer())->GetProperty()->SetLineWidth(1.5);
   attach(particles_, particleActor_, renderer())->GetProperty()->SetPointSize(2);
@@ -80,6 +179,29 @@ MapView::MapView(QWidget* parent) : VtkView(parent) {
   attach(estimate_, estimateActor_, renderer())->GetProperty()->SetLineWidth(3);
   estimateActor_->GetProperty()->SetColor(0.8, 0.1, 0.1);
   renderer()->GetActiveCamera()->ParallelProjectionOn();
+  // The scale: distance rulers along the bottom and the left, and a scale bar.
+  scale_ = vtkSmartPointer<vtkLegendScaleActor>::New();
+  scale_->SetLabelModeToDistance();
+  scale_->TopAxisVisibilityOff();
+  scale_->RightAxisVisibilityOff();
+  scale_->SetBottomBorderOffset(40);
+  scale_->SetLeftBorderOffset(50);
+  for (vtkAxisActor2D* a : {scale_->GetBottomAxis(), scale_->GetLeftAxis()}) {
+    a->GetProperty()->SetColor(0.35, 0.35, 0.35);
+    a->GetLabelTextProperty()->SetColor(0.25, 0.25, 0.25);
+  }
+  scale_->GetLegendLabelProperty()->SetColor(0.25, 0.25, 0.25);
+  scale_->GetLegendTitleProperty()->SetColor(0.25, 0.25, 0.25);
+  renderer()->AddViewProp(scale_);
+  // Moving the camera (wheel, drag) ends the automatic framing until fit().
+  style_ = vtkSmartPointer<MapInteractorStyle>::New();
+  if (auto* iren = renderWindow()->GetInteractor()) iren->SetInteractorStyle(style_);
+  vtkNew<vtkCallbackCommand> moved;
+  moved->SetClientData(this);
+  moved->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+    static_cast<MapView*>(self)->autoFit_ = false;
+  });
+  style_->AddObserver(vtkCommand::StartInteractionEvent, moved);
 }
 
 MapView::~MapView() = default;
@@ -91,6 +213,8 @@ void MapView::setModel(MapModel m) {
 
 void MapView::set3d(bool on) {
   threeD_ = on;
+  style_->twoD = !on;
+  autoFit_ = true;  // a new viewpoint: frame the log
   requestRender();
 }
 
@@ -114,6 +238,40 @@ void MapView::rebuildScene() {
   }
   const double extent = std::max({x1 - x0, y1 - y0, 0.5});
   const double tick = 0.015 * extent;
+  auto shown = [&](const char* layer) { return layerVisible(layer); };
+  particleActor_->SetVisibility(shown("particles"));
+  landmarkActor_->SetVisibility(shown("landmarks"));
+  ellipseActor_->SetVisibility(shown("ellipses"));
+  estimateActor_->SetVisibility(shown("estimate"));
+  candidateActor_->SetVisibility(shown("candidates"));
+  refinedActor_->SetVisibility(shown("refined"));
+  smoothedActor_->SetVisibility(shown("smoothed"));
+  truthActor_->SetVisibility(shown("true map"));
+  gridActor_->SetVisibility(shown("grid") && !threeD_);
+  scale_->SetVisibility(shown("grid") && !threeD_);
+  {  // The grid: lines every 1, 2 or 5 x 10^k m, about ten across the log.
+    Lines g;
+    const double raw = extent / 10.0;
+    const double p10 = std::pow(10.0, std::floor(std::log10(raw)));
+    const double step = raw / p10 < 2 ? p10 : raw / p10 < 5 ? 2 * p10 : 5 * p10;
+    const double pad = 0.5 * extent;
+    for (double x = std::floor((x0 - pad) / step) * step; x <= x1 + pad; x += step)
+      g.add({{x, y0 - pad, -0.01}, {x, y1 + pad, -0.01}}, 225, 225, 225);
+    for (double y = std::floor((y0 - pad) / step) * step; y <= y1 + pad; y += step)
+      g.add({{x0 - pad, y, -0.01}, {x1 + pad, y, -0.01}}, 225, 225, 225);
+    g.into(grid_);
+  }
+  {  // The true map (SLAM): grey diamonds.
+    Lines t;
+    const double s = 0.012 * extent;
+    for (const auto& l : m.true_landmarks) {
+      const auto& q = l.position;
+      const double z = threeD_ ? q.z() : 0.0;
+      t.add({{q.x() - s, q.y(), z}, {q.x(), q.y() + s, z}, {q.x() + s, q.y(), z}, {q.x(), q.y() - s, z}},
+            120, 120, 120, true);
+    }
+    t.into(truth_);
+  }
 
   {  // Particles: points with a heading tick, shaded by weight.
     vtkNew<vtkPoints> pts;
@@ -157,7 +315,10 @@ void MapView::rebuildScene() {
       colors->InsertNextTypedTuple(c);
       const Eigen::Matrix2d C = l.covariance.topLeftCorner<2, 2>();
       if (C.trace() > 0) {
+        // Many landmarks: the 1-sigma ellipse only, so that the paths stay visible.
+        const bool few = m.landmarks.size() <= kFullEllipses;
         for (double k : {1.0, 3.0}) {
+          if (k > 1.0 && !few) continue;
           std::vector<Eigen::Vector3d> ring;
           for (const auto& q : covarianceEllipse(l.position.head<2>(), C, k))
             ring.emplace_back(q.x(), q.y(), z);
@@ -198,8 +359,10 @@ void MapView::rebuildScene() {
   {  // Trajectories.
     Lines tr;
     for (const auto& t : m.trajectories) {
+      if (!layerVisible(t.name)) continue;
+      // Above the ellipses in the top view.
       std::vector<Eigen::Vector3d> p;
-      for (const auto& q : t.poses) p.emplace_back(q.x, q.y, 0.0);
+      for (const auto& q : t.poses) p.emplace_back(q.x, q.y, threeD_ ? 0.0 : 0.01);
       tr.add(p, t.r, t.g, t.b);
     }
     tr.into(trajectories_);
@@ -218,6 +381,22 @@ void MapView::rebuildScene() {
     est.into(estimate_);
   }
 
+  if (autoFit_) placeCamera(x0, x1, y0, y1);
+  vtkCamera* cam = renderer()->GetActiveCamera();
+  if (follow_ && m.has_estimate) {
+    // Keep the estimate at the centre, at the user's zoom and viewpoint.
+    double f[3], p[3];
+    cam->GetFocalPoint(f);
+    cam->GetPosition(p);
+    const double dx = m.estimate.x - f[0], dy = m.estimate.y - f[1];
+    cam->SetFocalPoint(f[0] + dx, f[1] + dy, f[2]);
+    cam->SetPosition(p[0] + dx, p[1] + dy, p[2]);
+  }
+  renderer()->ResetCameraClippingRange();
+}
+
+void MapView::placeCamera(double x0, double x1, double y0, double y1) {
+  const double extent = std::max({x1 - x0, y1 - y0, 0.5});
   vtkCamera* cam = renderer()->GetActiveCamera();
   const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
   const double half = 0.55 * extent;
@@ -234,7 +413,6 @@ void MapView::rebuildScene() {
     cam->SetViewUp(0, 1, 0);
     cam->SetParallelScale(std::max(half, half / std::max(aspect, 1e-3)));
   }
-  renderer()->ResetCameraClippingRange();
 }
 
 }  // namespace monoscope::widgets

@@ -2,13 +2,20 @@
 
 #include <cmath>
 
+#include <QAction>
+#include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QGroupBox>
+#include <QHBoxLayout>
 #include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
 #include <QScrollArea>
+#include <QScrollBar>
+#include <QWheelEvent>
 #include <QSpinBox>
 #include <QVBoxLayout>
 
@@ -32,7 +39,22 @@ ParamPanel::ParamPanel(QWidget* parent) : QWidget(parent) { build(); }
 void ParamPanel::build() {
   auto* outer = new QVBoxLayout(this);
   outer->setContentsMargins(0, 0, 0, 0);
+  auto* top = new QHBoxLayout;
+  auto* search = new QLineEdit(this);
+  search->setObjectName("paramSearch");
+  search->setPlaceholderText("Search parameters (name or help)");
+  search->setClearButtonEnabled(true);
+  connect(search, &QLineEdit::textChanged, this, [this](const QString& t) { setFilter(t); });
+  top->addWidget(search, 1);
+  auto* resetAllButton = new QPushButton("Reset all", this);
+  resetAllButton->setObjectName("resetAll");
+  resetAllButton->setToolTip("Every parameter back to its default (right-click a parameter or a "
+                             "group to reset only it)");
+  connect(resetAllButton, &QPushButton::clicked, this, [this] { resetAll(); });
+  top->addWidget(resetAllButton);
+  outer->addLayout(top);
   auto* scroll = new QScrollArea(this);
+  scroll_ = scroll;
   scroll->setWidgetResizable(true);
   scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
   auto* body = new QWidget(scroll);
@@ -42,6 +64,12 @@ void ParamPanel::build() {
   for (const auto& module : table.modules()) {
     auto* box = new QGroupBox(QString::fromStdString(module.title), body);
     box->setObjectName(QString::fromStdString("group_" + module.group));
+    box->setContextMenuPolicy(Qt::ActionsContextMenu);
+    auto* resetBox = new QAction("Reset " + QString::fromStdString(module.title) + " to defaults", box);
+    const std::string group = module.group;
+    connect(resetBox, &QAction::triggered, this, [this, group] { resetGroup(group); });
+    box->addAction(resetBox);
+    groups_[module.group] = box;
     auto* form = new QFormLayout(box);
     form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
     for (const auto& d : module.defs) {
@@ -92,10 +120,23 @@ void ParamPanel::build() {
       }
       ed->setObjectName(QString::fromStdString(d.name));
       ed->setToolTip(tip);
+      // The wheel changes a value only once the editor has the focus (click or Tab).
+      ed->setFocusPolicy(Qt::StrongFocus);
+      ed->installEventFilter(this);
       auto* label = new QLabel(QString::fromStdString(d.name), box);
       label->setToolTip(tip);
+      auto* reset = new QAction(QString::fromStdString("Reset " + d.name + " to its default (" +
+                                                       d.format(d.defaultValue) + ")"), box);
+      connect(reset, &QAction::triggered, this, [this, i] {
+        if (resetIndex(i)) emit paramsChanged(params_, QString::fromStdString(params_.table().defs()[i].name));
+      });
+      for (QWidget* w : {static_cast<QWidget*>(label), ed}) {
+        w->setContextMenuPolicy(Qt::ActionsContextMenu);
+        w->addAction(reset);
+      }
       form->addRow(label, ed);
       editors_[i] = ed;
+      labels_[i] = label;
     }
     col->addWidget(box);
   }
@@ -147,6 +188,70 @@ bool ParamPanel::setValue(const std::string& name, const std::string& text, std:
   emit paramsChanged(params_, QString::fromStdString(name));
   return true;
 }
+
+bool ParamPanel::eventFilter(QObject* o, QEvent* e) {
+  if (e->type() == QEvent::Wheel) {
+    auto* w = qobject_cast<QWidget*>(o);
+    if (w && !w->hasFocus()) {
+      // Scroll the panel instead of changing the value.
+      QApplication::sendEvent(scroll_->verticalScrollBar(), e);
+      return true;
+    }
+  }
+  return QWidget::eventFilter(o, e);
+}
+
+int ParamPanel::setFilter(const QString& text) {
+  const QString t = text.trimmed();
+  const auto& defs = params_.table().defs();
+  std::map<std::string, bool> groupShown;
+  int shown = 0;
+  for (std::size_t i = 0; i < defs.size(); ++i) {
+    const auto& d = defs[i];
+    const bool on = t.isEmpty() || QString::fromStdString(d.name).contains(t, Qt::CaseInsensitive) ||
+                    QString::fromStdString(d.help).contains(t, Qt::CaseInsensitive);
+    labels_.at(i)->setVisible(on);
+    editors_.at(i)->setVisible(on);
+    groupShown[d.group] = groupShown[d.group] || on;
+    shown += on;
+  }
+  for (auto& [g, box] : groups_) box->setVisible(groupShown[g]);
+  return shown;
+}
+
+bool ParamPanel::isShown(const std::string& name) const {
+  const int i = params_.table().indexOf(name);
+  return i >= 0 && !editors_.at(static_cast<std::size_t>(i))->isHidden();
+}
+
+bool ParamPanel::resetIndex(std::size_t i) {
+  const auto& d = params_.table().defs()[i];
+  if (params_.rawAt(i) == d.defaultValue) return false;
+  std::string why;
+  if (!params_.set(d.name, d.defaultValue, &why)) return false;
+  refreshEditor(i);
+  return true;
+}
+
+int ParamPanel::resetToDefault(const std::string& name) {
+  const int i = params_.table().indexOf(name);
+  if (i < 0 || !resetIndex(static_cast<std::size_t>(i))) return 0;
+  emit paramsChanged(params_, QString::fromStdString(name));
+  return 1;
+}
+
+int ParamPanel::resetGroup(const std::string& group) {
+  const auto& defs = params_.table().defs();
+  int n = 0;
+  for (std::size_t i = 0; i < defs.size(); ++i)
+    if ((group.empty() || defs[i].group == group) && resetIndex(i)) {
+      ++n;
+      emit paramsChanged(params_, QString::fromStdString(defs[i].name));
+    }
+  return n;
+}
+
+int ParamPanel::resetAll() { return resetGroup(""); }
 
 QWidget* ParamPanel::editor(const std::string& name) const {
   const int i = params_.table().indexOf(name);

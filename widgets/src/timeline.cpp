@@ -71,6 +71,8 @@ Timeline::Timeline(QWidget* parent) : QWidget(parent) {
     const auto it = std::upper_bound(times_.begin(), times_.end(), t);
     request(it == times_.begin() ? 0 : static_cast<long>(it - times_.begin()) - 1);
   });
+  connect(speedBox_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this] { anchor(); });
+  wall_.start();
   playTimer_.setSingleShot(true);
   connect(&playTimer_, &QTimer::timeout, this, &Timeline::tick);
   setFrames({});
@@ -100,19 +102,45 @@ void Timeline::setCurrent(long frame) {
   }
   updateLabels();
   if (playing_) {
-    if (current_ + 1 >= static_cast<long>(times_.size())) {
+    const long n = static_cast<long>(times_.size());
+    if (current_ + 1 >= n) {
       setPlaying(false);
       return;
     }
-    // Wait the log's own time between frames, scaled by the speed.
+    // The frame due now on the wall clock (at least the next one): skipping the ones between
+    // keeps real time when showing each frame takes longer than the log's own step.
     const double sp = speed();
+    nextFrame_ = current_ + 1;
     int ms = 0;
-    if (sp > 0 && current_ >= 0)
-      ms = static_cast<int>(std::clamp(1000.0 * (times_[static_cast<std::size_t>(current_ + 1)] -
-                                                 times_[static_cast<std::size_t>(current_)]) / sp,
-                                       0.0, 2000.0));
+    if (sp > 0) {
+      const double logNow = anchorLog_ + sp * (wallNow() - anchorWall_);
+      const long due = static_cast<long>(std::upper_bound(times_.begin(), times_.end(), logNow) -
+                                         times_.begin()) - 1;
+      if (due > nextFrame_) {
+        dropped_ += std::min(due, n - 1) - nextFrame_;
+        nextFrame_ = std::min(due, n - 1);
+      }
+      const double wait = (times_[static_cast<std::size_t>(nextFrame_)] - anchorLog_) / sp -
+                          (wallNow() - anchorWall_);
+      ms = static_cast<int>(std::clamp(1000.0 * wait, 0.0, 2000.0));
+    }
+    updateLabels();
     playTimer_.start(ms);
   }
+}
+
+void Timeline::setSpeed(double factor) {
+  static const double v[] = {0.25, 0.5, 1, 2, 4, 8, 0};
+  for (int i = 0; i < 7; ++i)
+    if (v[i] == factor) speedBox_->setCurrentIndex(i);
+}
+
+double Timeline::wallNow() const { return clock_ ? clock_() : 1e-3 * static_cast<double>(wall_.elapsed()); }
+
+// Play time restarts from the current frame (play pressed, speed changed).
+void Timeline::anchor() {
+  anchorWall_ = wallNow();
+  anchorLog_ = times_.empty() ? 0.0 : times_[static_cast<std::size_t>(std::max(0L, current_))];
 }
 
 double Timeline::speed() const {
@@ -122,6 +150,11 @@ double Timeline::speed() const {
 
 void Timeline::setPlaying(bool on) {
   if (on && times_.empty()) on = false;
+  if (on && !playing_) {
+    anchor();
+    dropped_ = 0;
+    nextFrame_ = current_ + 1;
+  }
   playing_ = on;
   play_->setText(on ? "Pause" : "Play");
   if (on && !waiting_) playTimer_.start(0);
@@ -135,7 +168,7 @@ void Timeline::tick() {
     return;
   }
   waiting_ = true;
-  emit seekRequested(current_ + 1);
+  emit seekRequested(std::max(nextFrame_, current_ + 1));
 }
 
 void Timeline::request(long frame) {
@@ -151,10 +184,12 @@ void Timeline::updateLabels() {
     return;
   }
   const double t = current_ >= 0 ? times_[static_cast<std::size_t>(current_)] : times_.front();
-  info_->setText(QString("frame %1 / %2   t = %3 s")
+  QString text = QString("frame %1 / %2   t = %3 s")
                      .arg(current_ < 0 ? 0 : current_)
                      .arg(times_.size() - 1)
-                     .arg(t - times_.front(), 0, 'f', 2));
+                     .arg(t - times_.front(), 0, 'f', 2);
+  if (dropped_ > 0) text += QString("   %1 frames dropped to keep up").arg(dropped_);
+  info_->setText(text);
 }
 
 void Timeline::keyPressEvent(QKeyEvent* e) {

@@ -28,8 +28,10 @@ struct ParticleHistogramModel {
   std::vector<double> neff_fraction;  // N_eff/N per frame so far (index = frame)
   long current_frame = -1;
   bool has_truth = false;
-  Pose2 truth;                        // drawn as a marker on the marginals
+  Pose2 truth;                        // drawn as a marker on the marginals (red)
   int bins = 40;
+  // Shown, centred, instead of empty axes when there are no particles (what is missing).
+  std::string empty_message;
 };
 
 // Weighted histogram of `values` over [lo, hi] in `bins` bins, normalised to sum 1.
@@ -52,6 +54,7 @@ class ParticleHistogramView : public VtkView {
   ParticleHistogramModel model_;
   std::array<vtkSmartPointer<vtkChartXY>, 4> charts_;
   vtkNew<vtkContextActor> actor_;
+  vtkNew<vtkTextActor> message_;
 };
 
 struct DepthHistogramModel {
@@ -61,6 +64,8 @@ struct DepthHistogramModel {
   std::vector<bool> pruned;         // hypotheses pruned so far (drawn grey)
   bool converted = false;           // became a Gaussian landmark
   double mean_m = 0, sigma_m = 0;
+  // Shown, centred, instead of empty axes when there is no histogram (what is missing).
+  std::string empty_message;
 };
 
 class DepthHistogramView : public VtkView {
@@ -78,6 +83,7 @@ class DepthHistogramView : public VtkView {
   DepthHistogramModel model_;
   vtkNew<vtkChartXY> chart_;
   vtkNew<vtkContextActor> actor_;
+  vtkNew<vtkTextActor> message_;
 };
 
 struct Series {
@@ -104,9 +110,16 @@ class SeriesView : public VtkView {
   ~SeriesView() override;
   void setModel(SeriesModel m);
   const SeriesModel& model() const { return model_; }
+  // The time (x) under a widget position in panel 0, or NaN outside the plot.
+  double timeAt(const QPoint& pos) const;
+
+ signals:
+  // A click in a plot: the time under it (the window seeks there).
+  void timeClicked(double t);
 
  protected:
   void rebuildScene() override;
+  void mousePressEvent(QMouseEvent* e) override;
 
  private:
   SeriesModel model_;

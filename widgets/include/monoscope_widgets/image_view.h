@@ -7,6 +7,9 @@
 //    candidate orange, unmatched grey, gated out red dashed to the best forbidden landmark);
 //  * optionally a comparison matcher's choices (nearest neighbour, ratio test) in magenta;
 //  * hover or click a feature to see its cost row and why it was or wasn't matched.
+// Only the predictions inside the image are drawn. Each outcome can be hidden
+// (setOutcomeVisible); the caption counts the features per outcome. The wheel zooms about the
+// cursor, a drag from an empty spot pans, a double click fits the image again.
 #pragma once
 
 #include <string>
@@ -66,6 +69,17 @@ class ImageView : public QWidget {
   // The text shown for a feature: its cost row and why it was or wasn't matched.
   QString explainFeature(int feature) const;
   QSize sizeHint() const override { return {640, 480}; }
+  // Features of one outcome (and their lines) shown or hidden.
+  void setOutcomeVisible(FeatureOutcome o, bool on);
+  bool outcomeVisible(FeatureOutcome o) const { return !hidden_[static_cast<int>(o)]; }
+  // Features with outcome o in the current model.
+  int outcomeCount(FeatureOutcome o) const;
+  // Zoom (1 = the image fits the view) about a widget point; resetView() fits again.
+  void zoomAt(const QPointF& widgetPos, double factor);
+  void resetView();
+  double zoom() const { return zoom_; }
+  // Image pixel -> widget position, with the current zoom and pan.
+  QPointF toWidget(const QPointF& imagePx) const { return imageToWidget().map(imagePx); }
 
  signals:
   void featureSelected(int feature);
@@ -75,11 +89,20 @@ class ImageView : public QWidget {
   void paintEvent(QPaintEvent*) override;
   void mouseMoveEvent(QMouseEvent*) override;
   void mousePressEvent(QMouseEvent*) override;
+  void mouseReleaseEvent(QMouseEvent*) override;
+  void mouseDoubleClickEvent(QMouseEvent*) override;
+  void wheelEvent(QWheelEvent*) override;
 
  private:
   QTransform imageToWidget() const;
   int featureAt(const QPointF& widgetPos) const;
+  bool featureShown(std::size_t f) const;
   ImageViewModel model_;
+  bool hidden_[4] = {false, false, false, false};
+  double zoom_ = 1.0;
+  QPointF pan_;          // widget px added to the fitted placement
+  bool panning_ = false;
+  QPointF panFrom_;
   bool showComparison_ = false;
   int selected_ = -1;
   int selectedPrediction_ = -1;

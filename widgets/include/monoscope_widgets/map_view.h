@@ -1,10 +1,15 @@
 // The map view: particles (with headings), landmarks with their covariance ellipses (1-sigma
 // and 3-sigma; 3-D ellipsoids are drawn as their horizontal section), candidate landmarks, a
 // second point set (e.g. the bundle-adjusted map, teal) and trajectories (odometry,
-// estimate, ground truth, refined). 2-D top view by default; set3d(true) tilts
-// the camera to show landmark heights. World frame, metres.
+// estimate, ground truth, refined), over a metric grid with a scale bar. 2-D top view by
+// default (a left drag pans, the wheel zooms; it never tilts); set3d(true) tilts the camera to
+// show landmark heights (a left drag then rotates). The camera keeps the user's zoom and pan
+// across frames; fit() frames the whole log again, setFollow(true) keeps the robot centred.
+// Layers (layerNames()) can be hidden one by one: the window's legend toggles them.
+// World frame, metres.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -14,9 +19,12 @@
 #include "monoscope_widgets/vtk_view.h"
 
 class vtkActor;
+class vtkLegendScaleActor;
 class vtkPolyData;
 
 namespace monoscope::widgets {
+
+class MapInteractorStyle;
 
 struct MapLandmark {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
@@ -38,6 +46,9 @@ struct MapModel {
   std::vector<Eigen::Vector3d> candidates;  // e.g. candidate means; drawn as small crosses
   std::vector<Eigen::Vector3d> refined_landmarks;  // e.g. the bundle-adjusted map; small teal dots
   std::vector<Eigen::Vector3d> smoothed_landmarks;  // e.g. the smoothed map; small purple dots
+  // The log's true map when the estimator builds its own (SLAM): grey diamonds, so that the
+  // estimated map's error shows.
+  std::vector<MapLandmark> true_landmarks;
   std::vector<MapTrajectory> trajectories;
   bool has_estimate = false;
   Pose2 estimate;
@@ -54,17 +65,41 @@ class MapView : public VtkView {
   const MapModel& model() const { return model_; }
   void set3d(bool on);
   bool is3d() const { return threeD_; }
+  // Frames the whole log again and keeps doing so (until the user zooms or pans).
+  void fit();
+  bool autoFit() const { return autoFit_; }
+  // Keeps the estimate at the centre at the user's zoom.
+  void setFollow(bool on);
+  bool following() const { return follow_; }
+  // The layers, in legend order: "ground truth", "odometry", "estimate", "smoothed",
+  // "refined", "particles", "landmarks", "candidates", "ellipses", "true map", "grid".
+  static const std::vector<std::string>& layerNames();
+  void setLayerVisible(const std::string& layer, bool on);
+  bool layerVisible(const std::string& layer) const;
+  // The camera (tests): the parallel scale (half the view's height, m), the focal point, the
+  // direction of projection.
+  double cameraScale() const;
+  std::array<double, 3> cameraFocus() const;
+  std::array<double, 3> cameraDirection() const;
+  // The layer's colour (legend swatches).
+  static void layerColour(const std::string& layer, unsigned char rgb[3]);
 
  protected:
   void rebuildScene() override;
 
  private:
+  void placeCamera(double x0, double x1, double y0, double y1);
   MapModel model_;
   bool threeD_ = false;
+  bool autoFit_ = true;   // frame the log on every rebuild (until the user moves the camera)
+  bool follow_ = false;
+  std::vector<std::string> hidden_;  // hidden layers
   vtkNew<vtkPolyData> particles_, landmarks_, ellipses_, trajectories_, estimate_, candidates_,
-      refined_, smoothed_;
+      refined_, smoothed_, truth_, grid_;
   vtkNew<vtkActor> particleActor_, landmarkActor_, ellipseActor_, trajectoryActor_,
-      estimateActor_, candidateActor_, refinedActor_, smoothedActor_;
+      estimateActor_, candidateActor_, refinedActor_, smoothedActor_, truthActor_, gridActor_;
+  vtkSmartPointer<vtkLegendScaleActor> scale_;
+  vtkSmartPointer<MapInteractorStyle> style_;
 };
 
 // Points of the ellipse {p : (p-c)^T C^-1 (p-c) = k^2} of a 2x2 covariance, `n` samples.

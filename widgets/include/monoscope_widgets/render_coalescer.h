@@ -19,6 +19,8 @@ class Coalescer : public QObject {
   // Runs pending work now (used before a screenshot).
   void flush();
   bool pending() const { return timer_.isActive(); }
+  // Drops pending work.
+  void cancel() { timer_.stop(); }
   int runs() const { return runs_; }
 
  private:

@@ -1,10 +1,13 @@
 // The timeline: first / previous / play-pause / next / last, a slider, a frame box, jump to a
 // time, and a speed control. Keyboard: Left/Right step, Home/End, Space plays or pauses,
-// PgUp/PgDown jump 10 frames. It only requests; the owner seeks and then calls setCurrent().
-// While playing it requests the next frame only after the previous one was shown, so a slow
-// estimator never queues up work.
+// PgUp/PgDown jump 10 frames (the main window binds the same keys window-wide). It only
+// requests; the owner seeks and then calls setCurrent(). While playing it requests the next
+// frame only after the previous one was shown, so a slow estimator never queues up work, and
+// it keeps the log's time at the chosen speed on the wall clock: when showing every frame
+// would fall behind, it skips to the frame due now and says how many it dropped.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include <QElapsedTimer>
@@ -32,6 +35,14 @@ class Timeline : public QWidget {
   bool playing() const { return playing_; }
   void setPlaying(bool on);
   double speed() const;  // playback speed factor; 0 = as fast as possible
+  void setSpeed(double factor);  // one of 0.25, 0.5, 1, 2, 4, 8, 0 (max)
+  // Requests: frame + delta / a frame (clamped to the log).
+  void step(long delta) { request(current_ + delta); }
+  void goTo(long frame) { request(frame); }
+  // Frames skipped while playing since play started (the info label says so).
+  long droppedFrames() const { return dropped_; }
+  // The wall clock in seconds (tests give a fake one); default: a steady clock.
+  void setClock(std::function<double()> clock) { clock_ = std::move(clock); }
 
  signals:
   void seekRequested(long frame);
@@ -43,7 +54,14 @@ class Timeline : public QWidget {
   void request(long frame);
   void tick();
   void updateLabels();
+  void anchor();
+  double wallNow() const;
   std::vector<double> times_;
+  std::function<double()> clock_;
+  QElapsedTimer wall_;
+  double anchorWall_ = 0.0, anchorLog_ = 0.0;  // play started at (wall s, log s)
+  long dropped_ = 0;
+  long nextFrame_ = -1;  // the frame the pending tick requests
   long current_ = -1;
   bool playing_ = false;
   bool waiting_ = false;  // a play request is in flight
