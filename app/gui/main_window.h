@@ -1,9 +1,16 @@
 // The main window: wires the views (widgets/) to a session running in a worker thread
 // (SessionController). It owns no estimator logic and draws nothing itself: results arrive as
 // core's per-frame structs and result_adapters.h turns them into the views' models.
+//
+// The views are a table (viewSpecs(): one row per view: its name for --view and screenshots,
+// its tab title, how to make it, its adapter). A new result marks every view stale; only the
+// visible ones are adapted, once per event-loop pass however many results arrived (a
+// Coalescer, as CTK coalesces renders); a hidden view catches up when it is shown or asked for.
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <vector>
 
 #include <QImage>
 #include <QMainWindow>
@@ -45,23 +52,32 @@ class MainWindow : public QMainWindow {
  public:
   // autosavePath: where the current parameters are kept between runs ("" = not kept;
   // headless runs and tests pass ""). Same for the recent-files list (`keepRecent`).
+  // keepRecent also keeps the window's layout (docks, size, current view) with QSettings.
   explicit MainWindow(const ParamSet& initial, QString autosavePath = {}, bool keepRecent = false,
                       QWidget* parent = nullptr);
   ~MainWindow() override;
 
   widgets::ParamPanel* paramPanel() const { return panel_; }
   widgets::MotionPreviewView* previewView() const { return preview_; }
-  widgets::ImageView* imageView() const { return imageView_; }
-  widgets::MapView* mapView() const { return mapView_; }
-  widgets::ParticleHistogramView* particleView() const { return particleView_; }
-  widgets::AssignmentView* assignmentView() const { return assignmentView_; }
-  widgets::DepthHistogramView* depthView() const { return depthView_; }
-  QComboBox* candidateBox() const { return candidateBox_; }
+  // The views, brought up to date with the current result first (a hidden view is adapted
+  // only when shown or asked for).
+  widgets::ImageView* imageView();
+  widgets::MapView* mapView();
+  widgets::ParticleHistogramView* particleView();
+  widgets::AssignmentView* assignmentView();
+  widgets::DepthHistogramView* depthView();
+  QComboBox* candidateBox();
+  widgets::SeriesView* correctionView();
+  widgets::SeriesView* islandView();
+  widgets::SeriesView* seriesView();  // the Plots dock's chart
+  QComboBox* seriesChoice();          // its metric
+  // The widget of view `name` (viewNames() but "window"), up to date; nullptr if unknown.
+  QWidget* view(const QString& name);
+  // How many times view `name` was adapted to a result (tests check only visible ones are).
+  int viewUpdates(const QString& name) const;
   // The landmark candidate whose depth histogram is shown (-1: automatic); kept across frames
   // until the user picks another, also after it converts (the view then says so).
   void selectCandidate(int id);
-  widgets::SeriesView* correctionView() const { return correctionView_; }
-  widgets::SeriesView* islandView() const { return islandView_; }
   widgets::Timeline* timeline() const { return timeline_; }
   const ParamSet& params() const;
   void setParams(const ParamSet& p);
@@ -86,10 +102,9 @@ class MainWindow : public QMainWindow {
   // The image view's comparison overlay: "" (none), "nn" or "ratio" (View menu).
   void setComparison(const QString& matcher);
 
-  // Finishes pending work and renders, then grabs the whole window or one view
-  // ("window", "image", "assignment", "particles", "landmark-histogram", "map", "correction",
-  // "islands", "preview").
-  QImage grabView(const QString& view = "window");
+  // Finishes pending work and renders, then grabs the whole window or one view (viewNames()).
+  // `size` (a view only): the view is laid out at exactly that size first (--size).
+  QImage grabView(const QString& view = "window", QSize size = {});
   static QStringList viewNames();
 
   bool loadParams(const QString& path, QString* why);
@@ -98,15 +113,44 @@ class MainWindow : public QMainWindow {
   bool paramsModified() const;
 
   // Exports of the frames computed so far; each writes `<base>.params.json` beside it with the
-  // parameters used. kind: "tum", "kitti" (estimated trajectory), "map" (landmarks),
-  // "metrics" (per-frame CSV: frame, time, estimate, ground truth, timings).
+  // parameters used. kind: "tum", "kitti" (estimated trajectory), "map" (the landmarks: the
+  // session's estimated map when the estimator builds one, else the log's), "metrics"
+  // (per-frame CSV: frame, time, estimate, ground truth, every metric and stage timing).
   bool exportData(const QString& kind, const QString& path, QString* why);
 
+  // The estimator box of the toolbar (session_estimator).
+  QComboBox* estimatorBox() const { return estimatorBox_; }
+
  protected:
+  void closeEvent(QCloseEvent* e) override;
   void dragEnterEvent(QDragEnterEvent* e) override;
   void dropEvent(QDropEvent* e) override;
 
  private:
+  // One view of the table: made by its spec, adapted from result_ and track_.
+  enum class Place { Pane, Tab, Dock };  // the left pane, a tab, a dock (hidden at first)
+  struct ViewRow {
+    QString name, title;
+    Place place = Place::Tab;
+    QWidget* page = nullptr;      // the tab page (or the pane)
+    QWidget* widget = nullptr;    // the view itself (grabbed by grabView)
+    std::function<void()> adapt;  // fills the view's model; empty = not result-driven
+    bool stale = false;
+    int updates = 0;
+  };
+  struct ViewSpec {
+    const char* name;
+    const char* title;
+    Place place;
+    std::function<ViewRow(MainWindow& w, QWidget* parent)> make;
+  };
+  static const std::vector<ViewSpec>& viewSpecs();
+  ViewRow* row(const QString& name);
+  const ViewRow* row(const QString& name) const;
+  bool shown(const ViewRow& r) const;
+  void adapt(ViewRow& r);
+  void refreshShownViews();
+
   void buildUi();
   void buildMenus();
   void onParamsChanged(const QString& name);
@@ -118,21 +162,23 @@ class MainWindow : public QMainWindow {
   void autosave();
   void addRecent(const QString& path);
   void rebuildRecentMenu();
+  void fillCandidateBox();
+  void buildShortcuts();
+  void syncEstimatorBox();
+  void restoreLayout();
+  void seekTime(double sinceStart);  // the last frame at or before that time (s from frame 0)
 
+  std::vector<ViewRow> rows_;
+  QComboBox* estimatorBox_ = nullptr;
+  bool cancelled_ = false;  // the user cancelled: the next result says where it stopped
   widgets::ParamPanel* panel_ = nullptr;
   widgets::MotionPreviewView* preview_ = nullptr;
   widgets::ImageView* imageView_ = nullptr;
   widgets::BearingStrip* bearingStrip_ = nullptr;
-  widgets::MapView* mapView_ = nullptr;
-  widgets::ParticleHistogramView* particleView_ = nullptr;
   widgets::DepthHistogramView* depthView_ = nullptr;
-  QWidget* depthPage_ = nullptr;  // the tab: candidate box above the histogram
   QComboBox* candidateBox_ = nullptr;
   int selectedCandidate_ = -1;
-  void fillCandidateBox();
-  widgets::AssignmentView* assignmentView_ = nullptr;
-  widgets::SeriesView* correctionView_ = nullptr;
-  widgets::SeriesView* islandView_ = nullptr;
+  QComboBox* seriesChoice_ = nullptr;
   widgets::Timeline* timeline_ = nullptr;
   QTabWidget* views_ = nullptr;
   QComboBox* rerunMode_ = nullptr;
@@ -142,6 +188,7 @@ class MainWindow : public QMainWindow {
   QMenu* recentMenu_ = nullptr;
   widgets::Coalescer previewUpdate_;
   widgets::Coalescer sessionUpdate_;
+  widgets::Coalescer viewUpdate_;  // adapts the shown views to the latest result
   SessionController* controller_ = nullptr;
   std::shared_ptr<const Dataset> dataset_;
   std::shared_ptr<const FrameResult> result_;

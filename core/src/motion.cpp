@@ -34,7 +34,7 @@ FsrStep decomposeFsr(const Pose2& a, const Pose2& b) {
   FsrStep st;
   st.forward_m = -dx * s + dy * c;
   st.side_m = dx * c + dy * s;
-  st.rot_rad = wrapPi(b.beta - a.beta);  // (-π, π], not the seed's [0, 2π): see motion.h
+  st.rot_rad = wrapPi(b.beta - a.beta);  // (-π, π], not the paper's [0, 2π): see motion.h
   return st;
 }
 
