@@ -11,13 +11,13 @@ out=${TMPDIR:-/tmp}/monoscope_eval_localization
 mkdir -p "$out"
 for r in 1 2 3 4 5; do
   "$cli" localize --dataset "$data" --robot $r --params "$here/mcl_mrclam.json" "$@" \
-    --out "$out/track$r" 2>/dev/null >/dev/null
+    --force --out "$out/track$r" 2>/dev/null >/dev/null
   "$cli" localize --dataset "$data" --robot $r --params "$here/mcl_mrclam.json" "$@" \
     --set mcl_association=hungarian --set mcl_assoc_gate_chi2=25 --set mcl_outlier_weight=0.5 \
-    --out "$out/ids$r" 2>/dev/null >"$out/ids$r.txt"
+    --force --out "$out/ids$r" 2>/dev/null >"$out/ids$r.txt"
   "$cli" localize --dataset "$data" --robot $r --params "$here/mcl_mrclam.json" "$@" --global \
     --set mcl_particles=100000 --set mcl_kld=true --set mcl_kld_min_particles=3000 \
-    --out "$out/global$r" 2>/dev/null >/dev/null
+    --force --out "$out/global$r" 2>/dev/null >/dev/null
 done
 /usr/bin/python3 - "$out" <<'PY'
 import sys, numpy as np

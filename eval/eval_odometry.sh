@@ -25,7 +25,7 @@ mkdir -p "$out"
 for r in 1 2 3 4 5; do
   "$cli" odometry --dataset "$data" --robot $r --params "$here/mcl_mrclam.json" \
     --set odometry_mode=map-free --set odometry_estimate_drift=on "$@" \
-    --out "$out/odo$r" 2>/dev/null >"$out/odo$r.txt"
+    --force --out "$out/odo$r" 2>/dev/null >"$out/odo$r.txt"
   for seed in $seeds; do
     for c in raw tuned on; do
       case $c in
@@ -34,13 +34,13 @@ for r in 1 2 3 4 5; do
         on) set_c="odometry_correction=on";;
       esac
       "$cli" localize --dataset "$data" --robot $r --params "$here/mcl_mrclam.json" \
-        --set seed=$seed --set "$set_c" "$@" --out "$out/mcl_${c}${r}_$seed" 2>/dev/null \
+        --set seed=$seed --set "$set_c" "$@" --force --out "$out/mcl_${c}${r}_$seed" 2>/dev/null \
         >"$out/mcl_${c}${r}_$seed.txt"
     done
   done
   for on in off on; do
     "$cli" slam --dataset "$data" --robot $r --params "$here/slam_mrclam_shared.json" "$@" \
-      --set odometry_correction=$on --out "$out/slam_${on}$r" 2>/dev/null >"$out/slam_${on}$r.txt"
+      --set odometry_correction=$on --force --out "$out/slam_${on}$r" 2>/dev/null >"$out/slam_${on}$r.txt"
   done
 done
 /usr/bin/python3 - "$out" $seeds <<'PY'

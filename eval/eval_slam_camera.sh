@@ -24,7 +24,7 @@ for case in ${SEEDS:-42 1 2 3 poor}; do
   [ -f "$log/manifest.txt" ] || "$cli" simulate --out "$log" --set sim_bearings=false \
     --set sim_frames=330 --set seed=$seed $sim >/dev/null 2>&1
   dr=$("$cli" eval --gt "$log/groundtruth.txt" --est "$log/odometry.txt" | sed -n 's/^ATE aligned (SE(2)) *rmse *\([0-9.]*\).*/\1/p')
-  line=$("$cli" slam --dataset "$log" --out "$out/slam_$case" --params "$here/slam_camera.json" \
+  line=$("$cli" slam --dataset "$log" --force --out "$out/slam_$case" --params "$here/slam_camera.json" \
     --set seed=$seed $extra "$@" 2>/dev/null | tail -1)
   echo "$line" | /usr/bin/python3 -c "
 import re, sys
