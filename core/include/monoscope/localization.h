@@ -164,6 +164,18 @@ struct MclOptions {
   bool IsValid(std::string* why) const;
 };
 
+// The CHOICE parameters of MclOptions as enums, parsed once when a localizer is made (the
+// per-frame path never compares strings).
+struct MclModes {
+  enum class Association { Ids, Hungarian };  // mcl_association
+  enum class Inject { Observation, Uniform };  // mcl_inject_mode
+  Association association = Association::Ids;
+  Inject inject = Inject::Observation;
+
+  // Throws Error naming the parameter for a choice it does not know.
+  static MclModes from(const MclOptions& o);
+};
+
 // Particles per chunk: the unit of work of a thread and of a random sub-stream.
 constexpr std::size_t kMclChunk = 4096;
 
@@ -369,6 +381,7 @@ class MclLocalizer {
   MclOptions o_;
   MatchOptions match_;
   MclFilter filter_;
+  MclModes modes_;  // o_'s choices, parsed once
   LandmarkMap map_;
   BearingSensor sensor_;
   PinholeCamera camera_;

@@ -56,6 +56,20 @@ bool MclOptions::IsValid(std::string* why_) const {
   return true;
 }
 
+MclModes MclModes::from(const MclOptions& o) {
+  auto bad = [](const char* name, const std::string& v) {
+    return Error("parameter '" + std::string(name) + "' has no choice '" + v + "'");
+  };
+  MclModes m;
+  if (o.mcl_association == "ids") m.association = Association::Ids;
+  else if (o.mcl_association == "hungarian") m.association = Association::Hungarian;
+  else throw bad("mcl_association", o.mcl_association);
+  if (o.mcl_inject_mode == "observation") m.inject = Inject::Observation;
+  else if (o.mcl_inject_mode == "uniform") m.inject = Inject::Uniform;
+  else throw bad("mcl_inject_mode", o.mcl_inject_mode);
+  return m;
+}
+
 MclBounds mapBounds(const LandmarkMap& map, double margin_m) {
   if (map.empty()) throw Error("mapBounds: the landmark map is empty");
   MclBounds b{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),

@@ -114,6 +114,7 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
       o_(MclOptions::fromParams(p)),
       match_(MatchOptions::fromParams(p)),
       filter_(o_, MotionOptions::fromParams(p), p.seed()),
+      modes_(MclModes::from(o_)),
       global_(global),
       feed_(d, {o_.mcl_odom_delay_s, o_.mcl_step_max_s, o_.mcl_odom_scale_for, o_.mcl_odom_scale_rot},
             "mcl_step_max_s"),
@@ -179,7 +180,7 @@ void MclLocalizer::observeBearings(const Frame& f, MclFrameResult& res,
     t0 = Clock::now();
     std::vector<MclBearing> z;
     std::vector<MclPair> pairs;
-    if (o_.mcl_association == "ids") {
+    if (modes_.association == MclModes::Association::Ids) {
       for (std::size_t j = g; j < h; ++j) {
         if (obs[j].landmark_id < 0) continue;
         const Landmark* l = map_.find(obs[j].landmark_id);
@@ -346,7 +347,7 @@ MclFrameResult MclLocalizer::step() {
   const double rMin = o_.mcl_inject_range_min, rMax = o_.mcl_inject_range_max;
   const BearingSensor& bs = sensor_;
   auto inject = [&](Rng& r, Pose2* q) {
-    if (o_.mcl_inject_mode != "observation" || injectFrom.empty()) return false;
+    if (modes_.inject != MclModes::Inject::Observation || injectFrom.empty()) return false;
     const MclBearing& b = injectFrom[r.below(injectFrom.size())];
     const double range = r.uniform(rMin, rMax);
     const double phi = r.uniform(0.0, kTwoPi);

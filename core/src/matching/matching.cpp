@@ -190,11 +190,27 @@ CostMatrix descriptorDistances(const cv::Mat& a, const cv::Mat& b, bool normaliz
   return d;
 }
 
+namespace {
+
+// match_matcher as an enum, parsed once per call (the loops below never compare strings).
+enum class Matcher { Hungarian, HungarianDesc, NearestNeighbour, Ratio, Mutual };
+Matcher matcherKind(const std::string& name) {
+  if (name == "hungarian") return Matcher::Hungarian;
+  if (name == "hungarian-desc") return Matcher::HungarianDesc;
+  if (name == "nn") return Matcher::NearestNeighbour;
+  if (name == "ratio") return Matcher::Ratio;
+  if (name == "mutual") return Matcher::Mutual;
+  throw Error("parameter 'match_matcher' has no choice '" + name + "'");
+}
+
+}  // namespace
+
 MatchResult matchFeatures(const MatchInput& in, const MatchOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw Error("matching: " + why);
   const std::string& name = o.match_matcher;
-  const bool hungarian = name == "hungarian";
+  const Matcher kind = matcherKind(name);
+  const bool hungarian = kind == Matcher::Hungarian;
   // The spatial gate applies to the hungarian matcher, and to every baseline when
   // match_gate_baselines is on; only the hungarian matcher adds the spatial term to the cost.
   const bool gated = hungarian || o.match_gate_baselines;
@@ -241,7 +257,7 @@ MatchResult matchFeatures(const MatchInput& in, const MatchOptions& o) {
       r.cost(i, j) = r.gate[k] == GateStatus::Allowed ? c : kInf;
     }
 
-  if (hungarian || name == "hungarian-desc") {
+  if (hungarian || kind == Matcher::HungarianDesc) {
     AssignmentOptions ao;
     ao.row_unmatched_cost = 0.5 * o.match_nonmatch_cost;
     ao.col_unmatched_cost = 0.5 * o.match_nonmatch_cost;
@@ -257,7 +273,7 @@ MatchResult matchFeatures(const MatchInput& in, const MatchOptions& o) {
     std::vector<double> d1, d2;
     nearestPerRow(r.cost, &best, &d1, &d2);
     std::vector<int> bestOfCol;
-    if (name == "mutual") {
+    if (kind == Matcher::Mutual) {
       // Each feature's nearest landmark (ties: lowest index).
       bestOfCol.assign(static_cast<std::size_t>(m), -1);
       for (int j = 0; j < m; ++j) {
@@ -272,10 +288,10 @@ MatchResult matchFeatures(const MatchInput& in, const MatchOptions& o) {
     for (int i = 0; i < n; ++i) {
       const int j = best[static_cast<std::size_t>(i)];
       if (j < 0) continue;
-      if (name == "ratio" && !(d1[static_cast<std::size_t>(i)] <
+      if (kind == Matcher::Ratio && !(d1[static_cast<std::size_t>(i)] <
                                o.match_ratio * d2[static_cast<std::size_t>(i)]))
         continue;
-      if (name == "mutual" && bestOfCol[static_cast<std::size_t>(j)] != i) continue;
+      if (kind == Matcher::Mutual && bestOfCol[static_cast<std::size_t>(j)] != i) continue;
       r.matches.push_back(makeMatch(r, i, j));
       r.total_cost += r.cost(i, j);
     }

@@ -115,7 +115,8 @@ void SlamFilter::recordPaths(double t) {
 }
 
 std::vector<SlamCandidate> SlamFilter::candidatesOf(std::size_t i) const {
-  if (o_.slam_candidates != "particle" || i >= s_.particle_candidates.size()) return s_.candidates;
+  if (modes_.candidates != SlamModes::Candidates::Particle || i >= s_.particle_candidates.size())
+    return s_.candidates;
   std::vector<SlamCandidate> out;
   for (const auto& c : s_.particle_candidates[i]) out.push_back(*c);
   return out;
