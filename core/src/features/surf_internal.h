@@ -1,4 +1,5 @@
-// SURF internals shared by surf.cpp and surf_hessian.cpp (not part of the public API).
+// SURF internals shared by surf.cpp, surf_detect.cpp, surf_describe.cpp and surf_hessian.cpp
+// (not part of the public API).
 #pragma once
 
 #include <cstddef>
@@ -6,6 +7,10 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+
+namespace monoscope {
+struct SurfOptions;
+}
 
 namespace monoscope::surf_detail {
 
@@ -50,5 +55,14 @@ void hessianRow(const Integral& I, const LayerGeom& g, int y, int step, int c0, 
 float hessianTrace(const Integral& I, const LayerGeom& g, int x, int y);
 // det at one pixel (reference for tests of the vectorised path).
 float hessianDetScalar(const Integral& I, const LayerGeom& g, int x, int y);
+
+// Fast-Hessian keypoints of the image behind I (non-empty mask: CV_8UC1, nonzero = allowed),
+// strongest first, at most surf_max_keypoints (surf_detect.cpp).
+std::vector<cv::KeyPoint> detectKeypoints(const Integral& I, const SurfOptions& o,
+                                          const cv::Mat& mask);
+// Orientation (unless upright) and, when `desc` is non-null, descriptors, in parallel
+// (surf_describe.cpp).
+void describeKeypoints(const Integral& I, const SurfOptions& o, std::vector<cv::KeyPoint>* kps,
+                       cv::Mat* desc);
 
 }  // namespace monoscope::surf_detail
