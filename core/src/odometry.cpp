@@ -3,6 +3,7 @@
 #include "monoscope/odometry_feed.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -105,6 +106,21 @@ std::size_t bearingGroupEnd(const std::vector<BearingObservation>& obs, std::siz
   std::size_t h = g + 1;
   while (h < obs.size() && obs[h].t - obs[g].t <= 1e-9) ++h;
   return h;
+}
+
+void forEachBearingGroup(const std::vector<BearingObservation>& obs,
+                         const std::function<void(double t)>& propagate, double* predict_ms,
+                         const std::function<void(std::size_t g, std::size_t h)>& visit) {
+  using Clock = std::chrono::steady_clock;
+  std::size_t g = 0;
+  while (g < obs.size()) {
+    const std::size_t h = bearingGroupEnd(obs, g);
+    const auto t0 = Clock::now();
+    propagate(obs[g].t);
+    *predict_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    visit(g, h);
+    g = h;
+  }
 }
 
 }  // namespace monoscope

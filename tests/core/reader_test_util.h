@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "monoscope/camera.h"
 #include "monoscope/error.h"
 
 namespace monoscope::test {
@@ -32,6 +33,17 @@ inline void expectErrorWith(const std::function<void()>& f, const std::vector<st
   } catch (const std::exception& e) {
     ADD_FAILURE() << "a non-monoscope exception escaped: " << e.what();
   }
+}
+
+// Expects the camera's image size and intrinsics (the values the calibration file holds).
+inline void expectIntrinsics(const PinholeCamera& c, int width, int height, double fx, double fy,
+                             double cx, double cy) {
+  EXPECT_EQ(c.width, width);
+  EXPECT_EQ(c.height, height);
+  EXPECT_DOUBLE_EQ(c.fx, fx);
+  EXPECT_DOUBLE_EQ(c.fy, fy);
+  EXPECT_DOUBLE_EQ(c.cx, cx);
+  EXPECT_DOUBLE_EQ(c.cy, cy);
 }
 
 // A KITTI raw drive's calib_cam_to_cam.txt (the first camera's lines, KITTI's 2011_09_26).

@@ -13,6 +13,7 @@
 #include "monoscope/localization.h"
 #include "monoscope/session.h"
 #include "monoscope/slam.h"
+#include "test_support.h"
 
 namespace slam_test {
 
@@ -49,10 +50,7 @@ inline SlamLandmark twoViewsOfSeven(SlamFilter& f, double var) {
 inline ParamSet demoParams(int particles = 100) {
   ParamSet p;
   p.setOrThrow("slam_particles", static_cast<double>(particles));
-  p.setOrThrow("alpha_for", 0.1);
-  p.setOrThrow("alpha_side", 0.1);
-  p.setOrThrow("alpha_rot", 0.1);
-  p.setOrThrow("alpha_rot_for", 0.04);
+  test::setSyntheticLogMotionNoise(&p);
   p.setOrThrow("slam_bearing_sigma", 0.02);
   p.setOrThrow("slam_hyp_max_depth", 10.0);
   p.setOrThrow("slam_time_sigma_xy", 0.005);

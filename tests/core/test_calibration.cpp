@@ -72,12 +72,7 @@ TEST(Calibration, RosCameraCalibrationYaml) {
   const std::string p = file("cal_ros", "ost.yaml", kRos);
   EXPECT_EQ(calibrationFormat(p), "ros");
   const PinholeCamera c = readCameraCalibration(p);
-  EXPECT_EQ(c.width, 640);
-  EXPECT_EQ(c.height, 480);
-  EXPECT_EQ(c.fx, 525.0);
-  EXPECT_EQ(c.fy, 526.0);
-  EXPECT_EQ(c.cx, 319.5);
-  EXPECT_EQ(c.cy, 239.5);
+  test::expectIntrinsics(c, 640, 480, 525.0, 526.0, 319.5, 239.5);
   EXPECT_EQ(c.k1, 0.1);
   EXPECT_EQ(c.k2, -0.2);
   EXPECT_EQ(c.p1, 0.001);
@@ -94,12 +89,7 @@ TEST(Calibration, EurocSensorYaml) {
   const std::string p = file("cal_euroc", "sensor.yaml", kEuroc);
   EXPECT_EQ(calibrationFormat(p), "euroc");
   const PinholeCamera c = readCameraCalibration(p);
-  EXPECT_EQ(c.width, 752);
-  EXPECT_EQ(c.height, 480);
-  EXPECT_EQ(c.fx, 458.654);
-  EXPECT_EQ(c.fy, 457.296);
-  EXPECT_EQ(c.cx, 367.215);
-  EXPECT_EQ(c.cy, 248.375);
+  test::expectIntrinsics(c, 752, 480, 458.654, 457.296, 367.215, 248.375);
   EXPECT_EQ(c.k1, -0.28340811);
   EXPECT_EQ(c.p2, 1.76187114e-05);
   EXPECT_EQ(c.k3, 0.0);

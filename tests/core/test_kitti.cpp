@@ -84,12 +84,7 @@ TEST(KittiOdometry, CameraFromP0AndImageSize) {
   const auto d = readKittiOdometry(kittiSequence("kitti_cam", 3), fromTruth());
   ASSERT_TRUE(d->camera());
   const PinholeCamera& c = *d->camera();
-  EXPECT_EQ(c.width, 61);
-  EXPECT_EQ(c.height, 37);
-  EXPECT_DOUBLE_EQ(c.fx, 707.0912);
-  EXPECT_DOUBLE_EQ(c.fy, 707.0912);
-  EXPECT_DOUBLE_EQ(c.cx, 601.8873);
-  EXPECT_DOUBLE_EQ(c.cy, 183.1104);
+  test::expectIntrinsics(c, 61, 37, 707.0912, 707.0912, 601.8873, 183.1104);
   EXPECT_FALSE(c.hasDistortion());
   EXPECT_DOUBLE_EQ(d->mount().height_m, 1.65);
   EXPECT_EQ(d->mount().yaw_rad, 0.0);

@@ -23,11 +23,7 @@ ParamSet syntheticParams(int particles = 1000) {
   p.setOrThrow("mcl_particles", static_cast<double>(particles));
   p.setOrThrow("mcl_kld_min_particles", std::min(500.0, static_cast<double>(particles)));
   p.setOrThrow("mcl_bearing_sigma", 0.02);
-  // The synthetic odometry's noise (5%, 5%, 0.02 rad/m) with a margin.
-  p.setOrThrow("alpha_for", 0.1);
-  p.setOrThrow("alpha_side", 0.1);
-  p.setOrThrow("alpha_rot", 0.1);
-  p.setOrThrow("alpha_rot_for", 0.04);
+  test::setSyntheticLogMotionNoise(&p);
   p.setOrThrow("mcl_time_sigma_xy", 0.01);
   p.setOrThrow("mcl_time_sigma_beta", 0.01);
   return p;

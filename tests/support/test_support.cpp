@@ -70,4 +70,11 @@ CommandResult runCommand(const std::string& commandLine) {
   return r;
 }
 
+void setSyntheticLogMotionNoise(ParamSet* p) {
+  p->setOrThrow("alpha_for", 0.1);
+  p->setOrThrow("alpha_side", 0.1);
+  p->setOrThrow("alpha_rot", 0.1);
+  p->setOrThrow("alpha_rot_for", 0.04);
+}
+
 }  // namespace monoscope::test

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "monoscope/error.h"
+#include "monoscope/params.h"
 
 namespace monoscope::test {
 
@@ -38,6 +39,11 @@ CommandResult runCommand(const std::string& commandLine);
 std::string readFile(const std::string& path);
 // A fresh empty temporary directory, removed at process exit.
 std::string tempDir(const std::string& tag);
+
+// Motion alphas for makeSyntheticBearingLog's odometry noise (5% of the forward step, 5% of the
+// rotation, 0.02 rad per metre) with a margin: alpha_for, alpha_side, alpha_rot 0.1,
+// alpha_rot_for 0.04.
+void setSyntheticLogMotionNoise(ParamSet* p);
 
 }  // namespace monoscope::test
 

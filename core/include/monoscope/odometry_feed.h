@@ -79,4 +79,11 @@ class OdometryFeed {
 // time: the end of the group that starts at g (obs sorted by time, g < obs.size()).
 std::size_t bearingGroupEnd(const std::vector<BearingObservation>& obs, std::size_t g);
 
+// Walks a frame's bearings group by group: for each group [g, h) (bearingGroupEnd), calls
+// propagate(t) with the group's time, adding the time it takes to *predict_ms, then
+// visit(g, h). MCL and SLAM process their bearing updates this way.
+void forEachBearingGroup(const std::vector<BearingObservation>& obs,
+                         const std::function<void(double t)>& propagate, double* predict_ms,
+                         const std::function<void(std::size_t g, std::size_t h)>& visit);
+
 }  // namespace monoscope

@@ -46,14 +46,10 @@ std::unique_ptr<Dataset> readKittiOdometry(const std::string& dirIn, const Datas
   detail::TextTableOptions to;
   to.min_fields = to.max_fields = 1;
   to.strict = o.data_strict;
-  double prevT = 0;
-  long prevLine = 0;
+  detail::TimeColumn timeColumn(tpath, true);
   for (const auto& r : detail::readTextTable(tpath, to, &warn)) {
     Frame f;
-    f.t = detail::fieldNumber(tpath, r, 0, "time");
-    detail::checkTimeOrder(tpath, r.line, f.t, prevT, prevLine, true);
-    prevT = f.t;
-    prevLine = r.line;
+    f.t = timeColumn.read(r);
     const std::string name = frameImageName(ds->frames.size());
     f.image_path = (imgDir / name).string();
     if (!detail::fileExists(f.image_path))

@@ -94,13 +94,9 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
   // Ground truth: theta (x-axis based) -> beta = theta - pi/2.
   to.min_fields = to.max_fields = 4;
   {
-    double prevT = 0;
-    long prevLine = 0;
+    detail::TimeColumn timeColumn(gtPath, false);
     for (const auto& r : detail::readTextTable(gtPath, to, &warn)) {
-      const double t = detail::fieldNumber(gtPath, r, 0, "time");
-      detail::checkTimeOrder(gtPath, r.line, t, prevT, prevLine, false);
-      prevT = t;
-      prevLine = r.line;
+      const double t = timeColumn.read(r);
       const double x = detail::fieldNumber(gtPath, r, 1, "x");
       const double y = detail::fieldNumber(gtPath, r, 2, "y");
       const double th = detail::fieldNumber(gtPath, r, 3, "orientation");
@@ -113,13 +109,9 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
   long odoFirstLine = 0, odoLastLine = 0;
   to.min_fields = to.max_fields = 3;
   {
-    double prevT = 0;
-    long prevLine = 0;
+    detail::TimeColumn timeColumn(odoPath, false);
     for (const auto& r : detail::readTextTable(odoPath, to, &warn)) {
-      const double t = detail::fieldNumber(odoPath, r, 0, "time");
-      detail::checkTimeOrder(odoPath, r.line, t, prevT, prevLine, false);
-      prevT = t;
-      prevLine = r.line;
+      const double t = timeColumn.read(r);
       if (!odoFirstLine) odoFirstLine = r.line;
       odoLastLine = r.line;
       odo.push_back({t, detail::fieldNumber(odoPath, r, 1, "forward velocity"),
@@ -132,14 +124,10 @@ std::unique_ptr<Dataset> readMrclam(const std::string& dir, int robot, const Dat
   std::vector<BearingObservation> obs;
   to.min_fields = to.max_fields = 4;
   {
-    double prevT = 0;
-    long prevLine = 0;
+    detail::TimeColumn timeColumn(measPath, false);
     std::size_t unknown = 0;
     for (const auto& r : detail::readTextTable(measPath, to, &warn)) {
-      const double t = detail::fieldNumber(measPath, r, 0, "time");
-      detail::checkTimeOrder(measPath, r.line, t, prevT, prevLine, false);
-      prevT = t;
-      prevLine = r.line;
+      const double t = timeColumn.read(r);
       const int code = detail::fieldInt(measPath, r, 1, "barcode");
       const double range = detail::fieldNumber(measPath, r, 2, "range");
       const double bearing = detail::fieldNumber(measPath, r, 3, "bearing");

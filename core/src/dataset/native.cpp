@@ -104,13 +104,9 @@ std::vector<TimedPose> readPoseFile(const std::string& path, const DatasetOption
   to.min_fields = to.max_fields = 4;
   to.strict = o.data_strict;
   std::vector<TimedPose> v;
-  double prevT = 0;
-  long prevLine = 0;
+  detail::TimeColumn timeColumn(path, true);
   for (const auto& r : detail::readTextTable(path, to, warn)) {
-    const double t = detail::fieldNumber(path, r, 0, "time");
-    detail::checkTimeOrder(path, r.line, t, prevT, prevLine, true);
-    prevT = t;
-    prevLine = r.line;
+    const double t = timeColumn.read(r);
     v.push_back({t, Pose2(detail::fieldNumber(path, r, 1, "x"), detail::fieldNumber(path, r, 2, "y"),
                           wrapTwoPi(detail::fieldNumber(path, r, 3, "beta")))});
     if (lines) lines->push_back(r.line);
@@ -215,14 +211,10 @@ std::unique_ptr<Dataset> readNativeLog(const std::string& dir, const DatasetOpti
     to.max_fields = 2;
     to.strict = o.data_strict;
     std::vector<long> lineOfFrame(times.size(), 0);
-    double prevT = 0;
-    long prevLine = 0;
+    detail::TimeColumn timeColumn(ipath, true);
     std::size_t dropped = 0;
     for (const auto& r : detail::readTextTable(ipath, to, &warn)) {
-      const double t = detail::fieldNumber(ipath, r, 0, "time");
-      detail::checkTimeOrder(ipath, r.line, t, prevT, prevLine, true);
-      prevT = t;
-      prevLine = r.line;
+      const double t = timeColumn.read(r);
       const std::string img = detail::joinPath(dir, r.fields[1]);
       if (!detail::fileExists(img))
         throw Error(fileLineMessage(ipath, r.line, "image '" + r.fields[1] + "' not found (" + img + ")"));
@@ -275,14 +267,10 @@ std::unique_ptr<Dataset> readNativeLog(const std::string& dir, const DatasetOpti
     to.min_fields = 3;
     to.max_fields = 4;
     to.strict = o.data_strict;
-    double prevT = 0;
-    long prevLine = 0;
+    detail::TimeColumn timeColumn(bpath, false);
     for (const auto& r : detail::readTextTable(bpath, to, &warn)) {
       BearingObservation b;
-      b.t = detail::fieldNumber(bpath, r, 0, "time");
-      detail::checkTimeOrder(bpath, r.line, b.t, prevT, prevLine, false);
-      prevT = b.t;
-      prevLine = r.line;
+      b.t = timeColumn.read(r);
       b.bearing_rad = detail::fieldNumber(bpath, r, 1, "bearing");
       if (std::fabs(b.bearing_rad) > kPi)
         throw Error(fileLineMessage(bpath, r.line, "bearing must be in [-pi, pi]"));

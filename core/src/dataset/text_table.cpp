@@ -132,6 +132,14 @@ void checkTimeOrder(const std::string& path, long line, double t, double prevT, 
             " (previous " + fmt(prevT) + " at line " + std::to_string(prevLine) + ")"));
 }
 
+double TimeColumn::read(const TextRow& r) {
+  const double t = fieldNumber(path_, r, 0, "time");
+  checkTimeOrder(path_, r.line, t, prevT_, prevLine_, strict_);
+  prevT_ = t;
+  prevLine_ = r.line;
+  return t;
+}
+
 bool fileExists(const std::string& path) {
   std::error_code ec;
   return std::filesystem::is_regular_file(path, ec);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace monoscope::detail {
@@ -35,6 +36,21 @@ long long fieldInteger(const std::string& path, const TextRow& r, std::size_t i,
 // `strictlyIncreasing` also refuses equal times.
 void checkTimeOrder(const std::string& path, long line, double t, double prevT, long prevLine,
                     bool strictlyIncreasing);
+
+// A log's time column read row by row: field 0 of each row as a finite time, checked to rise
+// against the row before (checkTimeOrder; strictlyIncreasing also refuses equal times).
+class TimeColumn {
+ public:
+  TimeColumn(std::string path, bool strictlyIncreasing)
+      : path_(std::move(path)), strict_(strictlyIncreasing) {}
+  double read(const TextRow& r);
+
+ private:
+  std::string path_;
+  bool strict_ = false;
+  double prevT_ = 0.0;
+  long prevLine_ = 0;
+};
 
 // Whole-file helpers.
 bool fileExists(const std::string& path);

@@ -29,13 +29,9 @@ std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOption
     detail::TextTableOptions to;
     to.min_fields = to.max_fields = 8;
     to.strict = o.data_strict;
-    double prevT = 0;
-    long prevLine = 0;
+    detail::TimeColumn timeColumn(gpath, true);
     for (const auto& r : detail::readTextTable(gpath, to, &warn)) {
-      const double t = detail::fieldNumber(gpath, r, 0, "time");
-      detail::checkTimeOrder(gpath, r.line, t, prevT, prevLine, true);
-      prevT = t;
-      prevLine = r.line;
+      const double t = timeColumn.read(r);
       double v[7];
       static const char* names[7] = {"tx", "ty", "tz", "qx", "qy", "qz", "qw"};
       for (int i = 0; i < 7; ++i) v[i] = detail::fieldNumber(gpath, r, 1 + i, names[i]);
@@ -64,18 +60,14 @@ std::unique_ptr<Dataset> readTumRgbd(const std::string& dir, const DatasetOption
   detail::TextTableOptions to;
   to.min_fields = to.max_fields = 2;
   to.strict = o.data_strict;
-  double prevT = 0;
-  long prevLine = 0;
+  detail::TimeColumn timeColumn(rpath, true);
   std::vector<double> gtTimes;
   for (const auto& p : ds->ground_truth_track) gtTimes.push_back(p.t);
   long firstImageLine = 0;
   std::string firstImage;
   for (const auto& r : detail::readTextTable(rpath, to, &warn)) {
     Frame f;
-    f.t = detail::fieldNumber(rpath, r, 0, "time");
-    detail::checkTimeOrder(rpath, r.line, f.t, prevT, prevLine, true);
-    prevT = f.t;
-    prevLine = r.line;
+    f.t = timeColumn.read(r);
     f.image_path = detail::joinPath(dir, r.fields[1]);
     if (firstImageLine == 0) {
       firstImageLine = r.line;

@@ -170,14 +170,9 @@ void MclLocalizer::observeBearings(const Frame& f, MclFrameResult& res,
   MclState& s = filter_.state();
   const auto& obs = f.bearings;
   res.observations = static_cast<int>(obs.size());
-  std::size_t g = 0;
-  while (g < obs.size()) {
-    const std::size_t h = bearingGroupEnd(obs, g);
+  forEachBearingGroup(obs, [this](double t) { propagateTo(t); }, &res.timing.predict_ms,
+                      [&](std::size_t g, std::size_t h) {
     auto t0 = Clock::now();
-    propagateTo(obs[g].t);
-    res.timing.predict_ms += msSince(t0);
-
-    t0 = Clock::now();
     std::vector<MclBearing> z;
     std::vector<MclPair> pairs;
     if (modes_.association == MclModes::Association::Ids) {
@@ -260,8 +255,7 @@ void MclLocalizer::observeBearings(const Frame& f, MclFrameResult& res,
       corrector_.add(s.odo, obs[g].t, odometryAt(obs[g].t), seen);
     }
     if (!z.empty()) res.updated = true;
-    g = h;
-  }
+  });
 }
 
 void MclLocalizer::observeImage(std::size_t k, MclFrameResult& res) {

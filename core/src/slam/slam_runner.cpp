@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 
 #include "monoscope/error.h"
 
@@ -63,26 +62,13 @@ std::shared_ptr<const FeatureExtractor> slamExtractor(const ParamSet& p, const S
   return makeFeatureExtractor("usurf", q);
 }
 
-// The islands' metrics of a frame (SlamFrameResult::island_log_evidence documents them).
+// The islands' metrics of a frame as named metrics: SlamFrameResult::series(), a family member
+// named "<series>_<index>" (SlamFrameResult::island_log_evidence documents them).
 void appendIslandMetrics(const SlamFrameResult& r,
                          std::vector<std::pair<std::string, double>>* metrics) {
-  const auto& ev = r.island_log_evidence;
-  if (ev.size() <= 1) return;
-  metrics->push_back({"best_island", static_cast<double>(r.best_island)});
-  double lead = -std::numeric_limits<double>::infinity(), second = lead;
-  for (double e : ev) {
-    if (e > lead) {
-      second = lead;
-      lead = e;
-    } else if (e > second) {
-      second = e;
-    }
-  }
-  if (!std::isfinite(lead)) return;
-  if (std::isfinite(second)) metrics->push_back({"island_margin", lead - second});
-  if (ev.size() > kSlamIslandMetricsMax) return;
-  for (std::size_t k = 0; k < ev.size(); ++k)
-    if (std::isfinite(ev[k])) metrics->push_back({"island_bf_" + std::to_string(k), ev[k] - lead});
+  for (const SeriesValue& v : r.series())
+    metrics->push_back(
+        {v.index < 0 ? v.series : v.series + "_" + std::to_string(v.index), v.value});
 }
 }  // namespace
 
@@ -205,13 +191,9 @@ bool SlamRunner::deletedLandmark(int id) const {
 void SlamRunner::observeBearings(const Frame& f, SlamFrameResult& res) {
   // Observations in groups of equal time, each processed at its own time.
   const auto& obs = f.bearings;
-  std::size_t g = 0;
-  while (g < obs.size()) {
-    const std::size_t h = bearingGroupEnd(obs, g);
-    auto t0 = Clock::now();
-    propagateTo(obs[g].t);
-    res.timing.predict_ms += msSince(t0);
-    t0 = Clock::now();
+  forEachBearingGroup(obs, [this](double t) { propagateTo(t); }, &res.timing.predict_ms,
+                      [&](std::size_t g, std::size_t h) {
+    const auto t0 = Clock::now();
     std::vector<std::pair<double, int>> z;
     for (std::size_t j = g; j < h; ++j) z.emplace_back(obs[j].bearing_rad, obs[j].landmark_id);
     auto pairs = filter_.observe(z, sensor_, &res.converged_ids);
@@ -225,8 +207,7 @@ void SlamRunner::observeBearings(const Frame& f, SlamFrameResult& res) {
       res.pairs.push_back(p);
     }
     res.timing.update_ms += msSince(t0);
-    g = h;
-  }
+  });
 }
 
 std::shared_ptr<const SlamSmoothed> SlamRunner::smoothedEstimate() const {
