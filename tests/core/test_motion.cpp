@@ -98,7 +98,7 @@ TEST(Geometry, HeadingConventionForwardIsPlusYAtZero) {
   EXPECT_NEAR(betaFromTheta(0.0), 3 * kPi / 2, 1e-15);  // facing +x
 }
 
-TEST(Fsr, DecompositionMatchesSeedTable1) {
+TEST(Fsr, DecompositionMatchesPaperTable1) {
   const Pose2 a(1, 2, 0.3), b(1.5, 2.8, 0.1);
   const FsrStep s = decomposeFsr(a, b);
   EXPECT_NEAR(s.forward_m, -0.5 * std::sin(0.3) + 0.8 * std::cos(0.3), 1e-15);
@@ -112,7 +112,7 @@ TEST(Fsr, DecompositionMatchesSeedTable1) {
 }
 
 TEST(Fsr, SmallClockwiseTurnIsSmallNegativeRotation) {
-  // The seed's "mod 2π" would make this 2π - 0.01; we wrap to (-π, π].
+  // The paper's "mod 2π" would make this 2π - 0.01; we wrap to (-π, π].
   const FsrStep s = decomposeFsr(Pose2(0, 0, 0.005), Pose2(0, 0, kTwoPi - 0.005));
   EXPECT_NEAR(s.rot_rad, -0.01, 1e-12);
 }
@@ -210,7 +210,7 @@ TEST(MotionModels, ZeroMotionGivesZeroNoise) {
 }
 
 TEST(MotionModels, TinyBackwardStepHalfTurnNoiseInRfrNotFsr) {
-  // The seed's motivation for FSR: -1 mm with zero rotation.
+  // The paper's motivation for FSR: -1 mm with zero rotation.
   const auto o = testOptions();
   ForwardSidewardRotate fsr(o);
   RotateForwardRotate rfr(o);

@@ -1,71 +1,16 @@
-// Monoscope: Monte Carlo localization (MCL) in a known landmark map.
+// Monoscope: Monte Carlo localization (MCL) in a known landmark map, on bearing-only logs
+// (MRCLAM) and camera logs (SURF features matched to the map's descriptors).
 //
-// THE FILTER (MclFilter) holds particles (x, y, beta) with log-weights:
-// * Motion: MotionModel::propagate (motion.h) on the particle array, in steps of at most
-//   mcl_step_max_s, the odometry read at t - mcl_odom_delay_s and its FSR components scaled by
-//   mcl_odom_scale_for / mcl_odom_scale_rot, or, with odometry_correction on, its rotation
-//   corrected by the online estimate instead of mcl_odom_scale_rot (odometry_correction.h;
-//   fed with the matched bearings and the delayed odometry) (MRCLAM's odometry is the COMMANDED velocity: the
-//   Vicon track follows it about 0.2 s late, at about 0.9 of the speed and 0.8 of the turn
-//   rate; docs/localization.md). A random walk of mcl_time_sigma_xy / mcl_time_sigma_beta per
-//   square root of a second is added on top: commanded motion is not executed motion, even
-//   when the robot is told to stand still.
-// * Observation update: each observation matched to a landmark adds to every particle's
-//   log-weight the log of a robust likelihood, a Gaussian on the error mixed with a uniform
-//   outlier term:  p(e) = (1 - w_out) N(e; 0, sigma^2) + w_out / U.
-//   - bearing-only (MRCLAM): e = measured bearing - predicted bearing of the landmark from the
-//     particle (BearingSensor's convention: beta = 0 faces +y, bearings counter-clockwise from
-//     the sensor axis), sigma = mcl_bearing_sigma, U = the sensor's field of view (2 fov_half);
-//   - camera: e = measured pixel - projection of the 3-D landmark through the mount and the
-//     camera (camera.h), 2-D, sigma = mcl_pixel_sigma per axis, U = the image area. A landmark
-//     behind the camera or outside the image scores the outlier term only.
-// * Resampling: when N_eff / N < mcl_resample_threshold, the low-variance (systematic)
-//   method. With mcl_kld on, the new particle count is chosen by KLD-sampling (Fox 2003):
-//   the smallest n >= mcl_kld_min_particles for which the histogram of the drawn particles over
-//   bins of mcl_kld_bin_xy x mcl_kld_bin_xy x mcl_kld_bin_beta bounds the KL error by
-//   mcl_kld_epsilon with probability given by the normal quantile mcl_kld_z; at most
-//   mcl_particles.
-// * Augmented MCL (Thrun, Burgard, Fox, Probabilistic Robotics, Table 8.3): short- and
-//   long-term averages w_fast, w_slow of the per-observation likelihood (the geometric mean
-//   over the frame's matched observations, so frames with 1 and with 6 observations compare);
-//   at resampling, each particle is replaced with probability min(mcl_inject_max,
-//   max(0, 1 - w_fast / w_slow)) by a random one. mcl_alpha_slow = 0 turns injection off.
-//   Random particles come from the map bounds (mcl_inject_mode = uniform) or from the frame's
-//   observations (= observation: a point at a random distance and direction from an observed
-//   landmark, facing so that the landmark is at the measured bearing; sensor resetting).
-// * Global localization: particles uniform over the map's bounds grown by mcl_global_margin_m,
-//   headings uniform.
-// * Determinism: every draw comes from the filter's Rng (seeded from `seed`). Work is split
-//   into fixed chunks of kMclChunk particles, chunk c drawing from Rng(stepSeed).split(c), so
-//   the result does not depend on the thread count or on scheduling. Same seed, same bits.
+//   ParamSet p = ...;                     // mcl_* parameters, the motion alphas, seed
+//   MclLocalizer loc(dataset, p, false);  // true: global (start unknown); throws Error
+//   MclRunSummary s = runLocalization(loc);   // or: while (!loc.done()) loc.step();
 //
-// STATE: MclState is a plain copyable value (particles, log-weights, RNG, averages, time,
-// odometry, next frame): the GUI snapshots it every K frames and restores it to step backwards
-// exactly (MclLocalizer::state() / setState()).
-//
-// DATA ASSOCIATION (mcl_association):
-// * ids: the observation's landmark_id (MRCLAM barcodes mapped to landmarks by the reader);
-//   observations without one (other robots) are ignored.
-// * hungarian: the ids are dropped. Per group of simultaneous observations, the cost of
-//   (landmark l, observation j) is the expected bearing likelihood over the weighted particle
-//   cloud (about 500 particles, evenly strided), in chi-square units:
-//   c = -2 log E_x[exp(-e^2 / (2 sigma^2))], e = z_j - bearing of l from x; for a single
-//   particle this is e^2 / sigma^2, and it accounts for a spread or multi-modal cloud. Pairs
-//   with c > mcl_assoc_gate_chi2 are forbidden; an observation left unmatched (clutter:
-//   another robot) costs mcl_assoc_gate_chi2, a landmark left unmatched costs nothing.
-//   Solved with solveAssignment (assignment.h).
-// * camera logs: matchFeatures (matching.h, descriptor + spatial cost, Hungarian) of the map's
-//   landmarks (stored descriptors and Laplacian signs, predicted projections from the weighted
-//   mean pose, covariance from the particle spread through the projection Jacobian) against
-//   the frame's features. MclLocalizer runs a log in camera mode when it has no bearings but a
-//   camera, images and a map with descriptors: per frame it extracts the features the map's
-//   descriptor_type names ("usurf64"/"usurf128": U-SURF, "surf64"/"surf128": SURF, with the
-//   surf_* parameters, at most mcl_camera_features keypoints), associates them (associateFeatures with the match_* parameters) and
-//   updates with updatePixels. Augmented MCL's random particles are uniform over the map
-//   bounds in camera mode (observation injection needs bearings).
-//
-// MAP: LandmarkMap (dataset.h; file format documented there and in docs/log-format.md):
-// 3-D position, descriptor, id. readMrclam fills it from Landmark_Groundtruth.dat.
+// MclFilter is the particle filter proper (motion, bearing and pixel updates, low-variance
+// resampling, optional KLD-sampling and augmented-MCL injection); MclLocalizer drives it over
+// a log (OdometryFeed) and associates the observations (mcl_association, or matchFeatures on
+// camera logs). MclState is a copyable value: restoring a snapshot and stepping again gives
+// the same bits, whatever mcl_threads is. The model and the measured figures are in
+// docs/localization.md.
 #pragma once
 
 #include <cstddef>

@@ -1,34 +1,13 @@
-// Monoscope: odometry motion models.
+// Monoscope: odometry motion models. Forward-sideward-rotate (FSR, from "Localization and
+// mapping using a single-perspective camera", IJRST 2012) and, for comparison, Thrun's
+// rotate-forward-rotate (RFR), behind one interface; every draw comes from the caller's Rng.
 //
-// Two models behind one interface, both drawing from an Rng seeded from the parameters:
+//   std::unique_ptr<MotionModel> m = makeMotionModel(MotionOptions::fromParams(p));
+//   m->propagate(odomPrev, odomCur, particles.data(), particles.size(), rng);
 //
-// * ForwardSidewardRotate (FSR), the seed's Table 1. The odometry step from x̄(t-1) to x̄(t)
-//   is expressed in the frame of x̄(t-1) as
-//     for  = -(x̄t - x̄t-1)·sin β̄t-1 + (ȳt - ȳt-1)·cos β̄t-1
-//     side =  (x̄t - x̄t-1)·cos β̄t-1 + (ȳt - ȳt-1)·sin β̄t-1
-//     rot  =  β̄t - β̄t-1, wrapped to (-π, π]
-//   The seed writes "mod 2π" for rot; wrapping into [0, 2π) would turn a tiny clockwise turn
-//   into a rotation of nearly 2π and the noise term α_rot·rot would explode. We wrap to
-//   (-π, π]. Noise is added per component,
-//     for_n  = for  + sample(α_for·|for|)
-//     side_n = side + sample(α_side·|side|)
-//     rot_n  = rot  + sample(α_rot·|rot|) + sample(α_rot_for·|for|)
-//   and applied in the particle's frame:
-//     x' = x - for_n·sin β + side_n·cos β;  y' = y + for_n·cos β + side_n·sin β;
-//     β' = (β + rot_n) wrapped to [0, 2π).
-//
-// * RotateForwardRotate (RFR), Thrun, Burgard and Fox, Probabilistic Robotics, Table 5.6:
-//   rot1 = direction of travel - β̄t-1, trans = |Δ|, rot2 = rot - rot1, with
-//     σ_rot1 = sqrt((α1·rot1)² + (α2·trans)²), σ_trans = sqrt((α3·trans)² + (α4·(|rot1|+|rot2|))²),
-//     σ_rot2 = sqrt((α1·rot2)² + (α2·trans)²).
-//   A tiny backward step (−1 mm, no rotation) gives rot1 = π, rot2 = −π: RFR adds the noise
-//   of a half-turn to the heading, where FSR stays within a tiny spread. That is the problem
-//   the seed's FSR model solves.
-//
-// THE MEANING OF EVERY ALPHA: sample(σ) draws from N(0, σ²) — the alphas scale a STANDARD
-// DEVIATION, not a variance (the seed's "variance σ" is read as σ being the spread). Hence
-// alpha_for is in metres of standard deviation per metre travelled (m/m), alpha_rot in rad/rad,
-// alpha_rot_for in rad/m, and so on. The same meaning holds in the panel, files and CLI.
+// The alphas scale a standard deviation, not a variance (alpha_for in m/m, alpha_rot in
+// rad/rad, alpha_rot_for in rad/m, ...). The equations, the wrapping of the rotation and why
+// FSR is kept over RFR are in docs/motion.md.
 #pragma once
 
 #include <cstddef>
@@ -42,7 +21,7 @@
 // The motion module's parameters: the single definition (see params.h).
 #define MONOSCOPE_MOTION_PARAMS(REAL, INT, BOOL, CHOICE)                                      \
   CHOICE(motion_model, "fsr", "fsr|rfr",                                                       \
-         "Odometry motion model: fsr = forward-sideward-rotate (the seed's), rfr = "           \
+         "Odometry motion model: fsr = forward-sideward-rotate (the paper's), rfr = "          \
          "rotate-forward-rotate (Thrun's), for comparison")                                     \
   REAL(alpha_for, 0.05, 0.0, 5.0, "m/m",                                                       \
        "FSR: standard deviation of the forward translation per metre of forward odometry")     \

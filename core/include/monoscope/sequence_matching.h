@@ -1,29 +1,13 @@
 // Monoscope: frame-to-frame matching on a real image sequence, scored against epipolar truth.
 //
-// For each pair of frames (a, b = a + 1) of a dataset with images, odometry and ground truth:
-// * LANDMARKS are frame a's features (SURF by default), FEATURES are frame b's.
-// * PREDICTION (from the ODOMETRY only, never the truth): a feature of a has no depth, so its
-//   position in b is predicted from a fixed depth prior with a wide covariance, the camera
-//   analogue of Davison's depth histogram: depth_hypotheses points along the feature's ray,
-//   uniform in inverse depth over [min_depth_m, max_depth_m], are each projected into b from
-//   pose_samples poses drawn from the motion model (motion_model and alphas) for the odometry
-//   step a -> b (Rng from seed, split per pair). The prediction is the mean of those
-//   projections, its innovation covariance their covariance plus meas_sigma_px^2 I: an
-//   ellipse stretched along the epipolar segment the depth range sweeps. Landmarks whose
-//   prediction is outside image b (or for which fewer than half the projections land in front
-//   of the camera) are not offered: every matcher sees the same landmarks.
-// * TRUTH: the fundamental matrix of the ground-truth relative pose (Frame::camera_pose_3d when
-//   the source has one, else the planar ground truth through the mount). A match is correct
-//   when its Sampson distance is below sampson_threshold_px. This cannot see a wrong match
-//   that slides ALONG its epipolar line, so precision is an upper bound (for a car driving
-//   forward the epipolar lines radiate from the focus of expansion).
-// * Pairs whose true baseline is under min_baseline_m are skipped (the epipolar geometry is
-//   undefined without translation).
+//   SequenceMatchSummary s = evaluateSequenceMatching(dataset, params, options);
 //
-// Every matcher of matching.h is run on every pair: hungarian (descriptor + spatial cost,
-// gated), and each baseline (hungarian-desc, nn, ratio, mutual) both ungated and gated
-// (match_gate_baselines: the hungarian's gate and sign test). The other match_* parameters
-// come from the ParamSet.
+// For each pair of frames (a, a + 1) of a log with images, odometry and ground truth, frame a's
+// features are predicted into frame a + 1 from the odometry alone (a depth prior along each
+// ray, through motion-model samples: predictNextFrame), every matcher of matching.h is run,
+// gated and ungated, and a match is correct when its Sampson distance to the ground truth's
+// epipolar geometry is below sampson_threshold_px. The protocol and the KITTI figures are in
+// docs/real-images.md.
 #pragma once
 
 #include <cstdint>
