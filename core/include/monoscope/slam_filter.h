@@ -4,11 +4,13 @@
 //   SlamFilter f(slamOptions, motionOptions, seed);
 //   f.init(start, t);
 //   f.predict(odomPrev, odomCur, dt_s);                  // the motion model (FastSLAM 1.0)
-//   f.observe(bearings, sensor, &converged);             // bearing logs (slam_bearing.cpp)
-//   f.observeFeatures(z, cam, mount, match, &conv, &d);  // camera logs (slam_camera.cpp)
+//   f.observe(bearings, sensor, &converged);             // bearing logs
+//   f.observeFeatures(z, cam, mount, match, &conv, &d);  // camera logs
 //   f.recordPaths(t);  SlamEstimate e = f.estimate();  f.maybeResample();
 //
-// The modes (slam_candidates, slam_association, slam_proposal) are parsed once into SlamModes;
+// The sensor updates are units of their own (SlamBearingUpdate, SlamCameraUpdate in
+// core/src/slam/slam_updates.h). The modes (slam_candidates, slam_association, slam_proposal)
+// are parsed once into SlamModes;
 // the model, the modes and the measured figures are described in docs/slam.md. Every draw
 // comes from the state's Rng in particle order: same seed, same bits. SlamRunner
 // (slam_runner.h) drives a filter over a Dataset.
@@ -90,17 +92,9 @@ class SlamFilter {
   // Particles [b, e): the largest log-weight (*lmax) and sum_i exp(logw_i - *lmax) (*sum);
   // returns false (nothing set) when no particle there has mass.
   bool logMass(std::size_t b, std::size_t e, double* lmax, double* sum) const;
-  // Ids dropped (slam_association = hungarian; docs/slam.md, "Ids dropped").
-  std::vector<SlamPair> observeUnknown(const std::vector<std::pair<double, int>>& z,
-                                       const BearingSensor& s, std::vector<int>* converged);
-  SlamCandidate makeCandidate(int id, double bearing, const BearingSensor& s,
-                              const SlamEstimate& est) const;
-  // FastSLAM 2.0: re-draws every pose given the observations z[j] (j in known) of mapped
-  // landmarks and adds their log-likelihoods to the weights.
-  void proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
-                        const std::vector<std::size_t>& known, const BearingSensor& s);
-  // FastSLAM 2.0 pieces: the Gaussian prior of the increments since the anchors, one
-  // particle's prior pose and covariance, and drawing its pose (adding logw to its weight).
+  // FastSLAM 2.0 pieces both sensor updates use (slam_fastslam2.cpp): the Gaussian prior of
+  // the increments since the anchors, one particle's prior pose and covariance, and drawing its
+  // pose (adding logw to its weight).
   struct Fs2Prior {
     Eigen::Vector3d mean;
     Eigen::Matrix3d C;
@@ -108,40 +102,10 @@ class SlamFilter {
   Fs2Prior fs2Prior();
   void fs2PriorOf(std::size_t i, const Fs2Prior& pr, Pose2* mu, Eigen::Matrix3d* Sigma) const;
   void fs2Sample(std::size_t i, Pose2 mu, const Eigen::Matrix3d& Sigma, double logw);
-  // Camera logs: the same with pixel observations (landmark id, feature position).
-  void proposeFastSlam2Pixels(const std::vector<std::pair<int, Eigen::Vector2d>>& z,
-                              const PinholeCamera& cam, const CameraMount& mount);
-  void updateCandidate(SlamCandidate& c, double z, const BearingSensor& s, const SlamEstimate& e,
-                       std::vector<int>* converged);
-  void convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e);
-  // The landmark of converged candidate c into particle i's map, in its own frame (c's point
-  // relative to pose e.mean moved rigidly onto particle i's pose).
-  void convertInto(std::size_t i, const SlamCandidate& c, const BearingSensor& s,
-                   const SlamEstimate& e);
-  // Known ids: bearing b of landmark L updates particle i's EKF (within the gate) and, if weigh,
-  // its weight; returns the predicted bearing.
-  double updateLandmark(std::size_t i, const SlamLandmark& L, double b, const BearingSensor& s,
-                        bool weigh);
-  // slam_candidates = particle: observation b of id by particle i (landmark, candidate or a
-  // new candidate; a landmark sighting weighs the particle if weighLandmark, i.e. unless
-  // FastSLAM 2.0 did); returns the kind.
-  SlamPair::Kind observeParticle(std::size_t i, double b, int id, const BearingSensor& s,
-                                 bool weighLandmark, bool* converged);
-  // Camera logs (slam_camera.cpp).
-  SlamCandidate makeCandidateRay(int id, const Eigen::Vector3d& origin,
-                                 const Eigen::Vector3d& dir) const;
-  // Reweights c's hypotheses by the pixel likelihood; returns whether it converged.
-  bool updateCandidatePixel(SlamCandidate& c, const Eigen::Vector2d& uv, const PinholeCamera& cam,
-                            const CameraMount& mount, const SlamEstimate& e) const;
-  void convertRay(const SlamCandidate& c, const PinholeCamera& cam, const CameraMount& mount,
-                  const SlamEstimate& e);
-  // The bearing variance of the particle weights: slam_weight_bearing_sigma^2, or
-  // slam_bearing_sigma^2 when that is 0.
-  double weightSig2() const {
-    const double w = o_.slam_weight_bearing_sigma > 0.0 ? o_.slam_weight_bearing_sigma
-                                                         : o_.slam_bearing_sigma;
-    return w * w;
-  }
+
+  // The sensor updates, units of their own over the filter's members (core/src/slam/
+  // slam_updates.h: bearings in slam_bearing.cpp, camera in slam_camera.cpp).
+  friend class SlamUpdateBase;
 
   SlamOptions o_;
   SlamModes modes_;        // o_'s choices, parsed once

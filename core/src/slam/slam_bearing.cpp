@@ -1,6 +1,6 @@
 // FastSLAM's bearing update (bearing-only logs): known ids, per-particle candidates, ids
 // dropped (Hungarian), the shared candidates' histograms and their conversion (slam_filter.h).
-#include "monoscope/slam_filter.h"
+#include "slam_updates.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +19,11 @@ using slam_detail::kLog2Pi;
 using slam_detail::rot2;
 
 std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, int>>& z,
+                                          const BearingSensor& s, std::vector<int>* converged) {
+  return SlamBearingUpdate(*this).observe(z, s, converged);
+}
+
+std::vector<SlamPair> SlamBearingUpdate::observe(const std::vector<std::pair<double, int>>& z,
                                           const BearingSensor& s, std::vector<int>* converged) {
   if (modes_.association == SlamModes::Association::Hungarian) return observeUnknown(z, s, converged);
   std::vector<SlamPair> pairs;
@@ -116,7 +121,7 @@ std::vector<SlamPair> SlamFilter::observe(const std::vector<std::pair<double, in
   return pairs;
 }
 
-double SlamFilter::updateLandmark(std::size_t i, const SlamLandmark& L, double b,
+double SlamBearingUpdate::updateLandmark(std::size_t i, const SlamLandmark& L, double b,
                                   const BearingSensor& s, bool weigh) {
   const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
   const double wOut = o_.slam_outlier_weight;
@@ -144,7 +149,7 @@ double SlamFilter::updateLandmark(std::size_t i, const SlamLandmark& L, double b
   return pred;
 }
 
-SlamPair::Kind SlamFilter::observeParticle(std::size_t i, double b, int id,
+SlamPair::Kind SlamBearingUpdate::observeParticle(std::size_t i, double b, int id,
                                            const BearingSensor& s, bool weighLandmark,
                                            bool* converged) {
   const Pose2& pose = s_.poses[i];
@@ -202,7 +207,7 @@ SlamPair::Kind SlamFilter::observeParticle(std::size_t i, double b, int id,
   return SlamPair::Candidate;
 }
 
-SlamCandidate SlamFilter::makeCandidate(int id, double b, const BearingSensor& s,
+SlamCandidate SlamBearingUpdate::makeCandidate(int id, double b, const BearingSensor& s,
                                         const SlamEstimate& est) const {
   SlamCandidate c;
   c.id = id;
@@ -212,7 +217,7 @@ SlamCandidate SlamFilter::makeCandidate(int id, double b, const BearingSensor& s
   return c;
 }
 
-std::vector<SlamPair> SlamFilter::observeUnknown(const std::vector<std::pair<double, int>>& z,
+std::vector<SlamPair> SlamBearingUpdate::observeUnknown(const std::vector<std::pair<double, int>>& z,
                                                  const BearingSensor& s,
                                                  std::vector<int>* converged) {
   std::vector<SlamPair> pairs;
@@ -336,7 +341,7 @@ std::vector<SlamPair> SlamFilter::observeUnknown(const std::vector<std::pair<dou
   return pairs;
 }
 
-void SlamFilter::updateCandidate(SlamCandidate& c, double z, const BearingSensor& s,
+void SlamBearingUpdate::updateCandidate(SlamCandidate& c, double z, const BearingSensor& s,
                                  const SlamEstimate& e, std::vector<int>* converged) {
   const double sig2 = o_.slam_bearing_sigma * o_.slam_bearing_sigma;
   const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
@@ -364,11 +369,11 @@ void SlamFilter::updateCandidate(SlamCandidate& c, double z, const BearingSensor
   }
 }
 
-void SlamFilter::convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e) {
+void SlamBearingUpdate::convert(const SlamCandidate& c, const BearingSensor& s, const SlamEstimate& e) {
   for (std::size_t i = 0; i < s_.poses.size(); ++i) convertInto(i, c, s, e);
 }
 
-void SlamFilter::convertInto(std::size_t i, const SlamCandidate& c, const BearingSensor& s,
+void SlamBearingUpdate::convertInto(std::size_t i, const SlamCandidate& c, const BearingSensor& s,
                              const SlamEstimate& e) {
   const Eigen::Vector2d u(std::cos(c.direction_rad), std::sin(c.direction_rad));
   const Eigen::Vector2d nrm(-u.y(), u.x());

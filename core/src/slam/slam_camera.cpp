@@ -1,5 +1,5 @@
-// FastSLAM on camera logs: feature association, pixel updates, 3-D candidate rays (slam.h,
-// "CAMERA LOGS").
+// FastSLAM on camera logs: feature association, pixel updates, 3-D candidate rays (slam_updates.h;
+// docs/slam.md, "Camera logs (the model)").
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -8,7 +8,7 @@
 #include <numeric>
 
 #include "monoscope/error.h"
-#include "monoscope/slam_filter.h"
+#include "slam_updates.h"
 #include "slam_math.h"
 
 namespace monoscope {
@@ -45,7 +45,7 @@ bool nearImage(const PinholeCamera& cam, const Eigen::Vector2d& uv) {
 }  // namespace
 
 
-SlamCandidate SlamFilter::makeCandidateRay(int id, const Eigen::Vector3d& origin,
+SlamCandidate SlamCameraUpdate::makeCandidateRay(int id, const Eigen::Vector3d& origin,
                                            const Eigen::Vector3d& dir) const {
   SlamCandidate c;
   c.id = id;
@@ -58,7 +58,7 @@ SlamCandidate SlamFilter::makeCandidateRay(int id, const Eigen::Vector3d& origin
   return c;
 }
 
-bool SlamFilter::updateCandidatePixel(SlamCandidate& c, const Eigen::Vector2d& z,
+bool SlamCameraUpdate::updateCandidatePixel(SlamCandidate& c, const Eigen::Vector2d& z,
                                       const PinholeCamera& cam, const CameraMount& mount,
                                       const SlamEstimate& e) const {
   const double sig2 = o_.slam_pixel_sigma * o_.slam_pixel_sigma;
@@ -78,7 +78,7 @@ bool SlamFilter::updateCandidatePixel(SlamCandidate& c, const Eigen::Vector2d& z
 }
 
 
-void SlamFilter::convertRay(const SlamCandidate& c, const PinholeCamera& cam,
+void SlamCameraUpdate::convertRay(const SlamCandidate& c, const PinholeCamera& cam,
                             const CameraMount& mount, const SlamEstimate& e) {
   const double depth = c.mean_depth_m;
   const double sd = c.sigma_depth_m;
@@ -101,7 +101,7 @@ void SlamFilter::convertRay(const SlamCandidate& c, const PinholeCamera& cam,
   }
 }
 
-void SlamFilter::proposeFastSlam2Pixels(const std::vector<std::pair<int, Eigen::Vector2d>>& z,
+void SlamCameraUpdate::proposeFastSlam2Pixels(const std::vector<std::pair<int, Eigen::Vector2d>>& z,
                                         const PinholeCamera& cam, const CameraMount& mount) {
   const std::size_t n = s_.poses.size();
   const Fs2Prior pr = fs2Prior();
@@ -145,6 +145,14 @@ void SlamFilter::proposeFastSlam2Pixels(const std::vector<std::pair<int, Eigen::
 }
 
 std::vector<SlamPair> SlamFilter::observeFeatures(const SlamFeatures& z, const PinholeCamera& cam,
+                                                  const CameraMount& mount,
+                                                  const MatchOptions& mo,
+                                                  std::vector<int>* converged,
+                                                  SlamMatchDetail* detail) {
+  return SlamCameraUpdate(*this).observeFeatures(z, cam, mount, mo, converged, detail);
+}
+
+std::vector<SlamPair> SlamCameraUpdate::observeFeatures(const SlamFeatures& z, const PinholeCamera& cam,
                                                   const CameraMount& mount,
                                                   const MatchOptions& mo,
                                                   std::vector<int>* converged,

@@ -1,6 +1,6 @@
 // FastSLAM 2.0's measurement-informed proposal on bearing logs (slam_filter.h; Montemerlo et
 // al., IJCAI 2003). The camera logs' version is proposeFastSlam2Pixels (slam_camera.cpp).
-#include "monoscope/slam_filter.h"
+#include "slam_updates.h"
 
 #include <algorithm>
 #include <cmath>
@@ -61,7 +61,7 @@ void SlamFilter::fs2Sample(std::size_t i, Pose2 mu, const Eigen::Matrix3d& Sigma
   s_.logw[i] += logw;
 }
 
-void SlamFilter::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
+void SlamBearingUpdate::proposeFastSlam2(const std::vector<std::pair<double, int>>& z,
                                   const std::vector<std::size_t>& known, const BearingSensor& s) {
   const std::size_t n = s_.poses.size();
   const Fs2Prior pr = fs2Prior();
