@@ -234,10 +234,11 @@ TEST(SlamRefine, DeterministicAbortableAndLandmarksWithOneRayStay) {
 
   int calls = 0;
   const auto c = refineSlam(s.drifted, s.truth, s.map, obs, s.cam, s.mount, motion(), options(),
-                            [&](int it, double cost) {
+                            [&](const LmIteration& it) {
                               ++calls;
-                              EXPECT_EQ(it, 1);
-                              EXPECT_TRUE(std::isfinite(cost));
+                              EXPECT_EQ(it.iteration, 1);
+                              EXPECT_TRUE(std::isfinite(it.cost));
+                              EXPECT_TRUE(it.step_kept);
                               return false;
                             });
   EXPECT_EQ(calls, 1);

@@ -20,6 +20,7 @@
 #include "monoscope/camera.h"
 #include "monoscope/dataset.h"
 #include "monoscope/geometry.h"
+#include "monoscope/levenberg_marquardt.h"
 #include "monoscope/motion.h"
 #include "monoscope/slam_result.h"
 
@@ -50,9 +51,9 @@ struct SlamRefineSummary {
   std::string termination;           // "converged", "max iterations", "no decrease", "aborted"
 };
 
-// Progress: (iteration, cost); return false to stop (termination "aborted", the best estimate
-// so far is returned).
-using SlamRefineProgress = std::function<bool(int iteration, double cost)>;
+// Progress after each Levenberg-Marquardt iteration (levenberg_marquardt.h); return false to
+// stop (termination "aborted", the best estimate so far is returned).
+using SlamRefineProgress = LmCallback;
 
 // path[k] is frame k's pose, odometry[k] its odometry pose (same size, >= 2). Throws Error on
 // invalid options, mismatched sizes, or an observation naming a frame beyond the path.

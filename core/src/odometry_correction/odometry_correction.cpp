@@ -6,12 +6,14 @@
 #include <fstream>
 #include <sstream>
 #include <iomanip>
+#include <limits>
 #include <map>
 
 #include <Eigen/Dense>
 
 #include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
+#include "monoscope/levenberg_marquardt.h"
 
 namespace monoscope {
 
@@ -185,9 +187,10 @@ Eigen::Matrix<double, N, 1> clampParams(Eigen::Matrix<double, N, 1> v) {
   return v;
 }
 
-// The damped, Huber-reweighted Gauss-Newton solve of the top of odometry_correction.h over N
+// The damped, Huber-reweighted Gauss-Newton solve (docs/odometry.md, "Solver") over N
 // parameters (s, d, and in map mode the window's start pose x, y, beta) with the Gaussian prior
-// (prev, prior). eval(theta) gives the residuals; h the central-difference steps.
+// (prev, prior), as a Levenberg-Marquardt problem (levenberg_marquardt.h). eval(theta) gives
+// the residuals; h the central-difference steps.
 template <int N>
 struct LmResult {
   Eigen::Matrix<double, N, 1> theta;
@@ -197,76 +200,106 @@ struct LmResult {
 };
 
 template <int N, typename Eval>
-LmResult<N> dampedGaussNewton(const OdometryCorrectionOptions& o, Eigen::Matrix<double, N, 1> theta,
-                              const Eigen::Matrix<double, N, 1>& prev,
-                              const Eigen::Matrix<double, N, N>& prior,
-                              const Eigen::Matrix<double, N, 1>& h, const Eval& eval) {
+class WindowProblem final : public LmProblem {
+ public:
   using VecN = Eigen::Matrix<double, N, 1>;
   using MatN = Eigen::Matrix<double, N, N>;
-  const double k = o.odometry_huber_rad;
-  auto priorError = [&](const VecN& v) {
-    VecN e = v - prev;
-    if (N == 5) e(N - 1) = wrapPi(e(N - 1));  // map mode: the start heading
-    return e;
-  };
-  auto priorTerm = [&](const VecN& v) {
-    const VecN e = priorError(v);
-    return e.dot(prior * e);
-  };
-  LmResult<N> out;
-  Eigen::VectorXd r = eval(theta);
-  double f = huberSum(r, k) + priorTerm(theta);
-  double lambda = 1e-3;
-  MatN H = prior;
-  for (int it = 0; it < o.odometry_max_iterations; ++it) {
+  WindowProblem(const OdometryCorrectionOptions& o, const VecN& theta, const VecN& prev,
+                const MatN& prior, const VecN& h, const Eval& eval)
+      : theta(theta), H(prior), o_(o), prev_(prev), prior_(prior), h_(h), eval_(eval) {}
+
+  double Cost() override {
+    r = eval_(theta);
+    return huberSum(r, o_.odometry_huber_rad) + priorTerm(theta);
+  }
+  void Linearize() override {
+    const double k = o_.odometry_huber_rad;
     Eigen::MatrixXd J(r.size(), N);
     for (int j = 0; j < N; ++j) {
       VecN a = theta, b = theta;
-      a(j) += h(j);
-      b(j) -= h(j);
-      J.col(j) = (eval(a) - eval(b)) / (2.0 * h(j));
+      a(j) += h_(j);
+      b(j) -= h_(j);
+      J.col(j) = (eval_(a) - eval_(b)) / (2.0 * h_(j));
     }
     Eigen::VectorXd w(r.size());
     for (Eigen::Index i = 0; i < r.size(); ++i)
       w(i) = std::fabs(r(i)) <= k ? 1.0 : k / std::fabs(r(i));
-    H = J.transpose() * w.asDiagonal() * J + prior;
-    VecN gradient = J.transpose() * w.asDiagonal() * r + prior * priorError(theta);
-    if (!o.odometry_estimate_drift) {  // d held: its row and column out of the problem
+    H = J.transpose() * w.asDiagonal() * J + prior_;
+    g_ = J.transpose() * w.asDiagonal() * r + prior_ * priorError(theta);
+    if (!o_.odometry_estimate_drift) {  // d held: its row and column out of the problem
       H.row(1).setZero();
       H.col(1).setZero();
       H(1, 1) = 1.0;
-      gradient(1) = 0.0;
+      g_(1) = 0.0;
     }
-    const VecN& g = gradient;
-    const double eps = 1e-12 * std::max(1e-30, H.trace());
-    bool accepted = false;
-    VecN step = VecN::Zero();
-    for (int tries = 0; tries < kMaxDampingTries && !accepted; ++tries) {
-      MatN A = H;
-      A.diagonal() += lambda * H.diagonal() + VecN::Constant(eps);
-      // r = z - prediction, so J = dr/dtheta and the Gauss-Newton step is -(J'WJ)^-1 J'W r.
-      const VecN cand = clampParams<N>(theta - A.ldlt().solve(g));
-      const Eigen::VectorXd rc = eval(cand);
-      const double fc = huberSum(rc, k) + priorTerm(cand);
-      if (fc < f) {
-        step = cand - theta;
-        theta = cand;
-        r = rc;
-        f = fc;
-        lambda = std::max(1e-9, lambda * 0.1);
-        accepted = true;
-      } else {
-        lambda *= 10.0;
-      }
-    }
-    if (!accepted) break;
-    ++out.iterations;
-    if (std::fabs(step(0)) < o.odometry_tolerance && std::fabs(step(1)) < o.odometry_tolerance)
-      break;
+    eps_ = 1e-12 * std::max(1e-30, H.trace());
   }
-  out.theta = theta;
-  out.H = H;
-  out.r = std::move(r);
+  bool SolveDamped(double lambda) override {
+    MatN A = H;
+    A.diagonal() += lambda * H.diagonal() + VecN::Constant(eps_);
+    // r = z - prediction, so J = dr/dtheta and the Gauss-Newton step is -(J'WJ)^-1 J'W r.
+    cand_ = clampParams<N>(theta - A.ldlt().solve(g_));
+    return true;
+  }
+  double CandidateCost() override {
+    rc_ = eval_(cand_);
+    return huberSum(rc_, o_.odometry_huber_rad) + priorTerm(cand_);
+  }
+  void Accept() override {
+    step_ = cand_ - theta;
+    theta = cand_;
+    r = std::move(rc_);
+  }
+  // The stopping rule on s and d only (odometry_tolerance).
+  double StepNorm() const override { return std::max(std::fabs(step_(0)), std::fabs(step_(1))); }
+
+  VecN theta;
+  MatN H;  // J^T W J + prior at the last linearisation
+  Eigen::VectorXd r;
+
+ private:
+  VecN priorError(const VecN& v) const {
+    VecN e = v - prev_;
+    if (N == 5) e(N - 1) = wrapPi(e(N - 1));  // map mode: the start heading
+    return e;
+  }
+  double priorTerm(const VecN& v) const {
+    const VecN e = priorError(v);
+    return e.dot(prior_ * e);
+  }
+
+  const OdometryCorrectionOptions& o_;
+  const VecN prev_;
+  const MatN prior_;
+  const VecN h_;
+  const Eval& eval_;
+  VecN g_ = VecN::Zero(), cand_ = VecN::Zero(), step_ = VecN::Zero();
+  double eps_ = 0.0;
+  Eigen::VectorXd rc_;
+};
+
+template <int N, typename Eval>
+LmResult<N> dampedGaussNewton(const OdometryCorrectionOptions& o, Eigen::Matrix<double, N, 1> theta,
+                              const Eigen::Matrix<double, N, 1>& prev,
+                              const Eigen::Matrix<double, N, N>& prior,
+                              const Eigen::Matrix<double, N, 1>& h, const Eval& eval) {
+  WindowProblem<N, Eval> problem(o, theta, prev, prior, h, eval);
+  LmOptions lo;
+  lo.initial_lambda = 1e-3;
+  lo.lambda_decrease = 10.0;
+  lo.lambda_increase = 10.0;
+  lo.max_lambda = std::numeric_limits<double>::infinity();
+  lo.max_consecutive_rejections = kMaxDampingTries;
+  lo.max_steps_kept = o.odometry_max_iterations;
+  lo.max_iterations = o.odometry_max_iterations * kMaxDampingTries;
+  lo.function_tolerance = 0.0;
+  lo.parameter_tolerance = o.odometry_tolerance;
+  const LmSummary s = solveLevenbergMarquardt(lo, problem);
+  LmResult<N> out;
+  out.theta = problem.theta;
+  out.H = problem.H;
+  out.r = std::move(problem.r);
+  out.iterations = s.steps_kept;
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "monoscope/error.h"
+#include "monoscope/levenberg_marquardt.h"
 #include "monoscope/odometry_correction.h"
 
 namespace monoscope {
@@ -101,6 +102,156 @@ double cost(const Problem& P, const std::vector<Pose2>& poses,
   return c;
 }
 
+
+// The bundle adjustment as a Levenberg-Marquardt problem: the normal equations with the
+// landmarks eliminated (Schur complement), the reduced pose system solved by sparse LDLT.
+class BundleProblem final : public LmProblem {
+ public:
+  BundleProblem(const Problem& P, std::vector<Pose2> p, std::vector<Eigen::Vector3d> x)
+      : poses(std::move(p)), pts(std::move(x)), P_(P), K_(poses.size()), np_(3 * (K_ - 1)) {}
+
+  double Cost() override { return cost(P_, poses, pts, nullptr); }
+  void Linearize() override;
+  bool SolveDamped(double lambda) override;
+  double CandidateCost() override { return cost(P_, candPoses_, candPts_, nullptr); }
+  void Accept() override {
+    poses = std::move(candPoses_);
+    pts = std::move(candPts_);
+  }
+
+  std::vector<Pose2> poses;
+  std::vector<Eigen::Vector3d> pts;
+
+ private:
+  struct LmBlock {
+    Eigen::Matrix3d Hll;  // undamped, the prior included
+    Eigen::Vector3d gl;
+    std::vector<std::pair<std::size_t, Eigen::Matrix3d>> Hpl;  // (frame, Jp^T W Jl)
+  };
+  std::uint64_t key(std::size_t a, std::size_t b) const {
+    return static_cast<std::uint64_t>(a) * K_ + b;
+  }
+  static void addBlock(std::unordered_map<std::uint64_t, Eigen::Matrix3d>& H, std::uint64_t kk,
+                       const Eigen::Matrix3d& B) {
+    auto ins = H.emplace(kk, B);
+    if (!ins.second) ins.first->second += B;
+  }
+
+  const Problem& P_;
+  const std::size_t K_, np_;  // frames; pose unknowns (pose 0 held)
+  // The linearization: pose blocks keyed by (row frame, column frame), frames from 1.
+  std::unordered_map<std::uint64_t, Eigen::Matrix3d> Hpp_;
+  Eigen::VectorXd gp_;
+  std::vector<LmBlock> L_;
+  std::vector<Pose2> candPoses_;
+  std::vector<Eigen::Vector3d> candPts_;
+};
+
+void BundleProblem::Linearize() {
+  // Normal equations at the current estimate: H dx = g (g = -J^T W r).
+  const double k = P_.o.huber_k, isig = 1.0 / P_.o.pixel_sigma_px, isig2 = isig * isig;
+  const double ip2 = 1.0 / (P_.o.landmark_prior_sigma_m * P_.o.landmark_prior_sigma_m);
+  Hpp_.clear();
+  gp_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(np_));
+  auto addPose = [&](std::size_t a, std::size_t b, const Eigen::Matrix3d& B) {
+    if (a == 0 || b == 0) return;
+    addBlock(Hpp_, key(a, b), B);
+  };
+  auto addG = [&](std::size_t a, const Eigen::Vector3d& v) {
+    if (a == 0) return;
+    gp_.segment<3>(static_cast<Eigen::Index>(3 * (a - 1))) += v;
+  };
+  for (std::size_t s = 0; s + 1 < K_; ++s) {
+    Eigen::Matrix3d Ja, Jb;
+    Eigen::Vector3d r = fsrIncrement(poses[s], poses[s + 1], &Ja, &Jb) - P_.odoInc[s];
+    r.z() = wrapPi(r.z());
+    const Eigen::Vector3d w = P_.odoSigma[s].cwiseInverse().cwiseAbs2();
+    const Eigen::Matrix3d W = w.asDiagonal();
+    addPose(s, s, Ja.transpose() * W * Ja);
+    addPose(s, s + 1, Ja.transpose() * W * Jb);
+    addPose(s + 1, s, Jb.transpose() * W * Ja);
+    addPose(s + 1, s + 1, Jb.transpose() * W * Jb);
+    addG(s, -Ja.transpose() * W * r);
+    addG(s + 1, -Jb.transpose() * W * r);
+  }
+  L_.assign(pts.size(), LmBlock{});
+  for (std::size_t j = 0; j < pts.size(); ++j) {
+    Eigen::Matrix3d Hll = ip2 * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d gl = -ip2 * (pts[j] - P_.prior[j]);
+    for (const auto& [f, uv] : P_.obs[j]) {
+      Eigen::Vector2d pr;
+      Mat23 Jp, Jl;
+      if (!projectWorldPoint(P_.cam, P_.mount, poses[f], pts[j], &pr, &Jp, &Jl)) continue;
+      const Eigen::Vector2d e = uv - pr;  // the residual (projected - measured) is -e
+      const double r = e.norm() * isig;
+      const double w = (r <= k ? 1.0 : k / r) * isig2;  // Huber IRLS weight
+      addPose(f, f, w * Jp.transpose() * Jp);
+      addG(f, w * Jp.transpose() * e);
+      Hll += w * Jl.transpose() * Jl;
+      gl += w * Jl.transpose() * e;
+      if (f == 0) continue;
+      const Eigen::Matrix3d B = w * Jp.transpose() * Jl;
+      auto& hpl = L_[j].Hpl;
+      if (!hpl.empty() && hpl.back().first == f)
+        hpl.back().second += B;  // the same frame twice in a row
+      else
+        hpl.emplace_back(f, B);
+    }
+    L_[j].Hll = Hll;
+    L_[j].gl = gl;
+  }
+}
+
+bool BundleProblem::SolveDamped(double lambda) {
+  // Landmarks eliminated into the pose system (Schur complement), each with its damped block.
+  std::vector<Eigen::Matrix3d> Hll_inv(L_.size());
+  std::unordered_map<std::uint64_t, Eigen::Matrix3d> S = Hpp_;
+  Eigen::VectorXd rhs = gp_;
+  for (std::size_t j = 0; j < L_.size(); ++j) {
+    Eigen::Matrix3d Hll = L_[j].Hll;
+    Hll.diagonal() *= 1.0 + lambda;
+    Hll_inv[j] = Hll.inverse();
+    for (const auto& [fa, Ba] : L_[j].Hpl) {
+      const Eigen::Matrix3d BaHi = Ba * Hll_inv[j];
+      rhs.segment<3>(static_cast<Eigen::Index>(3 * (fa - 1))) -= BaHi * L_[j].gl;
+      for (const auto& [fb, Bb] : L_[j].Hpl) addBlock(S, key(fa, fb), -BaHi * Bb.transpose());
+    }
+  }
+  // Damping, then the sparse reduced system (frames co-visible through a landmark couple).
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(9 * S.size());
+  for (const auto& [kk, B] : S) {
+    const std::size_t a = static_cast<std::size_t>(kk / K_), b = static_cast<std::size_t>(kk % K_);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        double v = B(r, c);
+        if (a == b && r == c) v = v * (1.0 + lambda) + 1e-9;
+        trip.emplace_back(static_cast<int>(3 * (a - 1)) + r, static_cast<int>(3 * (b - 1)) + c, v);
+      }
+  }
+  Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(np_), static_cast<Eigen::Index>(np_));
+  A.setFromTriplets(trip.begin(), trip.end());
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::VectorXd dp = ldlt.solve(rhs);
+  if (ldlt.info() != Eigen::Success || !dp.allFinite()) return false;
+  candPoses_ = poses;
+  for (std::size_t q = 1; q < K_; ++q) {
+    const auto i = static_cast<Eigen::Index>(3 * (q - 1));
+    candPoses_[q].x += dp(i);
+    candPoses_[q].y += dp(i + 1);
+    candPoses_[q].beta = wrapTwoPi(candPoses_[q].beta + dp(i + 2));
+  }
+  candPts_ = pts;
+  for (std::size_t j = 0; j < pts.size(); ++j) {
+    Eigen::Vector3d g = L_[j].gl;
+    for (const auto& [f, B] : L_[j].Hpl)
+      g -= B.transpose() * dp.segment<3>(static_cast<Eigen::Index>(3 * (f - 1)));
+    candPts_[j] += Hll_inv[j] * g;
+  }
+  return true;
+}
+
 }  // namespace
 
 SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vector<Pose2>& odometry,
@@ -161,149 +312,19 @@ SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vect
   std::vector<Pose2> poses(K);
   for (std::size_t k = 0; k < K; ++k) poses[k] = path[k].pose;
 
-  const std::size_t np = 3 * (K - 1);  // pose 0 held
+  BundleProblem bp(P, poses, pts);
+  LmOptions lo;
+  lo.max_iterations = o.max_iterations;
+  lo.function_tolerance = o.relative_tolerance;
+  const LmSummary lm = solveLevenbergMarquardt(lo, bp, progress);
+  poses = std::move(bp.poses);
+  pts = std::move(bp.pts);
+  out.initial_cost = lm.initial_cost;
+  out.iterations = lm.iterations;
+  out.steps_kept = lm.steps_kept;
+  out.termination = toString(lm.termination);
   const double k = o.huber_k, isig = 1.0 / o.pixel_sigma_px, isig2 = isig * isig;
   const double ip2 = 1.0 / (o.landmark_prior_sigma_m * o.landmark_prior_sigma_m);
-  double cur = cost(P, poses, pts, nullptr);
-  out.initial_cost = cur;
-  double lambda = 1e-4;
-  out.termination = "max iterations";
-  for (int it = 0; it < o.max_iterations; ++it) {
-    ++out.iterations;
-    // Normal equations at the current estimate: H dx = g (g = -J^T W r). The pose part is kept
-    // as 3x3 blocks keyed by (row frame, column frame), frames from 1 (frame 0 is held).
-    std::unordered_map<std::uint64_t, Eigen::Matrix3d> Hpp;
-    Eigen::VectorXd gp = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(np));
-    auto key = [K](std::size_t a, std::size_t b) { return static_cast<std::uint64_t>(a) * K + b; };
-    auto addPose = [&](std::size_t a, std::size_t b, const Eigen::Matrix3d& B) {
-      if (a == 0 || b == 0) return;
-      auto ins = Hpp.emplace(key(a, b), B);
-      if (!ins.second) ins.first->second += B;
-    };
-    auto addG = [&](std::size_t a, const Eigen::Vector3d& v) {
-      if (a == 0) return;
-      gp.segment<3>(static_cast<Eigen::Index>(3 * (a - 1))) += v;
-    };
-    for (std::size_t s = 0; s + 1 < K; ++s) {
-      Eigen::Matrix3d Ja, Jb;
-      Eigen::Vector3d r = fsrIncrement(poses[s], poses[s + 1], &Ja, &Jb) - P.odoInc[s];
-      r.z() = wrapPi(r.z());
-      const Eigen::Vector3d w = P.odoSigma[s].cwiseInverse().cwiseAbs2();
-      const Eigen::Matrix3d W = w.asDiagonal();
-      addPose(s, s, Ja.transpose() * W * Ja);
-      addPose(s, s + 1, Ja.transpose() * W * Jb);
-      addPose(s + 1, s, Jb.transpose() * W * Ja);
-      addPose(s + 1, s + 1, Jb.transpose() * W * Jb);
-      addG(s, -Ja.transpose() * W * r);
-      addG(s + 1, -Jb.transpose() * W * r);
-    }
-    // Landmarks: their blocks, eliminated into the pose system (Schur complement).
-    struct LmBlock {
-      Eigen::Matrix3d Hll_inv;
-      Eigen::Vector3d gl;
-      std::vector<std::pair<std::size_t, Eigen::Matrix3d>> Hpl;  // (frame, Jp^T W Jl)
-    };
-    std::vector<LmBlock> L(pts.size());
-    for (std::size_t j = 0; j < pts.size(); ++j) {
-      Eigen::Matrix3d Hll = ip2 * Eigen::Matrix3d::Identity();
-      Eigen::Vector3d gl = -ip2 * (pts[j] - P.prior[j]);
-      for (const auto& [f, uv] : P.obs[j]) {
-        Eigen::Vector2d pr;
-        Mat23 Jp, Jl;
-        if (!projectWorldPoint(cam, mount, poses[f], pts[j], &pr, &Jp, &Jl)) continue;
-        const Eigen::Vector2d e = uv - pr;  // the residual (projected - measured) is -e
-        const double r = e.norm() * isig;
-        const double w = (r <= k ? 1.0 : k / r) * isig2;  // Huber IRLS weight
-        addPose(f, f, w * Jp.transpose() * Jp);
-        addG(f, w * Jp.transpose() * e);
-        Hll += w * Jl.transpose() * Jl;
-        gl += w * Jl.transpose() * e;
-        if (f == 0) continue;
-        const Eigen::Matrix3d B = w * Jp.transpose() * Jl;
-        auto& hpl = L[j].Hpl;
-        if (!hpl.empty() && hpl.back().first == f)
-          hpl.back().second += B;  // the same frame twice in a row
-        else
-          hpl.emplace_back(f, B);
-      }
-      Hll.diagonal() *= 1.0 + lambda;
-      L[j].Hll_inv = Hll.inverse();
-      L[j].gl = gl;
-    }
-    Eigen::VectorXd rhs = gp;
-    for (const LmBlock& b : L) {
-      for (const auto& [fa, Ba] : b.Hpl) {
-        const Eigen::Matrix3d BaHi = Ba * b.Hll_inv;
-        rhs.segment<3>(static_cast<Eigen::Index>(3 * (fa - 1))) -= BaHi * b.gl;
-        for (const auto& [fb, Bb] : b.Hpl) addPose(fa, fb, -BaHi * Bb.transpose());
-      }
-    }
-    // Damping, then the sparse reduced system (frames co-visible through a landmark couple).
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(9 * Hpp.size());
-    for (const auto& [kk, B] : Hpp) {
-      const std::size_t a = static_cast<std::size_t>(kk / K), b = static_cast<std::size_t>(kk % K);
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) {
-          double v = B(r, c);
-          if (a == b && r == c) v = v * (1.0 + lambda) + 1e-9;
-          trip.emplace_back(static_cast<int>(3 * (a - 1)) + r, static_cast<int>(3 * (b - 1)) + c, v);
-        }
-    }
-    Eigen::SparseMatrix<double> S(static_cast<Eigen::Index>(np), static_cast<Eigen::Index>(np));
-    S.setFromTriplets(trip.begin(), trip.end());
-    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(S);
-    const Eigen::VectorXd dp = ldlt.info() == Eigen::Success ? Eigen::VectorXd(ldlt.solve(rhs))
-                                                              : Eigen::VectorXd();
-    if (ldlt.info() != Eigen::Success || !dp.allFinite()) {
-      lambda *= 10.0;
-      if (lambda > 1e8) {
-        out.termination = "no decrease";
-        break;
-      }
-      continue;
-    }
-    std::vector<Pose2> np2 = poses;
-    for (std::size_t q = 1; q < K; ++q) {
-      const auto i = static_cast<Eigen::Index>(3 * (q - 1));
-      np2[q].x += dp(i);
-      np2[q].y += dp(i + 1);
-      np2[q].beta = wrapTwoPi(np2[q].beta + dp(i + 2));
-    }
-    std::vector<Eigen::Vector3d> npts = pts;
-    for (std::size_t j = 0; j < pts.size(); ++j) {
-      Eigen::Vector3d g = L[j].gl;
-      for (const auto& [f, B] : L[j].Hpl) g -= B.transpose() * dp.segment<3>(static_cast<Eigen::Index>(3 * (f - 1)));
-      npts[j] += L[j].Hll_inv * g;
-    }
-    const double nc = cost(P, np2, npts, nullptr);
-    if (std::isfinite(nc) && nc < cur) {
-      const double rel = (cur - nc) / std::max(cur, 1e-300);
-      poses = std::move(np2);
-      pts = std::move(npts);
-      cur = nc;
-      ++out.steps_kept;
-      lambda = std::max(lambda / 3.0, 1e-9);
-      if (progress && !progress(out.iterations, cur)) {
-        out.termination = "aborted";
-        break;
-      }
-      if (rel < o.relative_tolerance) {
-        out.termination = "converged";
-        break;
-      }
-    } else {
-      lambda *= 4.0;
-      if (progress && !progress(out.iterations, cur)) {
-        out.termination = "aborted";
-        break;
-      }
-      if (lambda > 1e8) {
-        out.termination = "no decrease";
-        break;
-      }
-    }
-  }
   out.final_cost = cost(P, poses, pts, &out.outliers);
   for (std::size_t q = 0; q < K; ++q) out.path[q].pose = poses[q];
   // Covariances given the refined poses.
