@@ -1,90 +1,21 @@
-// Monoscope: online correction of biased odometry rotation from bearing observations.
+// Odometry correction: estimates the odometry's rotation bias online from bearing
+// observations, and corrects the odometry steps a filter's motion model is fed. The model
+// (OdometryErrorModel): rot_odom = s * rot_true + d * |forward|, the turn scale s and the drift
+// d per metre travelled (rad/m), the translation as measured.
 //
-// THE MODEL (OdometryErrorModel). Wheeled odometry's usual fault is systematic rotation error.
-// One odometry step in FSR terms (motion.h: forward, side, rot, in the frame of the previous
-// odometry pose) is modelled as
-//     rot_odom = s * rot_true + d * |forward|
-// with s the TURN SCALE (CARMEN's default motion model: 0.9638) and d the rotational DRIFT per
-// metre travelled (rad/m); the translation is taken as measured. The correction of a step is
-//     rot_true = (rot_odom - d * |forward|) / s.
-// This is exactly the bias the simulator injects (simulator.h: sim_turn_scale,
-// sim_drift_rad_per_m). The parameters are a small vector (OdometryErrorModel::vector(),
-// fromVector(), kNames) so a further parameter (say a translation scale) is one more entry in
-// kNames, in the vector and in correct().
+//   OdometryCorrector c(OdometryCorrectionOptions::fromParams(p), sensor);  // map mode: + map
+//   OdometryCorrectorState st = c.initialState();     // a value: part of the filter's state
+//   c.add(st, t, odometryPose, sightings);             // each observation instant
+//   c.endFrame(st, t, odometryPose);                   // each frame; solves when due
+//   Pose2 target = odometryTarget(prev, cur, &st.applied, scale_for, scale_rot);  // corrected
+//   // or over a whole log without a filter: runOdometryCorrection(dataset, options)
 //
-// THE OBJECTIVE (map-free, the default, so the same code serves MCL and SLAM; MCL can use the
-// map instead, MAP MODE below). The corrector keeps a sliding
-// WINDOW of the last odometry_window_s seconds of log time: one entry per observation time, each
-// with the raw odometry pose (as the filter reads it, i.e. after the filter's odometry delay)
-// and the (landmark id, bearing) pairs seen then. For a parameter vector theta = (s, d):
-//   1. the window's poses are integrated from the corrected odometry steps, starting at the
-//      window's first entry at the origin (the gauge: the objective does not depend on where
-//      the window starts);
-//   2. every landmark id with at least odometry_min_sightings sightings in the window, whose
-//      rays spread by at least odometry_min_parallax_rad, is triangulated from its bearing rays
-//      by linear least squares (the point minimising the sum of squared perpendicular distances
-//      to the rays): the landmark positions are eliminated (variable projection). A landmark
-//      whose point falls behind one of its rays is left out (near-degenerate triangulation);
-//   3. each sighting's residual is r = wrapPi(measured bearing - bearing of the triangulated
-//      point from the integrated pose);
-//   4. F(theta) = sum over sightings of huber(r) with threshold odometry_huber_rad
-//      (huber(r) = r^2 for |r| <= k, 2k|r| - k^2 beyond: wrong bearings and near-degenerate
-//      triangulations count linearly), plus the PRIOR (theta - theta_p)^T H_p (theta - theta_p)
-//      that carries the past windows.
-// MAP MODE (odometry_mode map; MCL, which localizes in a known map): the landmarks are not
-// triangulated but taken from the map, and the window's start pose (x, y, beta) is estimated
-// with theta, 5 parameters: the window's poses are the corrected odometry (translation times
-// the filter's mcl_odom_scale_for) integrated from the start pose, each sighting of a map
-// landmark gives r = wrapPi(measured bearing - bearing of the map landmark from its pose), and
-// F = sum of huber(r) + the prior on theta + (with odometry_pose_prior) the Gaussian prior
-// of the filter's pose estimate and covariance at the window's first frame on the start pose
-// (the window starts there; the covariance regularised by (1 mm)^2, (1 mrad)^2). Without that
-// prior the start pose is free, its start value carried from the last solve along the corrected
-// odometry as the window slides; the filter hands a pose at the start and whenever the median
-// |r| after a solve exceeds odometry_lost_rad (the pose is then dropped, the solve discarded).
-// What is committed is the window's information on theta with the start pose marginalised out
-// (Schur complement). Usable when the window holds sightings of >= odometry_min_landmarks map
-// landmarks; odometry_min_sightings and odometry_min_parallax_rad do not apply. Measured on
-// MRCLAM (docs/odometry.md): with the filter's pose as a prior the estimate ends within 3% of
-// the ground-truth fit for all five robots; free, it is biased high (+1 to +9%: errors in the
-// integrated heading act as errors in the regressor). The prior trusts the filter: with an
-// overconfident, diverged filter (the simulator's MCL with alphas 0.01) it drags the estimate
-// off (s 0.909 for 0.9638), free it is right (0.9636).
-// WHY A SHORT WINDOW AND A PRIOR: odometry noise makes the integrated heading a random walk that
-// the two-parameter model cannot explain; over a long window it biases the fit (measured on the
-// simulator's loop, alphas 0.02: with a 60 s window the turn scale wanders by 0.5-1%). A short
-// window (20 s by default; MRCLAM's 15 landmarks want longer, docs/odometry.md) keeps it small;
-// in one window on a path of nearly constant curvature s and d are almost interchangeable
-// (both turn the heading in proportion to the distance), so the windows' information is
-// accumulated: every odometry_window_s of log time the current solve is COMMITTED,
-// theta_p = theta and H_p = odometry_memory * (J^T W J + H_p) (J: the residuals' Jacobian,
-// W: the Huber weights), i.e. recursive least squares over consecutive windows with
-// exponential forgetting (odometry_memory = 1: none). The windows overlap the committed data
-// until they have slid past it, so the most recent window counts up to twice.
-// The landmarks used and the sightings' Huber weights are chosen at the start of each solve
-// (from the current estimate) and kept during it, so F is smooth in theta.
-//
-// THE SOLVER: Gauss-Newton (iteratively reweighted for Huber) with Levenberg damping, starting
-// from the current estimate. The Jacobian of the residuals by central differences (steps
-// 1e-6 in s, 1e-7 rad/m in d). A step is accepted when it lowers F; else the damping grows
-// tenfold and the step is retried (at most 8 times). STOPPING RULE: stop after
-// odometry_max_iterations accepted steps, or when a step changes s by less than
-// odometry_tolerance and d by less than odometry_tolerance rad/m, or when no damped step lowers
-// F. After each solve, the commit rule above. The estimate is clamped to s in [0.5, 2] and
-// |d| <= 0.5 rad/m. A solve runs every odometry_update_every frames once the window holds at
-// least odometry_min_landmarks usable landmarks; otherwise the estimate is kept. With
-// odometry_estimate_drift off, d stays at its initial value and only s is solved for.
-//
-// DETERMINISM: no randomness at all; the landmark ids are processed in increasing order. (In
-// map mode inside MCL the filter's pose, hence its seed, enters through the prior.)
-//
-// HOW IT IS APPLIED (localization.h, slam.h): with odometry_correction on, each odometry step
-// fed to the motion model is corrected with OdometryCorrectorState::applied: the initial values
-// during the first window (the first solves rest on little data and swing by several per
-// cent), the current estimate from the first commit on; the estimate then REPLACES
-// the fixed rotation factor (mcl_odom_scale_rot / slam_odom_scale_rot is ignored: it estimates
-// the same thing, as 1/s); the translation factor (mcl_odom_scale_for) still applies. The
-// corrector's state is part of MclState / SlamState, so snapshots restore it exactly.
+// Each solve fits (s, d) to the bearings of a sliding window of odometry_window_s: map-free
+// (the window's landmarks triangulated, the default; MCL and SLAM) or, with odometry_mode map
+// (MCL), against the known map with the window's start pose estimated too. Huber loss, a prior
+// carrying the past windows, a Levenberg-Marquardt solve (levenberg_marquardt.h). No
+// randomness. The objective, the solver, how MCL and SLAM apply it, and the measured figures:
+// docs/odometry.md.
 #pragma once
 
 #include <array>
