@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <optional>
 
@@ -138,6 +139,17 @@ int runSlamCommand(const Args& a) {
   const std::unique_ptr<Dataset> owned = openCommandLog(a, &p, true);
   const Dataset& d = *owned;
   SlamRunner runner(d, p);
+  // The end-of-run bundle adjustment (camera logs): its progress after "slam: 100%"; a stop
+  // signal ends it after the current iteration (the refined files then hold what was done).
+  bool refining = false;
+  runner.setRefineProgress([&](const SlamRefineIteration& it) {
+    std::cerr << (refining ? "\r" : "\n") << "slam: refining window " << it.window + 1 << "/"
+              << it.windows << " (frames " << it.first_frame << "-" << it.end_frame - 1
+              << "), iteration " << it.iteration << ", cost " << std::fixed
+              << std::setprecision(1) << it.cost << std::defaultfloat << "   " << std::flush;
+    refining = true;
+    return stopSignal() == 0;
+  });
 
   OutputDir out(a.value("out"), a.has("force"));
   installStopHandlers();
@@ -265,7 +277,9 @@ Command makeCommand() {
       "DIR must be new or empty, or hold an earlier run, which --force replaces. SIGINT or\n"
       "SIGTERM stops the run after the current frame: every file is written for the frames done\n"
       "(no end-of-run refinement or smoothing) and the exit status is 130 (SIGINT) or 143\n"
-      "(SIGTERM); a second signal stops at once.";
+      "(SIGTERM); during the end-of-run refinement it stops that after the current iteration\n"
+      "(refined.tum and map_refined.txt hold what was done, docs/refine.md). A second signal\n"
+      "stops at once.";
   c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
                {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
                {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},

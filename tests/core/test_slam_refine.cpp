@@ -193,6 +193,55 @@ TEST(SlamRefine, RecoversADriftedPathAndMapFromPixelsAndOdometry) {
   }
 }
 
+TEST(SlamRefine, WindowsAndTheDenseSolveReachTheWholeSolvesResult) {
+  const Scene s = makeScene(42);
+  const SlamRefineSummary whole =
+      refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), options());
+  EXPECT_EQ(whole.windows, 1u);
+  // The same system factored densely: the same minimum up to rounding.
+  SlamRefineOptions dense = options();
+  dense.max_sparse_frames = 0;
+  const SlamRefineSummary d =
+      refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), dense);
+  EXPECT_EQ(d.termination, "converged");
+  std::vector<Pose2> wp;
+  for (const auto& q : whole.path) wp.push_back(q.pose);
+  EXPECT_LT(maxPoseError(d.path, wp), 1e-6);
+  EXPECT_NEAR(d.final_cost, whole.final_cost, 1e-6 * whole.final_cost);
+  // Windows of 16 frames over the 40 (1-16, 13-28, 25-39): every frame refined, near the truth.
+  SlamRefineOptions win = options();
+  win.max_window_frames = 16;
+  std::vector<SlamRefineIteration> its;
+  const SlamRefineSummary w =
+      refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), win,
+                 [&](const SlamRefineIteration& it) {
+                   its.push_back(it);
+                   return true;
+                 });
+  EXPECT_EQ(w.windows, 3u);
+  ASSERT_FALSE(its.empty());
+  EXPECT_EQ(its.front().window, 0u);
+  EXPECT_EQ(its.front().first_frame, 1u);
+  EXPECT_EQ(its.front().end_frame, 17u);
+  EXPECT_EQ(its.back().window, 2u);
+  EXPECT_EQ(its.back().windows, 3u);
+  EXPECT_EQ(its.back().end_frame, s.drifted.size());
+  EXPECT_EQ(static_cast<int>(its.size()), w.iterations);
+  std::printf("windows: path error %.4f m (whole %.4f m), cost %.1f (whole %.1f)\n",
+              maxPoseError(w.path, s.truth), maxPoseError(whole.path, s.truth), w.final_cost,
+              whole.final_cost);
+  EXPECT_LT(maxPoseError(w.path, s.truth), 0.015);
+  EXPECT_LT(medianLandmarkError(w.map, s.trueMap), 0.03);
+  EXPECT_LT(w.final_cost, 1.01 * whole.final_cost);
+  // Stopped in the second window: the third keeps the filter's poses.
+  const SlamRefineSummary a =
+      refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), win,
+                 [](const SlamRefineIteration& it) { return it.window < 1; });
+  EXPECT_EQ(a.termination, "aborted");
+  for (std::size_t k = 29; k < s.drifted.size(); ++k) EXPECT_EQ(a.path[k].pose, s.drifted[k].pose);
+  EXPECT_NE(a.path[10].pose, s.drifted[10].pose);
+}
+
 TEST(SlamRefine, HuberLossKeepsWrongAssociationsFromBendingTheMap) {
   const Scene s = makeScene(7, 0.05);
   const SlamRefineSummary r =
@@ -257,6 +306,10 @@ TEST(SlamRefine, BadInputIsRefusedWithTheRule) {
   o.min_observations = 1;
   expectError([&] { refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), o); },
               "min_observations must be >= 2");
+  o = options();
+  o.max_window_frames = 4;
+  expectError([&] { refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), o); },
+              "max_window_frames must be >= 8");
   std::vector<Pose2> shortOdo(s.truth.begin(), s.truth.end() - 1);
   expectError(
       [&] { refineSlam(s.drifted, shortOdo, s.map, s.obs, s.cam, s.mount, motion(), options()); },

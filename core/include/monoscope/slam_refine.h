@@ -1,13 +1,16 @@
 // Bundle adjustment of a finished camera-log SLAM run (slam_refine): the best particle's path
-// and map are the start of a Levenberg-Marquardt solve of the full-SLAM objective over the same
-// data (every associated pixel with a Huber loss, the odometry steps, a weak prior at each
-// filter landmark; the first pose fixed). Deterministic, single-threaded.
+// and map are the start of a Levenberg-Marquardt solve (levenberg_marquardt.h) of the
+// full-SLAM objective over the same data: every associated pixel with a Huber loss, the
+// odometry steps, a weak prior at each filter landmark; the first pose held. The landmarks are
+// eliminated (Schur complement); a run longer than max_window_frames is solved in overlapping
+// windows, so time and memory stay bounded. Deterministic, single-threaded.
 //
-//   SlamRefineSummary r = refineSlamRun(dataset, params, runSummary, observations);
+//   SlamRefineSummary r = refineSlamRun(dataset, params, runSummary, observations, progress);
 //   // or refineSlam(path, odometry, map, observations, cam, mount, motion, options, progress)
+//   // progress(const SlamRefineIteration&) after each iteration; return false to stop
 //
-// SlamRunner runs it at the last frame when slam_refine is on. The objective, the solver and
-// the measured figures: docs/slam.md ("Bundle adjustment of the run").
+// SlamRunner runs it at the last frame when slam_refine is on (SlamRunner::setRefineProgress).
+// The objective, the solver, the windows and the measured figures: docs/refine.md.
 #pragma once
 
 #include <cstddef>
@@ -35,6 +38,13 @@ struct SlamRefineOptions {
   double landmark_prior_sigma_m = 1.0;  // weak prior at the filter's landmark (m), > 0
   int min_observations = 2;             // pixel factors a landmark needs to be refined, >= 2
   double relative_tolerance = 1e-6;     // stop when a kept step lowers the cost by less (0..1)
+  // Frames solved at once, >= 8. A longer run is solved in windows of this many frames, each
+  // overlapping the one before by a quarter, first to last; the frames and landmarks outside
+  // the window held (docs/refine.md: time and memory per window are bounded by it).
+  std::size_t max_window_frames = 1000;
+  // Windows with more frames than this are solved with a dense Cholesky factorization, the
+  // others with a sparse one (a revisited scene couples most frames; docs/refine.md), >= 0.
+  std::size_t max_sparse_frames = 400;
   bool IsValid(std::string* why) const;
 };
 
@@ -48,12 +58,20 @@ struct SlamRefineSummary {
   std::size_t observations = 0;      // pixel factors used
   std::size_t outliers = 0;          // of them beyond the Huber threshold at the end
   std::size_t landmarks_refined = 0; // landmarks with >= min_observations factors
-  std::string termination;           // "converged", "max iterations", "no decrease", "aborted"
+  std::size_t windows = 0;           // solves (1 unless the run is longer than a window)
+  // "converged" (every window), or the first other reason of a window: "max iterations",
+  // "no decrease", "aborted" (the windows after it are not solved).
+  std::string termination;
 };
 
-// Progress after each Levenberg-Marquardt iteration (levenberg_marquardt.h); return false to
-// stop (termination "aborted", the best estimate so far is returned).
-using SlamRefineProgress = LmCallback;
+// Progress after each Levenberg-Marquardt iteration (levenberg_marquardt.h) of a window;
+// return false to stop (termination "aborted": the best estimate so far is returned, later
+// windows keep the filter's estimate).
+struct SlamRefineIteration : LmIteration {
+  std::size_t window = 0, windows = 1;       // the window solved, of how many
+  std::size_t first_frame = 1, end_frame = 1;  // its frames [first_frame, end_frame)
+};
+using SlamRefineProgress = std::function<bool(const SlamRefineIteration&)>;
 
 // path[k] is frame k's pose, odometry[k] its odometry pose (same size, >= 2). Throws Error on
 // invalid options, mismatched sizes, or an observation naming a frame beyond the path.

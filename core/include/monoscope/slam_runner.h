@@ -26,6 +26,7 @@
 #include "monoscope/params.h"
 #include "monoscope/session.h"
 #include "monoscope/slam_filter.h"
+#include "monoscope/slam_refine.h"
 #include "monoscope/slam_result.h"
 
 namespace monoscope {
@@ -65,6 +66,10 @@ class SlamRunner final : public SteppableFilter {
   // Particle i's map as a frame result gives it (SlamFrameResult::map for the best particle):
   // its landmarks in id order, without those a camera log has deleted.
   std::vector<SlamLandmark> mapOf(std::size_t i) const;
+  // Progress of the end-of-run bundle adjustment (slam_refine.h) after each of its iterations;
+  // returning false stops it (the last frame's `refined` then holds what was done, termination
+  // "aborted"). Not part of a snapshot.
+  void setRefineProgress(SlamRefineProgress p) { refineProgress_ = std::move(p); }
   // Benchmark peer: resampling deep-copies every map (SlamFilter::setDeepCopyOnResample).
   void setDeepCopyOnResample(bool on) { filter_.setDeepCopyOnResample(on); }
 
@@ -92,6 +97,7 @@ class SlamRunner final : public SteppableFilter {
   CameraMount mount_;
   MatchOptions match_;
   ParamSet params_;  // for slam_refine at the last frame
+  SlamRefineProgress refineProgress_;
 };
 
 SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameResult&)>& each = {});

@@ -1,6 +1,7 @@
 // Bundle adjustment of a finished camera-log SLAM run (slam_refine.h).
 #include "monoscope/slam_refine.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -34,6 +35,7 @@ bool SlamRefineOptions::IsValid(std::string* why) const {
   if (!(landmark_prior_sigma_m > 0.0) || !std::isfinite(landmark_prior_sigma_m))
     return fail("landmark_prior_sigma_m must be a finite number > 0");
   if (min_observations < 2) return fail("min_observations must be >= 2");
+  if (max_window_frames < 8) return fail("max_window_frames must be >= 8");
   if (!(relative_tolerance >= 0.0 && relative_tolerance <= 1.0))
     return fail("relative_tolerance must be in [0, 1]");
   return true;
@@ -56,6 +58,7 @@ namespace {
 
 using Mat23 = Eigen::Matrix<double, 2, 3>;
 
+
 struct Problem {
   const PinholeCamera& cam;
   const CameraMount& mount;
@@ -72,15 +75,28 @@ double huberCost(double r2, double k) {
   return r <= k ? 0.5 * r2 : k * (r - 0.5 * k);
 }
 
-// The objective at (poses, points).
-double cost(const Problem& P, const std::vector<Pose2>& poses,
+// The free unknowns of one solve: the poses of frames [first, end) (frame 0 is always held)
+// and the landmarks seen from them; every other pose and landmark is held where it is, and
+// the factors of frames from `end` on are left out.
+struct Window {
+  std::size_t first = 1, end = 1;
+  std::vector<std::size_t> landmarks;  // problem landmarks, increasing
+  bool held(std::size_t f) const { return f < first || f >= end; }
+  Eigen::Index col(std::size_t f) const { return static_cast<Eigen::Index>(3 * (f - first)); }
+};
+
+// The objective at (poses, points) of a window: the factors of its landmarks from its frames
+// and those before it, and the odometry steps into and within it (every factor when the window
+// is the whole run). The frames after it are not refined yet: their factors wait for theirs.
+double cost(const Problem& P, const Window& w, const std::vector<Pose2>& poses,
             const std::vector<Eigen::Vector3d>& pts, std::size_t* outliers) {
   const double k = P.o.huber_k, isig = 1.0 / P.o.pixel_sigma_px;
   const double ip = 1.0 / P.o.landmark_prior_sigma_m;
   double c = 0.0;
   std::size_t out = 0;
-  for (std::size_t j = 0; j < pts.size(); ++j) {
+  for (const std::size_t j : w.landmarks) {
     for (const auto& [f, uv] : P.obs[j]) {
+      if (f >= w.end) continue;  // a frame after the window: not refined yet
       Eigen::Vector2d pr;
       double r2;
       if (!projectWorldPoint(P.cam, P.mount, poses[f], pts[j], &pr)) {
@@ -93,7 +109,7 @@ double cost(const Problem& P, const std::vector<Pose2>& poses,
     }
     c += 0.5 * ((pts[j] - P.prior[j]) * ip).squaredNorm();
   }
-  for (std::size_t s = 0; s + 1 < poses.size(); ++s) {
+  for (std::size_t s = w.first - 1; s + 1 < w.end; ++s) {
     Eigen::Vector3d r = fsrIncrement(poses[s], poses[s + 1]) - P.odoInc[s];
     r.z() = wrapPi(r.z());
     c += 0.5 * r.cwiseQuotient(P.odoSigma[s]).squaredNorm();
@@ -102,18 +118,19 @@ double cost(const Problem& P, const std::vector<Pose2>& poses,
   return c;
 }
 
-
 // The bundle adjustment as a Levenberg-Marquardt problem: the normal equations with the
 // landmarks eliminated (Schur complement), the reduced pose system solved by sparse LDLT.
 class BundleProblem final : public LmProblem {
  public:
-  BundleProblem(const Problem& P, std::vector<Pose2> p, std::vector<Eigen::Vector3d> x)
-      : poses(std::move(p)), pts(std::move(x)), P_(P), K_(poses.size()), np_(3 * (K_ - 1)) {}
+  BundleProblem(const Problem& P, const Window& w, std::vector<Pose2> p,
+                std::vector<Eigen::Vector3d> x)
+      : poses(std::move(p)), pts(std::move(x)), P_(P), w_(w), K_(poses.size()),
+        np_(3 * (w.end - w.first)) {}
 
-  double Cost() override { return cost(P_, poses, pts, nullptr); }
+  double Cost() override { return cost(P_, w_, poses, pts, nullptr); }
   void Linearize() override;
   bool SolveDamped(double lambda) override;
-  double CandidateCost() override { return cost(P_, candPoses_, candPts_, nullptr); }
+  double CandidateCost() override { return cost(P_, w_, candPoses_, candPts_, nullptr); }
   void Accept() override {
     poses = std::move(candPoses_);
     pts = std::move(candPts_);
@@ -138,7 +155,8 @@ class BundleProblem final : public LmProblem {
   }
 
   const Problem& P_;
-  const std::size_t K_, np_;  // frames; pose unknowns (pose 0 held)
+  const Window& w_;
+  const std::size_t K_, np_;  // frames; pose unknowns
   // The linearization: pose blocks keyed by (row frame, column frame), frames from 1.
   std::unordered_map<std::uint64_t, Eigen::Matrix3d> Hpp_;
   Eigen::VectorXd gp_;
@@ -154,14 +172,14 @@ void BundleProblem::Linearize() {
   Hpp_.clear();
   gp_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(np_));
   auto addPose = [&](std::size_t a, std::size_t b, const Eigen::Matrix3d& B) {
-    if (a == 0 || b == 0) return;
+    if (w_.held(a) || w_.held(b)) return;
     addBlock(Hpp_, key(a, b), B);
   };
   auto addG = [&](std::size_t a, const Eigen::Vector3d& v) {
-    if (a == 0) return;
-    gp_.segment<3>(static_cast<Eigen::Index>(3 * (a - 1))) += v;
+    if (w_.held(a)) return;
+    gp_.segment<3>(w_.col(a)) += v;
   };
-  for (std::size_t s = 0; s + 1 < K_; ++s) {
+  for (std::size_t s = w_.first - 1; s + 1 < w_.end; ++s) {
     Eigen::Matrix3d Ja, Jb;
     Eigen::Vector3d r = fsrIncrement(poses[s], poses[s + 1], &Ja, &Jb) - P_.odoInc[s];
     r.z() = wrapPi(r.z());
@@ -174,11 +192,13 @@ void BundleProblem::Linearize() {
     addG(s, -Ja.transpose() * W * r);
     addG(s + 1, -Jb.transpose() * W * r);
   }
-  L_.assign(pts.size(), LmBlock{});
-  for (std::size_t j = 0; j < pts.size(); ++j) {
+  L_.assign(w_.landmarks.size(), LmBlock{});
+  for (std::size_t q = 0; q < w_.landmarks.size(); ++q) {
+    const std::size_t j = w_.landmarks[q];
     Eigen::Matrix3d Hll = ip2 * Eigen::Matrix3d::Identity();
     Eigen::Vector3d gl = -ip2 * (pts[j] - P_.prior[j]);
     for (const auto& [f, uv] : P_.obs[j]) {
+      if (f >= w_.end) continue;  // a frame after the window: not refined yet
       Eigen::Vector2d pr;
       Mat23 Jp, Jl;
       if (!projectWorldPoint(P_.cam, P_.mount, poses[f], pts[j], &pr, &Jp, &Jl)) continue;
@@ -189,65 +209,89 @@ void BundleProblem::Linearize() {
       addG(f, w * Jp.transpose() * e);
       Hll += w * Jl.transpose() * Jl;
       gl += w * Jl.transpose() * e;
-      if (f == 0) continue;
+      if (w_.held(f)) continue;
       const Eigen::Matrix3d B = w * Jp.transpose() * Jl;
-      auto& hpl = L_[j].Hpl;
+      auto& hpl = L_[q].Hpl;
       if (!hpl.empty() && hpl.back().first == f)
         hpl.back().second += B;  // the same frame twice in a row
       else
         hpl.emplace_back(f, B);
     }
-    L_[j].Hll = Hll;
-    L_[j].gl = gl;
+    L_[q].Hll = Hll;
+    L_[q].gl = gl;
   }
 }
 
 bool BundleProblem::SolveDamped(double lambda) {
   // Landmarks eliminated into the pose system (Schur complement), each with its damped block.
   std::vector<Eigen::Matrix3d> Hll_inv(L_.size());
-  std::unordered_map<std::uint64_t, Eigen::Matrix3d> S = Hpp_;
   Eigen::VectorXd rhs = gp_;
   for (std::size_t j = 0; j < L_.size(); ++j) {
     Eigen::Matrix3d Hll = L_[j].Hll;
     Hll.diagonal() *= 1.0 + lambda;
     Hll_inv[j] = Hll.inverse();
-    for (const auto& [fa, Ba] : L_[j].Hpl) {
-      const Eigen::Matrix3d BaHi = Ba * Hll_inv[j];
-      rhs.segment<3>(static_cast<Eigen::Index>(3 * (fa - 1))) -= BaHi * L_[j].gl;
-      for (const auto& [fb, Bb] : L_[j].Hpl) addBlock(S, key(fa, fb), -BaHi * Bb.transpose());
+  }
+  Eigen::VectorXd dp;
+  if (w_.end - w_.first > P_.o.max_sparse_frames) {
+    // Many frames: a revisited scene couples most of them, and a dense Cholesky factorization
+    // (blocked) is then much faster than the sparse one. Lower triangle only.
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(np_),
+                                              static_cast<Eigen::Index>(np_));
+    for (const auto& [kk, B] : Hpp_) {
+      const std::size_t a = static_cast<std::size_t>(kk / K_), b = static_cast<std::size_t>(kk % K_);
+      if (a >= b) A.block<3, 3>(w_.col(a), w_.col(b)) += B;
     }
-  }
-  // Damping, then the sparse reduced system (frames co-visible through a landmark couple).
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(9 * S.size());
-  for (const auto& [kk, B] : S) {
-    const std::size_t a = static_cast<std::size_t>(kk / K_), b = static_cast<std::size_t>(kk % K_);
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) {
-        double v = B(r, c);
-        if (a == b && r == c) v = v * (1.0 + lambda) + 1e-9;
-        trip.emplace_back(static_cast<int>(3 * (a - 1)) + r, static_cast<int>(3 * (b - 1)) + c, v);
+    for (std::size_t j = 0; j < L_.size(); ++j)
+      for (const auto& [fa, Ba] : L_[j].Hpl) {
+        const Eigen::Matrix3d BaHi = Ba * Hll_inv[j];
+        rhs.segment<3>(w_.col(fa)) -= BaHi * L_[j].gl;
+        for (const auto& [fb, Bb] : L_[j].Hpl)
+          if (fa >= fb) A.block<3, 3>(w_.col(fa), w_.col(fb)).noalias() -= BaHi * Bb.transpose();
       }
+    A.diagonal() = A.diagonal() * (1.0 + lambda) + Eigen::VectorXd::Constant(A.rows(), 1e-9);
+    const Eigen::LLT<Eigen::MatrixXd, Eigen::Lower> llt(A);
+    if (llt.info() != Eigen::Success) return false;
+    dp = llt.solve(rhs);
+  } else {
+    std::unordered_map<std::uint64_t, Eigen::Matrix3d> S = Hpp_;
+    for (std::size_t j = 0; j < L_.size(); ++j)
+      for (const auto& [fa, Ba] : L_[j].Hpl) {
+        const Eigen::Matrix3d BaHi = Ba * Hll_inv[j];
+        rhs.segment<3>(w_.col(fa)) -= BaHi * L_[j].gl;
+        for (const auto& [fb, Bb] : L_[j].Hpl) addBlock(S, key(fa, fb), -BaHi * Bb.transpose());
+      }
+    // Damping, then the sparse reduced system (frames co-visible through a landmark couple).
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(9 * S.size());
+    for (const auto& [kk, B] : S) {
+      const std::size_t a = static_cast<std::size_t>(kk / K_), b = static_cast<std::size_t>(kk % K_);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+          double v = B(r, c);
+          if (a == b && r == c) v = v * (1.0 + lambda) + 1e-9;
+          trip.emplace_back(static_cast<int>(w_.col(a)) + r, static_cast<int>(w_.col(b)) + c, v);
+        }
+    }
+    Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(np_), static_cast<Eigen::Index>(np_));
+    A.setFromTriplets(trip.begin(), trip.end());
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
+    if (ldlt.info() != Eigen::Success) return false;
+    dp = ldlt.solve(rhs);
+    if (ldlt.info() != Eigen::Success) return false;
   }
-  Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(np_), static_cast<Eigen::Index>(np_));
-  A.setFromTriplets(trip.begin(), trip.end());
-  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(A);
-  if (ldlt.info() != Eigen::Success) return false;
-  const Eigen::VectorXd dp = ldlt.solve(rhs);
-  if (ldlt.info() != Eigen::Success || !dp.allFinite()) return false;
+  if (!dp.allFinite()) return false;
   candPoses_ = poses;
-  for (std::size_t q = 1; q < K_; ++q) {
-    const auto i = static_cast<Eigen::Index>(3 * (q - 1));
+  for (std::size_t q = w_.first; q < w_.end; ++q) {
+    const auto i = w_.col(q);
     candPoses_[q].x += dp(i);
     candPoses_[q].y += dp(i + 1);
     candPoses_[q].beta = wrapTwoPi(candPoses_[q].beta + dp(i + 2));
   }
   candPts_ = pts;
-  for (std::size_t j = 0; j < pts.size(); ++j) {
-    Eigen::Vector3d g = L_[j].gl;
-    for (const auto& [f, B] : L_[j].Hpl)
-      g -= B.transpose() * dp.segment<3>(static_cast<Eigen::Index>(3 * (f - 1)));
-    candPts_[j] += Hll_inv[j] * g;
+  for (std::size_t q = 0; q < L_.size(); ++q) {
+    Eigen::Vector3d g = L_[q].gl;
+    for (const auto& [f, B] : L_[q].Hpl) g -= B.transpose() * dp.segment<3>(w_.col(f));
+    candPts_[w_.landmarks[q]] += Hll_inv[q] * g;
   }
   return true;
 }
@@ -312,20 +356,70 @@ SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vect
   std::vector<Pose2> poses(K);
   for (std::size_t k = 0; k < K; ++k) poses[k] = path[k].pose;
 
-  BundleProblem bp(P, poses, pts);
-  LmOptions lo;
-  lo.max_iterations = o.max_iterations;
-  lo.function_tolerance = o.relative_tolerance;
-  const LmSummary lm = solveLevenbergMarquardt(lo, bp, progress);
-  poses = std::move(bp.poses);
-  pts = std::move(bp.pts);
-  out.initial_cost = lm.initial_cost;
-  out.iterations = lm.iterations;
-  out.steps_kept = lm.steps_kept;
-  out.termination = toString(lm.termination);
+  // One solve over the whole run, or (longer runs) windows of max_window_frames frames, each
+  // overlapping the one before by a quarter, from the first frame to the last.
+  Window all{1, K, {}};
+  for (std::size_t j = 0; j < pts.size(); ++j) all.landmarks.push_back(j);
+  out.initial_cost = cost(P, all, poses, pts, nullptr);
+  std::vector<std::pair<std::size_t, std::size_t>> spans;
+  const std::size_t W = o.max_window_frames;
+  for (std::size_t a = 1;;) {
+    const std::size_t b = std::min(K, a + W);
+    spans.emplace_back(a, b);
+    if (b == K) break;
+    a = b - W / 4;
+  }
+  // Each landmark's first and last frame, for the windows' landmarks.
+  std::vector<std::pair<std::size_t, std::size_t>> seen(pts.size(), {K, 0});
+  for (std::size_t j = 0; j < pts.size(); ++j)
+    for (const auto& fz : P.obs[j])
+      seen[j] = {std::min(seen[j].first, fz.first), std::max(seen[j].second, fz.first)};
+  out.windows = spans.size();
+  out.termination = "converged";
+  for (std::size_t i = 0; i < spans.size(); ++i) {
+    Window w{spans[i].first, spans[i].second, {}};
+    if (spans.size() == 1) {
+      w.landmarks = all.landmarks;
+    } else {
+      // Landmarks with a sighting in the window (the first window owns frame 0's).
+      const std::size_t lo = i == 0 ? 0 : w.first;
+      for (std::size_t j = 0; j < pts.size(); ++j) {
+        if (seen[j].second < lo || seen[j].first >= w.end) continue;
+        bool in = false;
+        for (const auto& fz : P.obs[j]) in = in || (fz.first >= lo && fz.first < w.end);
+        if (in) w.landmarks.push_back(j);
+      }
+    }
+    BundleProblem bp(P, w, std::move(poses), std::move(pts));
+    LmOptions lo;
+    lo.max_iterations = o.max_iterations;
+    lo.function_tolerance = o.relative_tolerance;
+    SlamRefineIteration info;
+    info.window = i;
+    info.windows = spans.size();
+    info.first_frame = w.first;
+    info.end_frame = w.end;
+    LmCallback cb;
+    if (progress)
+      cb = [&](const LmIteration& it) {
+        static_cast<LmIteration&>(info) = it;
+        return progress(info);
+      };
+    const LmSummary lm = solveLevenbergMarquardt(lo, bp, cb);
+    poses = std::move(bp.poses);
+    pts = std::move(bp.pts);
+    out.iterations += lm.iterations;
+    out.steps_kept += lm.steps_kept;
+    if (lm.termination == LmTermination::kAborted) {
+      out.termination = toString(lm.termination);
+      break;
+    }
+    if (lm.termination != LmTermination::kConverged && out.termination == "converged")
+      out.termination = toString(lm.termination);
+  }
   const double k = o.huber_k, isig = 1.0 / o.pixel_sigma_px, isig2 = isig * isig;
   const double ip2 = 1.0 / (o.landmark_prior_sigma_m * o.landmark_prior_sigma_m);
-  out.final_cost = cost(P, poses, pts, &out.outliers);
+  out.final_cost = cost(P, all, poses, pts, &out.outliers);
   for (std::size_t q = 0; q < K; ++q) out.path[q].pose = poses[q];
   // Covariances given the refined poses.
   for (std::size_t j = 0; j < pts.size(); ++j) {

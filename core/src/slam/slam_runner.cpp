@@ -244,7 +244,7 @@ double SlamRunner::refineRun(SlamFrameResult& res) {
   SlamRunSummary run;
   run.best_path = slamPathPoses(res.best_path);
   run.map = res.map;
-  res.refined = std::make_shared<const SlamRefineSummary>(refineSlamRun(data_, params_, run, all));
+  res.refined = std::make_shared<const SlamRefineSummary>(refineSlamRun(data_, params_, run, all, refineProgress_));
   return msSince(t0);
 }
 
