@@ -139,18 +139,6 @@ int runSlamCommand(const Args& a) {
   const std::unique_ptr<Dataset> owned = openCommandLog(a, &p, true);
   const Dataset& d = *owned;
   SlamRunner runner(d, p);
-  // The end-of-run bundle adjustment (camera logs): its progress after "slam: 100%"; a stop
-  // signal ends it after the current iteration (the refined files then hold what was done).
-  bool refining = false;
-  runner.setRefineProgress([&](const SlamRefineIteration& it) {
-    std::cerr << (refining ? "\r" : "\n") << "slam: refining window " << it.window + 1 << "/"
-              << it.windows << " (frames " << it.first_frame << "-" << it.end_frame - 1
-              << "), iteration " << it.iteration << ", cost " << std::fixed
-              << std::setprecision(1) << it.cost << std::defaultfloat << "   " << std::flush;
-    refining = true;
-    return stopSignal() == 0;
-  });
-
   OutputDir out(a.value("out"), a.has("force"));
   installStopHandlers();
   const SlamOptions& slamOpts = runner.filter().options();
@@ -158,6 +146,20 @@ int runSlamCommand(const Args& a) {
   files.open(out, static_cast<std::size_t>(std::min(slamOpts.slam_islands, slamOpts.slam_particles)));
   const std::size_t n = d.size();
   std::size_t lastPct = 101;
+  // The end-of-run bundle adjustment (camera logs, inside the last frame): its progress after
+  // "slam: 100%"; a stop signal ends it after the current iteration (the refined files then
+  // hold what was done).
+  bool refining = false;
+  runner.setRefineProgress([&](const SlamRefineIteration& it) {
+    if (!refining)
+      std::cerr << "\rslam: 100% (" << n << "/" << n << " frames), bundle adjustment of the run:\n";
+    std::cerr << "\rslam: refining window " << it.window + 1 << "/" << it.windows << " (frames "
+              << it.first_frame << "-" << it.end_frame - 1 << "), iteration " << it.iteration
+              << ", cost " << std::fixed << std::setprecision(1) << it.cost << std::defaultfloat
+              << "   " << std::flush;
+    refining = true;
+    return stopSignal() == 0;
+  });
   OdometryCorrectionRun odo;
   SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
   // A stop signal: the frame callback keeps the last frame's path and map and ends the run.
@@ -173,6 +175,8 @@ int runSlamCommand(const Args& a) {
       odo.results.push_back(r.odometry_correction);
     }
     files.add(r);
+    if (refining) std::cerr << "\n";  // keep the refinement's last line
+    refining = false;
     const std::size_t pct = (r.frame + 1) * 100 / n;
     if (pct != lastPct && pct % 5 == 0) {
       std::cerr << "\rslam: " << pct << "% (" << r.frame + 1 << "/" << n << " frames, "
