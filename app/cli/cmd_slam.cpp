@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <optional>
 
@@ -138,7 +139,6 @@ int runSlamCommand(const Args& a) {
   const std::unique_ptr<Dataset> owned = openCommandLog(a, &p, true);
   const Dataset& d = *owned;
   SlamRunner runner(d, p);
-
   OutputDir out(a.value("out"), a.has("force"));
   installStopHandlers();
   const SlamOptions& slamOpts = runner.filter().options();
@@ -146,6 +146,20 @@ int runSlamCommand(const Args& a) {
   files.open(out, static_cast<std::size_t>(std::min(slamOpts.slam_islands, slamOpts.slam_particles)));
   const std::size_t n = d.size();
   std::size_t lastPct = 101;
+  // The end-of-run bundle adjustment (camera logs, inside the last frame): its progress after
+  // "slam: 100%"; a stop signal ends it after the current iteration (the refined files then
+  // hold what was done).
+  bool refining = false;
+  runner.setRefineProgress([&](const SlamRefineIteration& it) {
+    if (!refining)
+      std::cerr << "\rslam: 100% (" << n << "/" << n << " frames), bundle adjustment of the run:\n";
+    std::cerr << "\rslam: refining window " << it.window + 1 << "/" << it.windows << " (frames "
+              << it.first_frame << "-" << it.end_frame - 1 << "), iteration " << it.iteration
+              << ", cost " << std::fixed << std::setprecision(1) << it.cost << std::defaultfloat
+              << "   " << std::flush;
+    refining = true;
+    return stopSignal() == 0;
+  });
   OdometryCorrectionRun odo;
   SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
   // A stop signal: the frame callback keeps the last frame's path and map and ends the run.
@@ -161,6 +175,8 @@ int runSlamCommand(const Args& a) {
       odo.results.push_back(r.odometry_correction);
     }
     files.add(r);
+    if (refining) std::cerr << "\n";  // keep the refinement's last line
+    refining = false;
     const std::size_t pct = (r.frame + 1) * 100 / n;
     if (pct != lastPct && pct % 5 == 0) {
       std::cerr << "\rslam: " << pct << "% (" << r.frame + 1 << "/" << n << " frames, "
@@ -265,7 +281,9 @@ Command makeCommand() {
       "DIR must be new or empty, or hold an earlier run, which --force replaces. SIGINT or\n"
       "SIGTERM stops the run after the current frame: every file is written for the frames done\n"
       "(no end-of-run refinement or smoothing) and the exit status is 130 (SIGINT) or 143\n"
-      "(SIGTERM); a second signal stops at once.";
+      "(SIGTERM); during the end-of-run refinement it stops that after the current iteration\n"
+      "(refined.tum and map_refined.txt hold what was done, docs/refine.md). A second signal\n"
+      "stops at once.";
   c.options = {{"dataset", 1, false, "PATH", "log to read (native, MRCLAM, ...)"},
                {"demo", 0, false, "", "use the built-in synthetic bearing-only log"},
                {"robot", 1, false, "N", "MRCLAM robot 1..5 (sets data_robot)"},
