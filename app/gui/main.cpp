@@ -1,9 +1,11 @@
 // monoscope: the GUI. `monoscope --help` lists the options (`--help-all` Qt's too);
 // `monoscope PATH` opens a log; `--offscreen --screenshot FILE` renders the window (or one
 // view, --view) headless (under Xvfb) and exits.
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@
 #include <QWindow>
 
 #include "app_setup.h"
+#include "stop_signals.h"
 #include "main_window.h"
 #include "monoscope/error.h"
 #include "monoscope/params.h"
@@ -199,8 +202,22 @@ int main(int argc, char** argv) {
     }
   }
 
+  // Interactive: SIGINT / SIGTERM stop the worker at a frame boundary and quit with 130 / 143,
+  // the parameters kept (a second signal ends the process at once). Headless runs keep the
+  // default actions (nothing of the user's is at stake there).
+  std::unique_ptr<monoscope::gui::StopSignals> stops;
+  if (!headless) stops = std::make_unique<monoscope::gui::StopSignals>();
   monoscope::gui::MainWindow window(params, autosave, /*keepRecent=*/!headless);
   window.setHeadless(headless);
+  if (stops)
+    QObject::connect(stops.get(), &monoscope::gui::StopSignals::received, &window, [&](int s) {
+      std::cerr << "monoscope: " << (s == SIGINT ? "SIGINT" : "SIGTERM")
+                << ": stopping at the next frame boundary (again to stop at once)\n";
+      const long k = window.stopForSignal();
+      std::cerr << "monoscope: stopped, at frame " << k << " on screen; the parameters are kept in "
+                << autosave.toStdString() << "\n";
+      QApplication::exit(128 + s);
+    });
   if (!opt.dataset.empty()) window.openPath(QString::fromStdString(opt.dataset));
   if (opt.demo) window.openDemo();
   if (!headless) {
@@ -208,7 +225,8 @@ int main(int argc, char** argv) {
     window.show();
     if (!keptWarning.isEmpty())
       QTimer::singleShot(0, &window, [&] { QMessageBox::warning(&window, "Monoscope", keptWarning); });
-    return app.exec();
+    const int status = app.exec();
+    return stops->signal() ? 128 + stops->signal() : status;
   }
 
   window.resize(opt.width, opt.height);

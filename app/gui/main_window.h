@@ -118,6 +118,11 @@ class MainWindow : public QMainWindow {
   // (per-frame CSV: frame, time, estimate, ground truth, every metric and stage timing).
   bool exportData(const QString& kind, const QString& path, QString* why);
 
+  // SIGINT / SIGTERM (stop_signals.h): stops the worker at the next frame boundary (every
+  // queued request is dropped), keeps the parameters (the autosave) and closes the window (its
+  // layout kept). Returns the frame on screen (-1: none).
+  long stopForSignal();
+
   // The estimator box of the toolbar (session_estimator).
   QComboBox* estimatorBox() const { return estimatorBox_; }
 

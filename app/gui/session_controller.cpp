@@ -14,8 +14,9 @@ namespace monoscope::gui {
 class SessionWorker : public QObject {
   Q_OBJECT
  public:
-  SessionWorker(std::shared_ptr<std::atomic<bool>> cancel, std::shared_ptr<std::atomic<int>> pending)
-      : cancel_(std::move(cancel)), pending_(std::move(pending)) {}
+  SessionWorker(std::shared_ptr<std::atomic<bool>> cancel, std::shared_ptr<std::atomic<int>> pending,
+                std::shared_ptr<std::atomic<bool>> stopped)
+      : cancel_(std::move(cancel)), pending_(std::move(pending)), stopped_(std::move(stopped)) {}
 
   void open(const QString& path, bool demo, const ParamSet& params) {
     Busy b(this);
@@ -117,7 +118,7 @@ class SessionWorker : public QObject {
   }
   struct Busy {
     explicit Busy(SessionWorker* w) : w_(w) {
-      w_->cancel_->store(false);
+      w_->cancel_->store(w_->stopped_->load());  // after stop(), cancelled before it starts
       emit w_->busyChanged(true);
     }
     ~Busy() {
@@ -148,6 +149,7 @@ class SessionWorker : public QObject {
 
   std::shared_ptr<std::atomic<bool>> cancel_;
   std::shared_ptr<std::atomic<int>> pending_;
+  std::shared_ptr<std::atomic<bool>> stopped_;
   std::shared_ptr<const Dataset> dataset_;
   std::unique_ptr<Session> session_;
   long shown_ = -1;  // the frame of the last result emitted (the one on screen)
@@ -156,12 +158,13 @@ class SessionWorker : public QObject {
 SessionController::SessionController(QObject* parent)
     : QObject(parent),
       cancel_(std::make_shared<std::atomic<bool>>(false)),
-      pending_(std::make_shared<std::atomic<int>>(0)) {
+      pending_(std::make_shared<std::atomic<int>>(0)),
+      stopped_(std::make_shared<std::atomic<bool>>(false)) {
   qRegisterMetaType<std::shared_ptr<const monoscope::FrameResult>>();
   qRegisterMetaType<std::shared_ptr<const monoscope::Dataset>>();
   qRegisterMetaType<monoscope::ParamSet>();
   qRegisterMetaType<EstimateTrack>();
-  worker_ = new SessionWorker(cancel_, pending_);
+  worker_ = new SessionWorker(cancel_, pending_, stopped_);
   worker_->moveToThread(&thread_);
   connect(&thread_, &QThread::finished, worker_, &QObject::deleteLater);
   connect(worker_, &SessionWorker::opened, this, &SessionController::opened);
@@ -199,6 +202,11 @@ void SessionController::setParams(const ParamSet& params, bool fromStart) {
 }
 
 void SessionController::cancel() { cancel_->store(true); }
+
+void SessionController::stop() {
+  stopped_->store(true);
+  cancel_->store(true);
+}
 
 void SessionController::waitIdle() {
   while (pending_->load() > 0) {

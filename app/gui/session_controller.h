@@ -40,6 +40,10 @@ class SessionController : public QObject {
   // Cancels the running long operation (seek, re-run, demo generation).
   void cancel();
 
+  // Cancels the running operation and every one queued after it, for good (the window is
+  // closing: SIGINT / SIGTERM). Work stops at the next frame boundary.
+  void stop();
+
   // Blocks until every queued request has been handled (headless runs and tests).
   void waitIdle();
 
@@ -56,6 +60,7 @@ class SessionController : public QObject {
   SessionWorker* worker_;
   std::shared_ptr<std::atomic<bool>> cancel_;
   std::shared_ptr<std::atomic<int>> pending_;
+  std::shared_ptr<std::atomic<bool>> stopped_;  // stop(): every request is cancelled at once
 };
 
 }  // namespace monoscope::gui

@@ -1,6 +1,7 @@
 # GUI tests: need an X server (run under xvfb-run; scripts/test.sh does). Label gui.
 set(CMAKE_AUTOMOC ON)
-add_library(monoscope_gui_test_support STATIC gui_test_main.cpp image_compare.cpp image_compare.h)
+add_library(monoscope_gui_test_support STATIC gui_test_main.cpp image_compare.cpp image_compare.h
+            gui_test_helpers.cpp gui_test_helpers.h)
 target_include_directories(monoscope_gui_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(monoscope_gui_test_support PUBLIC monoscope_gui_app monoscope_test_support
                       Qt5::Test GTest::gtest)

@@ -17,6 +17,7 @@
 #include <QTest>
 #include <gtest/gtest.h>
 
+#include "gui_test_helpers.h"
 #include "image_compare.h"
 #include "main_window.h"
 #include "monoscope/estimators.h"
@@ -46,12 +47,7 @@ ParamSet demoParams(const std::string& estimator) {
 }
 
 std::unique_ptr<MainWindow> demoWindow(const ParamSet& p) {
-  auto w = std::make_unique<MainWindow>(p);
-  w->setHeadless(true);
-  w->resize(kW, kH);
-  w->setAttribute(Qt::WA_DontShowOnScreen);
-  w->show();
-  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  auto w = test::shownWindow(p, QSize(kW, kH));
   w->openDemo();
   w->waitIdle();
   EXPECT_TRUE(w->dataset()) << w->lastError().toStdString();

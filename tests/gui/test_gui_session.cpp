@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "image_compare.h"
+#include "gui_test_helpers.h"
 #include "main_window.h"
 #include "monoscope/dataset.h"
 #include "monoscope/evaluation.h"
@@ -23,39 +24,12 @@ namespace {
 
 // A small native log: a circle of odometry with ground truth and a landmark map.
 std::string writeSmallLog(const std::string& dir, int frames = 60) {
-  MemoryDataset d;
-  d.info_.name = "small";
-  d.info_.format = "memory";
-  for (int k = 0; k < frames; ++k) {
-    Frame f;
-    f.t = 10.0 + 0.1 * k;
-    const double a = 0.05 * k;
-    f.ground_truth = Pose2(2 * std::cos(a), 2 * std::sin(a), wrapTwoPi(a));
-    f.odometry = Pose2(2.05 * std::cos(0.98 * a), 2.05 * std::sin(0.98 * a), wrapTwoPi(0.98 * a));
-    d.frames.push_back(f);
-  }
-  LandmarkMap map;
-  for (int i = 0; i < 4; ++i) {
-    Landmark l;
-    l.id = i + 1;
-    l.position = Eigen::Vector3d(-3 + 2 * i, 3.5, 1.0);
-    map.landmarks.push_back(l);
-  }
-  d.landmark_map = map;
-  d.finalize();
-  writeNativeLog(d, dir);
-  return dir;
+  test::CircleLog log;
+  log.frames = frames;
+  return test::writeCircleLog(dir, log);
 }
 
-std::unique_ptr<MainWindow> shownWindow() {
-  auto w = std::make_unique<MainWindow>(ParamSet());
-  w->setHeadless(true);
-  w->resize(1100, 720);
-  w->setAttribute(Qt::WA_DontShowOnScreen);
-  w->show();
-  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
-  return w;
-}
+using test::shownWindow;
 
 }  // namespace
 
