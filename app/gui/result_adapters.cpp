@@ -320,6 +320,39 @@ widgets::ParticleHistogramModel particleModel(const Dataset& d, const FrameResul
   return m;
 }
 
+namespace {
+// Each estimated landmark's true one: the same id when every estimated id is one of the log's
+// (the estimator kept the log's ids: known association), else the nearest in x-y.
+void pairWithTruth(std::vector<widgets::MapLandmark>& est, const std::vector<widgets::MapLandmark>& truth) {
+  if (truth.empty()) return;
+  auto byId = [&](int id) -> const widgets::MapLandmark* {
+    for (const auto& t : truth)
+      if (t.id == id) return &t;
+    return nullptr;
+  };
+  bool ids = true;
+  for (const auto& e : est) ids = ids && byId(e.id);
+  for (auto& e : est) {
+    const widgets::MapLandmark* t = ids ? byId(e.id) : nullptr;
+    if (!ids) {
+      double best = 1e300;
+      for (const auto& c : truth) {
+        const double d = (c.position - e.position).head<2>().squaredNorm();
+        if (d < best) {
+          best = d;
+          t = &c;
+        }
+      }
+    }
+    if (!t) continue;
+    e.has_truth = true;
+    e.truth = t->position;
+    e.truth_id = t->id;
+    e.truth_by_id = ids;
+  }
+}
+}  // namespace
+
 widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
                            const std::vector<FrameSummary>& track) {
   widgets::MapModel m;
@@ -367,6 +400,7 @@ widgets::MapModel mapModel(const Dataset& d, const FrameResult& r,
       ml.matched = isSeen(l.id);
       m.landmarks.push_back(ml);
     }
+    pairWithTruth(m.landmarks, m.true_landmarks);
     if (const auto cands = r.landmarkCandidates())
       for (const auto& c : *cands)
         if (c.alive > 0) m.candidates.push_back(c.mean_point);

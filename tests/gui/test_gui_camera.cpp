@@ -4,6 +4,7 @@
 // predicted landmarks (descriptor + spatial cost) and its cost matrix reach the image and
 // assignment views. Baselines at a fixed frame; regenerate with MONOSCOPE_UPDATE_BASELINES=1.
 #include <QApplication>
+#include <QTest>
 #include <cstdlib>
 #include <gtest/gtest.h>
 
@@ -77,6 +78,37 @@ TEST(GuiCamera, SurfMatchesAndHungarianAssignmentOverTheImage) {
   EXPECT_TRUE(test::matchesBaseline(w->grabView("image"), "camera_image", 0.0005, &msg)) << msg.toStdString();
   EXPECT_TRUE(test::matchesBaseline(w->grabView("assignment"), "camera_assignment", 0.0005, &msg))
       << msg.toStdString();
+
+  // The selection follows both ways. A click on a chosen cell of the matrix selects its
+  // feature in the image...
+  widgets::AssignmentView* av = w->assignmentView();
+  int r0 = -1;
+  for (std::size_t i = 0; i < am.row_to_col.size() && r0 < 0; ++i)
+    if (am.row_to_col[i] >= 0) r0 = static_cast<int>(i);
+  ASSERT_GE(r0, 0);
+  const int c0 = am.row_to_col[static_cast<std::size_t>(r0)];
+  av->zoomAt(QPointF(av->width() / 2.0, av->height() / 2.0), 8.0);  // cells big enough to click
+  av->selectCell(r0, c0);  // scrolls the zoomed matrix to it
+  QPoint cellPos(-1, -1);
+  for (int y = 0; y < av->height() && cellPos.x() < 0; ++y)
+    for (int x = 0; x < av->width(); ++x)
+      if (av->cellAt(QPoint(x, y)) == std::make_pair(r0, c0)) {
+        cellPos = QPoint(x + 2, y + 2);
+        break;
+      }
+  ASSERT_GE(cellPos.x(), 0) << "the selected cell is not in the zoomed window";
+  av->selectCell(-1, -1);
+  QTest::mouseClick(av, Qt::LeftButton, Qt::NoModifier, cellPos);
+  EXPECT_EQ(av->selectedCell(), std::make_pair(r0, c0));
+  EXPECT_EQ(w->imageView()->selectedFeature(), c0);
+  // ... and a click on a feature in the image selects its cell in the matrix.
+  widgets::ImageView* iv = w->imageView();
+  const auto& f = im.features[static_cast<std::size_t>(am.row_to_col.back() >= 0 ? am.row_to_col.back() : c0)];
+  QTest::mouseClick(iv, Qt::LeftButton, Qt::NoModifier, iv->toWidget(QPointF(f.x, f.y)).toPoint());
+  const int picked = iv->selectedFeature();
+  ASSERT_GE(picked, 0);
+  const int pr = im.matched_prediction[static_cast<std::size_t>(picked)];
+  EXPECT_EQ(av->selectedCell(), std::make_pair(pr, picked));
 }
 
 // FastSLAM on the same camera log (no map given): its per-frame association (rows = the

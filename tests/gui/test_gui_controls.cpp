@@ -12,6 +12,8 @@
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QLineEdit>
+#include <QProgressBar>
+#include <QRegularExpression>
 #include <QTabBar>
 #include <QTabWidget>
 #include <QTest>
@@ -19,6 +21,7 @@
 #include <QWheelEvent>
 #include <gtest/gtest.h>
 
+#include "gui_test_helpers.h"
 #include "main_window.h"
 #include "monoscope/dataset.h"
 #include "monoscope_widgets/assignment_view.h"
@@ -33,40 +36,19 @@ using monoscope::gui::MainWindow;
 
 namespace {
 
-std::string writeLog(const std::string& dir, int frames = 40) {
-  MemoryDataset d;
-  d.info_.name = "controls";
-  d.info_.format = "memory";
-  for (int k = 0; k < frames; ++k) {
-    Frame f;
-    f.t = 5.0 + 0.1 * k;
-    const double a = 0.05 * k;
-    f.ground_truth = Pose2(2 * std::cos(a), 2 * std::sin(a), wrapTwoPi(a));
-    f.odometry = Pose2(2.05 * std::cos(0.98 * a), 2.05 * std::sin(0.98 * a), wrapTwoPi(0.98 * a));
-    d.frames.push_back(f);
-  }
-  LandmarkMap map;
-  for (int i = 0; i < 3; ++i) {
-    Landmark l;
-    l.id = i + 1;
-    l.position = Eigen::Vector3d(-2 + 2 * i, 3.0, 1.0);
-    map.landmarks.push_back(l);
-  }
-  d.landmark_map = map;
-  d.finalize();
-  writeNativeLog(d, dir);
-  return dir;
+// The controls' log: 40 frames from t = 5 s, three landmarks.
+std::string writeLog(const std::string& dir) {
+  test::CircleLog log;
+  log.name = "controls";
+  log.frames = 40;
+  log.t0_s = 5.0;
+  log.landmarks = 3;
+  log.first_x_m = -2.0;
+  log.landmark_y_m = 3.0;
+  return test::writeCircleLog(dir, log);
 }
 
-std::unique_ptr<MainWindow> shownWindow(bool keepLayout = false) {
-  auto w = std::make_unique<MainWindow>(ParamSet(), QString(), keepLayout);
-  w->setHeadless(true);
-  w->resize(1100, 720);
-  w->setAttribute(Qt::WA_DontShowOnScreen);
-  w->show();
-  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
-  return w;
-}
+using test::shownWindow;
 
 void wheel(QWidget* w, int delta) {
   QWheelEvent e(QPointF(5, 5), w->mapToGlobal(QPoint(5, 5)), QPoint(), QPoint(0, delta), Qt::NoButton,
@@ -346,4 +328,112 @@ TEST(GuiMatching, ImageOutcomesZoomAndTheFilteredCostMatrix) {
   EXPECT_EQ(av.shownRows(), (std::vector<int>{0, 1, 2}));
   av.setGatedOnly(false);
   EXPECT_EQ(av.shownCols(), (std::vector<int>{0, 1, 2}));
+}
+
+TEST(GuiControls, CancelStopsALongRunAndSaysAtWhichFrame) {
+  // The demo log (300 frames) with MCL and 200 000 particles (a minute of work if not
+  // cancelled), never computed ahead, one snapshot (at frame 0).
+  auto w = shownWindow();
+  ParamSet p = w->params();
+  std::string why;
+  ASSERT_TRUE(p.applyOverride("session_prefetch=false", &why)) << why;
+  ASSERT_TRUE(p.applyOverride("session_estimator=mcl", &why)) << why;
+  ASSERT_TRUE(p.applyOverride("mcl_particles=200000", &why)) << why;
+  ASSERT_TRUE(p.applyOverride("session_snapshot_every=100000", &why)) << why;
+  w->setParams(p);
+  w->openDemo();
+  w->waitIdle();
+  ASSERT_TRUE(w->dataset()) << w->lastError().toStdString();
+  auto* cancel = w->findChild<QToolButton*>("cancel");
+  auto* progress = w->findChild<QProgressBar*>("progress");
+  auto* status = w->findChild<QLabel*>("status");
+  ASSERT_TRUE(cancel && progress && status);
+  // Cancel as soon as the run reports progress (as a user would, seeing the bar).
+  QString shown;
+  QObject::connect(progress, &QProgressBar::valueChanged, cancel, [&](int v) {
+    if (v > 0 && shown.isEmpty() && cancel->isEnabled()) {
+      shown = progress->text();
+      cancel->click();
+    }
+  });
+  w->seek(299);
+  w->waitIdle();
+  ASSERT_FALSE(shown.isEmpty()) << "the long run showed no progress";
+  EXPECT_TRUE(shown.startsWith("seeking: ")) << shown.toStdString();
+  EXPECT_TRUE(shown.endsWith(" of 299 frames")) << shown.toStdString();
+  const QRegularExpressionMatch m =
+      QRegularExpression("^Cancelled: stopped at frame (\\d+)").match(status->text());
+  ASSERT_TRUE(m.hasMatch()) << status->text().toStdString();
+  const long k = m.captured(1).toLong();
+  EXPECT_EQ(k, static_cast<long>(w->result()->frame));
+  EXPECT_EQ(k, w->timeline()->current());
+  EXPECT_LT(k, 299) << "cancel did not stop the run";
+  EXPECT_FALSE(cancel->isEnabled());
+  EXPECT_FALSE(progress->isVisible());
+}
+
+TEST(GuiMatching, CostMatrixZoomsAboutTheWheelAndItsLabelsFit) {
+  // 300 landmarks with five-digit ids x 3000 features; the gate allows a band.
+  widgets::AssignmentViewModel a;
+  const double inf = std::numeric_limits<double>::infinity();
+  constexpr int kRows = 300, kCols = 3000;
+  for (int r = 0; r < kRows; ++r) {
+    std::vector<double> row(kCols, inf);
+    for (int c = 10 * r; c < 10 * r + 3; ++c) row[static_cast<std::size_t>(c)] = 0.1 * (c - 10 * r);
+    a.cost.push_back(row);
+    a.row_to_col.push_back(10 * r);
+    a.row_ids.push_back(90000 + 7 * r);
+  }
+  widgets::AssignmentView av;
+  av.resize(480, 360);
+  av.setModel(a);
+  ASSERT_EQ(av.shownRows().size(), 300u);
+  ASSERT_EQ(av.shownCols().size(), 900u);
+  // The row labels fit: the grid starts right of the widest id.
+  int left = -1;
+  for (int x = 0; x < av.width() && left < 0; ++x)
+    if (av.cellAt(QPoint(x, av.height() / 2)).first >= 0) left = x;
+  EXPECT_GT(left, av.fontMetrics().horizontalAdvance("92093") + 2);
+  // The wheel zooms about the cursor: the cell under it stays under it.
+  const QPoint at(300, 200);
+  const auto before = av.cellAt(at);
+  ASSERT_GE(before.first, 0);
+  for (int i = 0; i < 6; ++i) {
+    QWheelEvent e(QPointF(at), av.mapToGlobal(at), QPoint(), QPoint(0, 120), Qt::NoButton, Qt::NoModifier,
+                  Qt::NoScrollPhase, false);
+    QApplication::sendEvent(&av, &e);
+  }
+  EXPECT_GT(av.zoom(), 3.0);
+  EXPECT_LT(av.visibleRows(), 100.0);
+  EXPECT_EQ(av.cellAt(at), before);
+  // A selection outside the zoomed window is scrolled into it.
+  av.selectCell(0, 0);
+  bool seen = false;
+  for (int y = 0; y < av.height() && !seen; y += 2)
+    for (int x = 0; x < av.width() && !seen; x += 2) seen = av.cellAt(QPoint(x, y)) == std::make_pair(0, 0);
+  EXPECT_TRUE(seen);
+  EXPECT_NE(av.cellText(0, 0).indexOf("landmark 90000 x feature 0"), -1) << av.cellText(0, 0).toStdString();
+  EXPECT_NE(av.cellText(0, 5).indexOf("forbidden"), -1);
+  // A double click fits again.
+  QTest::mouseDClick(&av, Qt::LeftButton, Qt::NoModifier, at);
+  EXPECT_DOUBLE_EQ(av.zoom(), 1.0);
+}
+
+TEST(GuiMatching, OnlyThePredictionsInsideTheImageAreDrawn) {
+  widgets::ImageViewModel m;
+  m.image = QImage(200, 100, QImage::Format_RGB888);
+  m.image.fill(Qt::darkGray);
+  widgets::ImagePrediction in, out;
+  in.x = 50;
+  in.y = 50;
+  out.x = 250;  // outside the image, inside the widget's margin
+  out.y = 50;
+  m.predictions = {in};
+  widgets::ImageView v;
+  v.resize(1000, 200);  // the image drawn 400 px wide in the middle: margins on both sides
+  v.setModel(m);
+  const QImage one = v.grab().toImage();
+  m.predictions = {in, out};
+  v.setModel(m);
+  EXPECT_EQ(v.grab().toImage(), one);
 }

@@ -17,6 +17,7 @@
 #include "monoscope_widgets/assignment_view.h"
 #include "monoscope_widgets/chart_views.h"
 #include "monoscope_widgets/image_view.h"
+#include "monoscope_widgets/map_view.h"
 #include "result_adapters.h"
 #include "test_support.h"
 
@@ -366,4 +367,69 @@ TEST(ResultAdapters, SlamIslandSeriesMatchTheIslandMetrics) {
   EXPECT_EQ(s[4].index, 3);  // island 2 has no mass: no value
   r.island_log_evidence.resize(1);
   EXPECT_TRUE(r.series().empty());  // no islands
+}
+
+// SLAM with the log's map: each estimated landmark is paired with its true one (the same id
+// when the estimator keeps the log's ids, else the nearest), drawn joined to it, and hovering
+// tells its id and error.
+TEST(ResultAdapters, EstimatedLandmarksShowTheirErrorToTheTrueMap) {
+  MemoryDataset d;
+  d.info_.name = "map";
+  d.info_.format = "memory";
+  Frame f;
+  f.t = 0;
+  d.frames.push_back(f);
+  LandmarkMap truth;
+  for (int i = 0; i < 2; ++i) {
+    Landmark l;
+    l.id = 12345 + i;
+    l.position = Eigen::Vector3d(4.0 * i, 3.0, 0.0);
+    truth.landmarks.push_back(l);
+  }
+  d.landmark_map = truth;
+  d.finalize();
+  SlamFrameResult r;
+  r.frame = 0;
+  SlamLandmark a;
+  a.id = 12346;  // the log's id: paired by id, though nearer to 12345
+  a.mean = Eigen::Vector3d(0.5, 3.0, 0.0);
+  a.cov = Eigen::Matrix3d::Identity() * 0.01;
+  r.map = {a};
+  auto m = gui::mapModel(d, r, {});
+  ASSERT_EQ(m.landmarks.size(), 1u);
+  ASSERT_EQ(m.true_landmarks.size(), 2u);
+  EXPECT_TRUE(m.landmarks[0].has_truth);
+  EXPECT_TRUE(m.landmarks[0].truth_by_id);
+  EXPECT_EQ(m.landmarks[0].truth_id, 12346);
+  // Ids of the estimator's own (camera SLAM): the nearest true landmark.
+  r.map[0].id = 7;
+  m = gui::mapModel(d, r, {});
+  EXPECT_FALSE(m.landmarks[0].truth_by_id);
+  EXPECT_EQ(m.landmarks[0].truth_id, 12345);
+
+  widgets::MapView v;
+  v.resize(400, 300);
+  v.setAttribute(Qt::WA_DontShowOnScreen);
+  v.show();
+  QApplication::processEvents();
+  v.setModel(m);
+  v.flushRender();
+  QString estimate, trueOne;
+  for (int y = 0; y < v.height(); y += 2)
+    for (int x = 0; x < v.width(); x += 2) {
+      const QString t = v.hoverText(QPoint(x, y));
+      if (t.startsWith("landmark 7:")) estimate = t;
+      if (t.startsWith("true landmark 12345:")) trueOne = t;
+    }
+  EXPECT_NE(estimate.indexOf("error 0.500 m in x-y"), -1) << estimate.toStdString();
+  EXPECT_NE(estimate.indexOf("to true landmark 12345 (the nearest)"), -1) << estimate.toStdString();
+  EXPECT_NE(estimate.indexOf("sd x 0.100 m"), -1) << estimate.toStdString();
+  EXPECT_NE(trueOne.indexOf("estimated as landmark 7, error 0.500 m"), -1) << trueOne.toStdString();
+  EXPECT_TRUE(v.hoverText(QPoint(1, 1)).isEmpty());
+  // Hidden layers are not hovered.
+  v.setLayerVisible("landmarks", false);
+  v.setLayerVisible("true map", false);
+  v.flushRender();
+  for (int y = 0; y < v.height(); y += 4)
+    for (int x = 0; x < v.width(); x += 4) ASSERT_TRUE(v.hoverText(QPoint(x, y)).isEmpty());
 }

@@ -61,6 +61,12 @@ void ImageView::selectFeature(int f) {
 void ImageView::selectPair(int prediction, int feature) {
   selected_ = feature;
   selectedPrediction_ = prediction;
+  // Zoomed in and the feature out of sight: centre it (the pair came from the matrix).
+  if (feature >= 0 && static_cast<std::size_t>(feature) < model_.features.size()) {
+    const auto& f = model_.features[static_cast<std::size_t>(feature)];
+    const QPointF at = toWidget(QPointF(f.x, f.y));
+    if (!QRectF(rect()).contains(at)) pan_ += QPointF(width() / 2.0, height() / 2.0) - at;
+  }
   update();
 }
 

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <QMouseEvent>
+#include <QToolTip>
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
@@ -165,6 +167,7 @@ void MapView::setFollow(bool on) {
 }
 
 MapView::MapView(QWidget* parent) : VtkView(parent) {
+  setMouseTracking(true);  // hover texts without a button pressed
   attach(grid_, gridActor_, renderer())->GetProperty()->SetLineWidth(1);
   attach(truth_, truthActor_, renderer())->GetProperty()->SetLineWidth(1.5);
   attach(trajectories_, trajectoryActor_, renderer())->GetProperty()->SetLineWidth(2);
@@ -269,6 +272,12 @@ void MapView::rebuildScene() {
       const double z = threeD_ ? q.z() : 0.0;
       t.add({{q.x() - s, q.y(), z}, {q.x(), q.y() + s, z}, {q.x() + s, q.y(), z}, {q.x(), q.y() - s, z}},
             120, 120, 120, true);
+    }
+    // Each estimated landmark's error: a line to its true landmark.
+    for (const auto& l : m.landmarks) {
+      if (!l.has_truth) continue;
+      const double ze = threeD_ ? l.position.z() : 0.0, zt = threeD_ ? l.truth.z() : 0.0;
+      t.add({{l.position.x(), l.position.y(), ze}, {l.truth.x(), l.truth.y(), zt}}, 205, 90, 90);
     }
     t.into(truth_);
   }
@@ -393,6 +402,68 @@ void MapView::rebuildScene() {
     cam->SetPosition(p[0] + dx, p[1] + dy, p[2]);
   }
   renderer()->ResetCameraClippingRange();
+}
+
+namespace {
+QString metres(const Eigen::Vector3d& p, bool z) {
+  QString s = QString("x %1 m, y %2 m").arg(p.x(), 0, 'f', 2).arg(p.y(), 0, 'f', 2);
+  if (z) s += QString(", z %1 m").arg(p.z(), 0, 'f', 2);
+  return s;
+}
+}  // namespace
+
+QString MapView::hoverText(const QPoint& pos) const {
+  const double dpr = devicePixelRatioF();
+  const double px = pos.x() * dpr, py = (height() - pos.y()) * dpr;  // VTK's display: y up
+  vtkRenderer* ren = renderer();
+  double best = 8.0 * dpr;
+  const MapLandmark* hit = nullptr;
+  bool hitTrue = false;
+  auto consider = [&](const MapLandmark& l, bool truth) {
+    ren->SetWorldPoint(l.position.x(), l.position.y(), threeD_ ? l.position.z() : 0.0, 1.0);
+    ren->WorldToDisplay();
+    const double* d = ren->GetDisplayPoint();
+    const double dist = std::hypot(d[0] - px, d[1] - py);
+    if (dist < best) {
+      best = dist;
+      hit = &l;
+      hitTrue = truth;
+    }
+  };
+  if (layerVisible("landmarks"))
+    for (const auto& l : model_.landmarks) consider(l, false);
+  if (layerVisible("true map"))
+    for (const auto& l : model_.true_landmarks) consider(l, true);
+  if (!hit) return {};
+  const bool z = threeD_;
+  if (hitTrue) {
+    QString s = QString("true landmark %1: %2").arg(hit->id).arg(metres(hit->position, z));
+    for (const auto& e : model_.landmarks)
+      if (e.has_truth && e.truth_id == hit->id)
+        s += QString("\nestimated as landmark %1, error %2 m").arg(e.id)
+                 .arg((e.position - e.truth).head<2>().norm(), 0, 'f', 3);
+    return s;
+  }
+  QString s = QString("landmark %1: %2").arg(hit->id).arg(metres(hit->position, z));
+  const Eigen::Vector3d sd = hit->covariance.diagonal().cwiseMax(0.0).cwiseSqrt();
+  if (sd.head<2>().norm() > 0)
+    s += QString("\nsd x %1 m, y %2 m").arg(sd.x(), 0, 'f', 3).arg(sd.y(), 0, 'f', 3);
+  if (hit->matched) s += "\nobserved at this frame";
+  if (hit->has_truth) {
+    const Eigen::Vector3d e = hit->position - hit->truth;
+    s += QString("\nerror %1 m in x-y (%2 m in 3-D) to true landmark %3 (%4)")
+             .arg(e.head<2>().norm(), 0, 'f', 3).arg(e.norm(), 0, 'f', 3).arg(hit->truth_id)
+             .arg(hit->truth_by_id ? "same id" : "the nearest");
+  }
+  return s;
+}
+
+void MapView::mouseMoveEvent(QMouseEvent* e) {
+  VtkView::mouseMoveEvent(e);
+  if (e->buttons() != Qt::NoButton) return;  // panning or zooming
+  const QString t = hoverText(e->pos());
+  if (t.isEmpty()) QToolTip::hideText();
+  else QToolTip::showText(e->globalPos(), t, this);
 }
 
 void MapView::placeCamera(double x0, double x1, double y0, double y1) {

@@ -5,7 +5,9 @@
 // default (a left drag pans, the wheel zooms; it never tilts); set3d(true) tilts the camera to
 // show landmark heights (a left drag then rotates). The camera keeps the user's zoom and pan
 // across frames; fit() frames the whole log again, setFollow(true) keeps the robot centred.
-// Layers (layerNames()) can be hidden one by one: the window's legend toggles them.
+// Layers (layerNames()) can be hidden one by one: the window's legend toggles them. Hovering
+// a landmark shows its id (and, in SLAM with the log's map, its error; a line joins each
+// estimated landmark to its true one).
 // World frame, metres.
 #pragma once
 
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <QString>
 
 #include "monoscope/geometry.h"
 #include "monoscope_widgets/vtk_view.h"
@@ -31,6 +34,12 @@ struct MapLandmark {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // zero = known exactly (a given map)
   int id = -1;
   bool matched = false;  // observed this frame
+  // An estimated landmark's true counterpart (SLAM with the log's map): a line from the
+  // estimate to it (in the "true map" layer) and the error in the hover text.
+  bool has_truth = false;
+  Eigen::Vector3d truth = Eigen::Vector3d::Zero();
+  int truth_id = -1;
+  bool truth_by_id = true;  // false: the nearest true landmark (the estimator's ids are its own)
 };
 
 struct MapTrajectory {
@@ -83,9 +92,13 @@ class MapView : public VtkView {
   std::array<double, 3> cameraDirection() const;
   // The layer's colour (legend swatches).
   static void layerColour(const std::string& layer, unsigned char rgb[3]);
+  // What hovering at `pos` (widget pixels) shows: the nearest shown landmark (estimated or
+  // true) within 8 px, its id, position, standard deviations and error; "" when none.
+  QString hoverText(const QPoint& pos) const;
 
  protected:
   void rebuildScene() override;
+  void mouseMoveEvent(QMouseEvent* e) override;
 
  private:
   void placeCamera(double x0, double x1, double y0, double y1);
