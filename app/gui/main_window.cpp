@@ -92,7 +92,12 @@ void MainWindow::closeEvent(QCloseEvent* e) {
   QMainWindow::closeEvent(e);
 }
 
-MainWindow::~MainWindow() = default;
+MainWindow::~MainWindow() {
+  // The docked views first, while the window is whole: a VTK view in a dock that was shown
+  // otherwise leaves a timer that fires on freed memory after the window is gone.
+  for (auto& r : rows_)
+    if (r.place == Place::Dock) delete r.page;
+}
 
 const ParamSet& MainWindow::params() const { return panel_->params(); }
 

@@ -350,3 +350,19 @@ TEST(GuiDemo, PlotsDockChartsAnyMetricAndClickSeeks) {
   w->waitIdle();
   EXPECT_NEAR(static_cast<double>(w->result()->frame), 10.0, 1.0);
 }
+
+// Closing a window whose Plots dock was shown (a VTK chart in a dock), then opening another:
+// this crashed (a timer fired on freed memory) until the window deleted its docks first.
+TEST(GuiDemo, AWindowClosedAfterShowingEveryViewLeavesNothingBehind) {
+  for (int i = 0; i < 2; ++i) {
+    ParamSet p = demoParams("mcl");
+    p.setOrThrow("session_prefetch", "false");
+    auto w = demoWindow(p);
+    ASSERT_TRUE(w->dataset());
+    w->seek(20);
+    w->waitIdle();
+    for (const QString& v : MainWindow::viewNames()) EXPECT_FALSE(w->grabView(v).isNull()) << v.toStdString();
+  }
+  auto last = demoWindow(demoParams("mcl"));
+  EXPECT_TRUE(last->dataset());
+}
