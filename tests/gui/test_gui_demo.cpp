@@ -17,6 +17,7 @@
 #include <QTest>
 #include <gtest/gtest.h>
 
+#include "gui_test_helpers.h"
 #include "image_compare.h"
 #include "main_window.h"
 #include "monoscope/estimators.h"
@@ -46,12 +47,7 @@ ParamSet demoParams(const std::string& estimator) {
 }
 
 std::unique_ptr<MainWindow> demoWindow(const ParamSet& p) {
-  auto w = std::make_unique<MainWindow>(p);
-  w->setHeadless(true);
-  w->resize(kW, kH);
-  w->setAttribute(Qt::WA_DontShowOnScreen);
-  w->show();
-  for (int i = 0; i < 5; ++i) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  auto w = test::shownWindow(p, QSize(kW, kH));
   w->openDemo();
   w->waitIdle();
   EXPECT_TRUE(w->dataset()) << w->lastError().toStdString();
@@ -353,4 +349,20 @@ TEST(GuiDemo, PlotsDockChartsAnyMetricAndClickSeeks) {
   QTest::mouseClick(v, Qt::LeftButton, {}, QPoint(x, v->height() / 2));
   w->waitIdle();
   EXPECT_NEAR(static_cast<double>(w->result()->frame), 10.0, 1.0);
+}
+
+// Closing a window whose Plots dock was shown (a VTK chart in a dock), then opening another:
+// this crashed (a timer fired on freed memory) until the window deleted its docks first.
+TEST(GuiDemo, AWindowClosedAfterShowingEveryViewLeavesNothingBehind) {
+  for (int i = 0; i < 2; ++i) {
+    ParamSet p = demoParams("mcl");
+    p.setOrThrow("session_prefetch", "false");
+    auto w = demoWindow(p);
+    ASSERT_TRUE(w->dataset());
+    w->seek(20);
+    w->waitIdle();
+    for (const QString& v : MainWindow::viewNames()) EXPECT_FALSE(w->grabView(v).isNull()) << v.toStdString();
+  }
+  auto last = demoWindow(demoParams("mcl"));
+  EXPECT_TRUE(last->dataset());
 }
