@@ -164,6 +164,18 @@ PinholeCamera PinholeCamera::readOpenCvCalibration(const std::string& path) try 
     auto readMat = [&](const char* key) {
       const cv::FileNode n = fs[key];
       if (n.empty()) throw Error(path + ": missing node '" + key + "'");
+      // The header first: OpenCV would allocate rows x cols of a malformed one (a string for
+      // "rows" read as a huge size) before it finds too few data values.
+      if (!n.isMap()) throw Error(path + ": node '" + key + "' is not a matrix (rows, cols, dt, data)");
+      for (const char* dim : {"rows", "cols"}) {
+        const cv::FileNode d = n[dim];
+        if (!d.isInt() || d.real() < 1 || d.real() > 64)
+          throw Error(path + ": node '" + key + "." + dim + "' must be an integer in [1, 64]");
+      }
+      const cv::FileNode data = n["data"];
+      if (!data.isSeq() ||
+          data.size() != static_cast<std::size_t>(static_cast<int>(n["rows"]) * static_cast<int>(n["cols"])))
+        throw Error(path + ": node '" + key + ".data' must be a list of rows x cols numbers");
       cv::Mat m;
       try {
         n >> m;

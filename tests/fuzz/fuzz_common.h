@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -26,11 +27,19 @@ inline const std::string& scratchDir() {
   return dir;
 }
 
+// Writes bytes to scratchDir()/name (a relative path; its folders are made).
 inline std::string writeScratch(const std::string& name, const std::string& bytes) {
   const std::string p = scratchDir() + "/" + name;
+  std::filesystem::create_directories(std::filesystem::path(p).parent_path());
   std::ofstream f(p, std::ios::binary | std::ios::trunc);
   f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   return p;
+}
+
+// Removes scratchDir()/name if present (a part a reader may find absent).
+inline void removeScratch(const std::string& name) {
+  std::error_code ec;
+  std::filesystem::remove(scratchDir() + "/" + name, ec);
 }
 
 // Splits the input at lines "---8<---" into up to n parts (a multi-file format's files, in a
