@@ -1,10 +1,8 @@
 #!/usr/bin/env bash
-# Runs the whole test suite: core, GUI (under Xvfb) and packaging tests in build/; then the core
-# tests again under AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/, GUI and
-# benchmarks off); then a short smoke run of every libFuzzer target (build-fuzz/, clang).
-# Extra arguments go to the first ctest only (e.g. -L core, -R Motion); with arguments the
-# sanitizer and fuzz stages are skipped. The sanitizer and fuzz stages are opt-in for now
-# (MONOSCOPE_SANITIZE_TESTS=1, MONOSCOPE_FUZZ_TESTS=1) until their CI minutes are measured.
+# Runs the whole test suite: core, GUI (under Xvfb) and packaging tests in build/; then core
+# tests again under AddressSanitizer and UndefinedBehaviorSanitizer and a smoke run of every
+# libFuzzer target (build-fuzz/, clang; see below). Extra arguments go to the first ctest only
+# (e.g. -L core, -R Motion); with arguments the sanitizer and fuzz stages are skipped.
 # Every stage runs; the exit status is non-zero when any failed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -21,43 +19,48 @@ xvfb-run -a -s "-screen 0 1280x1024x24" \
   ctest --test-dir "$build" --output-on-failure -j"$jobs" "$@" || status=1
 [ $# -eq 0 ] || exit $status
 
-# Under the sanitizers: every core test except the long data runs over MRCLAM dataset 6
-# (MclMrclam, SlamMrclam, OdometryCorrectionMrclam, Mrclam.*: minutes each without sanitizers,
-# SlamMrclam.Dataset6KnownIdsNoMap 154 s alone, and 2-3 times that with them). The MRCLAM
-# reader tests (MrclamReader.*, synthetic folders) stay.
-# ASan+UBSan findings abort the test (-fno-sanitize-recover, halt_on_error).
-if [ "${MONOSCOPE_SANITIZE_TESTS:-0}" != 0 ]; then
-  asan=${MONOSCOPE_ASAN_BUILD_DIR:-build-asan}
-  echo "test: sanitizer build in $asan/"
-  if cmake -S . -B "$asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMONOSCOPE_SANITIZE=ON \
-       -DMONOSCOPE_BUILD_GUI=OFF -DMONOSCOPE_BUILD_BENCH=OFF >/dev/null &&
-     cmake --build "$asan" -j"$jobs" >/dev/null; then
-    ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1 \
-    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-      ctest --test-dir "$asan" --output-on-failure -j"$jobs" -L core \
-        -E '^(MclMrclam|SlamMrclam|OdometryCorrectionMrclam|Mrclam)\.' || status=1
-  else
-    echo "test: the sanitizer build failed"
-    status=1
-  fi
-fi
-
-# libFuzzer smoke: each target a few seconds over its seed corpus (tests/fuzz/README.md).
-if [ "${MONOSCOPE_FUZZ_TESTS:-0}" != 0 ]; then
+# Sanitizers and fuzz smoke, by default (MONOSCOPE_SANITIZE_TESTS=0 skips both): one clang
+# build in build-fuzz/ where everything (core, the CLI, a subset of the core tests, the
+# libFuzzer targets) is compiled at -O1 with -fsanitize=fuzzer-no-link,address,undefined, so
+# core is built once for both stages. ASan+UBSan findings abort the test or the fuzz run
+# (-fno-sanitize-recover, halt_on_error).
+# * Core tests under the sanitizers: the binaries in san_tests (readers, calibration,
+#   parameters, reliability, assignment, features, the filters on short logs, sessions, CLI),
+#   minus the long statistical runs in san_skip (seconds to minutes each without sanitizers,
+#   3-5 times that with them; their code paths are those of the short tests kept) and the
+#   MRCLAM dataset-6 runs.
+# * Fuzz smoke: every target MONOSCOPE_FUZZ_SMOKE_RUNS inputs from its seed corpus, seed 1
+#   (tests/fuzz/README.md).
+# Measured (CCACHE_DISABLE=1, nice -n 10, -j2, on the shared 2-core machine at a load of ~10;
+# CI has 2 free cores and no ccache, so its wall time is about the CPU time / 2): the build of
+# core and the 11 fuzz targets 618 CPU s, then the CLI and the 19 test binaries 286 CPU s; the
+# 194 core tests 189 CPU s; the fuzz smoke 23 CPU s (11 targets x 2000 inputs). About 9 min
+# of CI wall time in all (7.5 of them the build). MONOSCOPE_SANITIZE_TESTS=0 skips the stage.
+if [ "${MONOSCOPE_SANITIZE_TESTS:-1}" != 0 ]; then
   if command -v clang++-14 >/dev/null; then
     fuzz=${MONOSCOPE_FUZZ_BUILD_DIR:-build-fuzz}
-    echo "test: fuzz build in $fuzz/"
-    if cmake -S . -B "$fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMONOSCOPE_FUZZ=ON \
-         -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DMONOSCOPE_BUILD_GUI=OFF \
-         -DMONOSCOPE_BUILD_TESTS=OFF -DMONOSCOPE_BUILD_BENCH=OFF >/dev/null &&
+    san_tests="test_assignment;test_calibration;test_camera;test_cli;test_dataset;test_dataset_mrclam;\
+test_evaluation;test_features;test_kitti;test_kitti_raw;test_localization;test_motion;test_params;\
+test_parallel;test_reliability;test_session;test_slam_parts;test_slam_runner;test_sweep"
+    san_skip='^((MclMrclam|SlamMrclam|OdometryCorrectionMrclam|Mrclam)\.|SweepCli\.(ParallelTwice|Resumes|AFailedRun)|Assignment\.AgreesWithScipy|MclDeterminism\.SameSeedSameBitsAnyThreadCount)'
+    echo "test: sanitizer and fuzz build in $fuzz/"
+    if cmake -S . -B "$fuzz" -DMONOSCOPE_FUZZ=ON -DCMAKE_C_COMPILER=clang-14 \
+         -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" \
+         -DMONOSCOPE_BUILD_GUI=OFF -DMONOSCOPE_BUILD_BENCH=OFF -DMONOSCOPE_BUILD_TESTS=ON \
+         "-DMONOSCOPE_CORE_TESTS=$san_tests" >/dev/null &&
        cmake --build "$fuzz" -j"$jobs" >/dev/null; then
-      ctest --test-dir "$fuzz" --output-on-failure -j"$jobs" -L fuzz || status=1
+      ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1 \
+      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+        ctest --test-dir "$fuzz" --output-on-failure -j"$jobs" -L core -E "$san_skip" || status=1
+      [ "${MONOSCOPE_FUZZ_TESTS:-1}" = 0 ] ||
+        ctest --test-dir "$fuzz" --output-on-failure -j"$jobs" -L fuzz || status=1
     else
-      echo "test: the fuzz build failed"
+      echo "test: the sanitizer and fuzz build failed"
       status=1
     fi
   else
-    echo "test: clang++-14 not installed (scripts/setup.sh installs it): fuzz smoke skipped"
+    echo "test: clang++-14 not installed (scripts/setup.sh installs it): sanitizer stage skipped"
     status=1
   fi
 fi

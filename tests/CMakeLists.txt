@@ -47,9 +47,15 @@ endfunction()
 set(monoscope_long_tests test_slam_mrclam test_localization_mrclam test_dataset_mrclam
     test_slam_camera test_slam_refine test_localization_sim test_features_evaluation
     test_features_invariance test_simulator test_slam)
+# MONOSCOPE_CORE_TESTS: build only these core test binaries (the sanitizer stage of
+# scripts/test.sh builds a subset); empty builds every one.
+set(MONOSCOPE_CORE_TESTS "" CACHE STRING "Core test binaries to build (e.g. test_params;test_slam); empty: all")
 file(GLOB core_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/test_*.cpp)
 foreach(src IN LISTS core_tests)
   get_filename_component(n ${src} NAME_WE)
+  if(MONOSCOPE_CORE_TESTS AND NOT n IN_LIST MONOSCOPE_CORE_TESTS)
+    continue()
+  endif()
   if(n IN_LIST monoscope_long_tests)
     monoscope_add_gtest(${n} SOURCES ${src} LABEL core TIMEOUT 3600)
   else()

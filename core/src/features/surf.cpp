@@ -355,7 +355,10 @@ inline SubpixelRows subpixelRows(const Integral& I, float y, int h) {
   R.iv = cvFloor(v);
   R.fv = v - static_cast<float>(R.iv);
   const int rows[6] = {R.iv - h, R.iv - h + 1, R.iv, R.iv + 1, R.iv + h, R.iv + h + 1};
-  for (int i = 0; i < 6; ++i) R.r[i] = I.ptr() + static_cast<std::size_t>(rows[i]) * I.stride;
+  // A row outside the integral image (the caller then skips the sample, see below) points at
+  // the nearest row instead of outside the buffer (pointer overflow; UBSan).
+  for (int i = 0; i < 6; ++i)
+    R.r[i] = I.ptr() + static_cast<std::size_t>(std::clamp(rows[i], 0, I.height)) * I.stride;
   return R;
 }
 // Caller guarantees iv−h >= 0, iv+h+1 <= height and floor(x+0.5)−h >= 0,
