@@ -229,8 +229,14 @@ PinholeCamera readCameraCalibration(const std::string& path, int width, int heig
     if (!y.fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))
       throw Error(path + ": cannot parse as YAML");
     return f == "ros" ? readRos(y) : readEuroc(y);
+  } catch (const Error&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw Error(path + ": not a readable " + f + " calibration (" + e.msg + ")");
+  } catch (const std::exception& e) {
+    // OpenCV's YAML parser lets the standard library's exceptions through (a std::length_error
+    // from a malformed key, found by fuzz_calibration).
+    throw Error(path + ": not a readable " + f + " calibration (" + e.what() + ")");
   }
 }
 

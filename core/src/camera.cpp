@@ -220,8 +220,14 @@ PinholeCamera PinholeCamera::readOpenCvCalibration(const std::string& path) try 
   std::string why;
   if (!c.IsValid(&why)) throw Error(path + ": " + why);
   return c;
+} catch (const Error&) {
+  throw;
 } catch (const cv::Exception& e) {
   throw Error(path + ": not a readable OpenCV calibration (" + e.msg + ")");
+} catch (const std::exception& e) {
+  // OpenCV's parsers let the standard library's exceptions through (a std::length_error
+  // from a malformed YAML key, fuzz_calibration).
+  throw Error(path + ": not a readable OpenCV calibration (" + e.what() + ")");
 }
 
 void PinholeCamera::writeOpenCvCalibration(const std::string& path) const {

@@ -1,8 +1,10 @@
 // Sweep specs: parsing (every error names the field), expansion into runs, run command lines.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -196,6 +198,8 @@ SweepSpec parseSweepSpec(const std::string& text, const std::string& source,
     if (!seeds.contains("count") || !seeds["count"].is_number_integer() ||
         seeds["count"].get<long long>() < 1 || seeds["count"].get<long long>() > 100000)
       c.fail("seeds.count", "an integer in [1, 100000] is required");
+    if (seeds["from"].get<long long>() > std::numeric_limits<long long>::max() - seeds["count"].get<long long>())
+      c.fail("seeds.from", "from + count - 1 must be a valid seed");
     for (long long k = 0; k < seeds["count"].get<long long>(); ++k)
       s.seeds.push_back(seeds["from"].get<long long>() + k);
   } else if (seeds.is_array() && !seeds.empty()) {
@@ -280,6 +284,17 @@ SweepSpec parseSweepSpec(const std::string& text, const std::string& source,
     }
   }
   if (doc.contains("figures")) s.figures = stringList(c, doc["figures"], "figures");
+  // Bounded work: the cross product is counted (without overflow) before it is expanded.
+  {
+    constexpr std::size_t kMaxRuns = 100000;
+    std::size_t n = s.datasets.size() * std::max<std::size_t>(1, s.param_files.size());
+    for (const auto& g : s.grid) n = n > kMaxRuns ? n : n * g.second.size();
+    n = n > kMaxRuns ? n : n * s.seeds.size();
+    if (n > kMaxRuns)
+      c.fail(s.grid.empty() ? "seeds" : "grid",
+             "the sweep has more than " + std::to_string(kMaxRuns) +
+                 " runs (datasets x params x grid values x seeds); split it");
+  }
   // Every configuration's parameters together must pass the modules' rules (e.g.
   // mcl_kld_min_particles <= mcl_particles), before anything runs.
   const auto runs = expandSweep(s);
