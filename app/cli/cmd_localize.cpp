@@ -36,12 +36,9 @@ int runLocalize(const Args& a) {
   long ne = 0, pairs = 0, correct = 0;
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
-  std::size_t done = 0;
   double lastT = std::nan("");
-  // A stop signal ends the loop at a frame boundary; the outputs hold the frames done.
-  while (!loc.done() && !stopSignal()) {
-    const MclFrameResult r = loc.step();
-    ++done;
+  // A stop signal ends the run at a frame boundary; the outputs hold the frames done.
+  const MclRunSummary run = runLocalization(loc, [&](const MclFrameResult& r) {
     lastT = r.t;
     if (r.odometry_correction.enabled) {
       odo.t.push_back(r.t);
@@ -71,7 +68,9 @@ int runLocalize(const Args& a) {
       std::cerr << "\rlocalize: " << pct << "% (" << r.frame + 1 << "/" << n << " frames)";
       lastPct = pct;
     }
-  }
+    return stopSignal() ? RunControl::Stop : RunControl::Continue;
+  });
+  const std::size_t done = run.frames;
   std::cerr << "\n";
   tum.commit();
   csv.commit();

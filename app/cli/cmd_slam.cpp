@@ -148,12 +148,10 @@ int runSlamCommand(const Args& a) {
   std::size_t lastPct = 101;
   OdometryCorrectionRun odo;
   SlamFeatureTracks tracks;  // camera logs: every association, for the reference landmarks
-  // A stop signal: the frame callback keeps the last frame's path and map and ends the run.
-  struct Stopped {};
-  SlamRunSummary partial;
+  // A stop signal ends the run at the frame boundary (runSlam keeps the last frame's path and
+  // map); the outputs hold the frames done.
   double lastT = std::nan("");
   auto each = [&](const SlamFrameResult& r) {
-    partial.mean_track.push_back({r.time_s, r.estimate});
     lastT = r.time_s;
     if (runner.cameraMode() && r.ground_truth) tracks.add(*r.ground_truth, r.pairs);
     if (r.odometry_correction.enabled) {
@@ -167,19 +165,9 @@ int runSlamCommand(const Args& a) {
                 << r.landmark_count << " landmarks, " << r.candidate_count << " candidates)";
       lastPct = pct;
     }
-    if (stopSignal() && !runner.done()) {
-      partial.frames = partial.mean_track.size();
-      partial.best_path = slamPathPoses(r.best_path);
-      partial.map = r.map;
-      throw Stopped{};
-    }
+    return stopSignal() ? RunControl::Stop : RunControl::Continue;
   };
-  SlamRunSummary sum;
-  try {
-    sum = runSlam(runner, each);
-  } catch (const Stopped&) {
-    sum = std::move(partial);
-  }
+  const SlamRunSummary sum = runSlam(runner, each);
   std::cerr << "\n";
   files.csv.commit();
   if (files.icsv.is_open()) files.icsv.commit();

@@ -18,6 +18,14 @@ namespace slam_test {
 
 using namespace monoscope;
 
+// A runSlam callback that looks at every frame and never stops the run (f may use ASSERT_*).
+template <class F>
+auto eachFrame(F f) {
+  return [f](const SlamFrameResult& r) mutable {
+    f(r);
+    return RunControl::Continue;
+  };
+}
 
 inline SlamLandmark lm(int id, double x, double y) {
   SlamLandmark l;

@@ -21,10 +21,16 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "monoscope/atomic_file.h"
+#include "monoscope/camera.h"
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
 #include "monoscope/evaluation.h"
+#include "monoscope/localization.h"
 #include "monoscope/params.h"
+#include "monoscope/slam_filter.h"
+#include "monoscope/slam_options.h"
+#include "monoscope/slam_runner.h"
+#include "monoscope/sweep.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -296,6 +302,182 @@ TEST(ReaderLimits, CarmenRateModeFrameCountIsBounded) {
   rate.data_frames = "rate";
   test::expectError([&] { readCarmenLog(p, rate); }, "run.log: lines 1 and 3");
   EXPECT_EQ(readCarmenLog(p)->size(), 3u);  // one frame per ODOM line is fine
+}
+
+// ---------------------------------------------------------------- fuzz findings
+
+// fuzz_camera_yaml: an opencv-matrix whose "rows" is a string made OpenCV allocate tens of GB
+// (an ASan out-of-memory abort) before it found the data short. The header is checked first.
+TEST(FuzzFindings, OpenCvMatrixHeaderIsCheckedBeforeReading) {
+  const std::string dir = test::tempDir("fuzz-camera");
+  const std::string head = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  const std::string dist = "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n"
+                           "   dt: d\n   data: [ -0.1, 0.01, 0., 0., 0. ]\n";
+  const struct {
+    const char* matrix;
+    const char* expected;
+  } cases[] = {
+      {"   rows: ncv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ -0.1, 0.01, 0., 0., 0. ]\n",
+       "'camera_matrix.rows' must be an integer in [1, 64]"},
+      {"   rows: 100000\n   cols: 100000\n   dt: d\n   data: [ 1. ]\n",
+       "'camera_matrix.rows' must be an integer in [1, 64]"},
+      {"   rows: 3\n   cols: 3\n   dt: d\n   data: [ 1., 0., 3. ]\n",
+       "'camera_matrix.data' must be a list of rows x cols numbers"},
+  };
+  for (const auto& c : cases) {
+    const std::string p = dir + "/camera.yaml";
+    write(p, head + "camera_matrix: !!opencv-matrix\n" + c.matrix + dist);
+    test::expectError([&] { PinholeCamera::readOpenCvCalibration(p); }, c.expected);
+    test::expectError([&] { readCameraCalibration(p); }, c.expected);
+  }
+}
+
+// fuzz_calibration: a malformed ROS YAML key made OpenCV's parser throw std::length_error,
+// which escaped as std::terminate. Every standard exception is now the file's Error.
+TEST(FuzzFindings, CalibrationYamlStdExceptionsAreOurErrors) {
+  const std::string p = test::tempDir("fuzz-calibration") + "/camera.yaml";
+  write(p,
+      "image_width: 640\n"
+      "image_height: 480\n"
+      "camera\177name: narrow_stereo\n"
+      "camera_matrix:\n"
+      "  r&ws:resolution 3\n"
+      "  : narrow_stereo\n"
+      "camera_madata: [500.0,001, 0.0]\n"
+      "re  data: [500.0,001, 0.0]\n"
+      "rectification_matrix:\n"
+      "  rows:\342\314\365\337\337\234\220\223s: 3\n"
+      "  data: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]\n"
+      "projection_\n"
+      "  data: [500.0, 0.0, 320.0, 0.0, 0., 500.0, 240.0, 0.0, 0.0, 0.0, 1.0, 0.0]\n");
+  test::expectError([&] { readCameraCalibration(p); }, "camera.yaml: not a readable ros calibration");
+  // fuzz_camera_yaml: an empty key ("   : 3") in an OpenCV file, the same exception.
+  write(p,
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+      "   rows: 3\n   : 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n"
+      "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   d   dt: d\n"
+      "   data: [ -0.1, 0.01, 0., 0., 0. ]\n");
+  test::expectError([&] { PinholeCamera::readOpenCvCalibration(p); },
+                    "camera.yaml: not a readable OpenCV calibration");
+}
+
+// fuzz_sweep: a spec whose cross product is 10^11 runs was expanded in memory (a timeout and
+// gigabytes), and seeds {"from": 2^63 - 1, "count": 2} overflowed a signed integer (UBSan).
+TEST(FuzzFindings, SweepSpecRunCountAndSeedRangeAreChecked) {
+  std::string grid;
+  for (const char* n : {"mcl_particles", "alpha_rot", "alpha_for"}) {
+    grid += std::string(grid.empty() ? "" : ",") + "\"" + n + "\": [";
+    for (int i = 1; i <= 100; ++i)
+      grid += (i > 1 ? "," : "") + (n[0] == 'm' ? std::to_string(1000 + i) : std::to_string(0.01 * i));
+    grid += "]";
+  }
+  const std::string head =
+      R"({"format": "monoscope-sweep", "version": 1, "subcommand": "localize", "datasets": ["a"], )";
+  test::expectError(
+      [&] { parseSweepSpec(head + "\"grid\": {" + grid + R"(}, "seeds": [1]})", "spec.json", "/tmp"); },
+      "spec.json: grid: the sweep has more than 100000 runs");
+  test::expectError(
+      [&] { parseSweepSpec(head + R"("seeds": {"from": 0, "count": 100000}, "grid": {"alpha_rot": [0.1, 0.2]}})", "spec.json", "/tmp"); },
+      "spec.json: grid: the sweep has more than 100000 runs");
+  test::expectError(
+      [&] { parseSweepSpec(head + R"("seeds": {"from": 9223372036854775807, "count": 2}})", "spec.json", "/tmp"); },
+      "spec.json: seeds.from");
+  // At the bound: one configuration, 100000 seeds.
+  EXPECT_EQ(expandSweep(parseSweepSpec(head + R"("seeds": {"from": 0, "count": 100000}})", "spec.json", "/tmp")).size(),
+            100000u);
+}
+
+// ---------------------------------------------------------------- bounded work
+
+// The issue's out-of-memory case (slam_particles=100000 slam_hyp_count=100000
+// slam_candidates=particle) is refused by the parameter check, naming the parameters and the
+// rule, before any filter allocates; the same product in shared mode is fine.
+TEST(BoundedWork, SlamHypothesisProductsAreCheckedBeforeAllocating) {
+  ParamSet p;
+  std::string why;
+  ASSERT_TRUE(p.set("slam_particles", 100000.0, &why)) << why;
+  ASSERT_TRUE(p.set("slam_hyp_count", 100000.0, &why)) << why;
+  ASSERT_TRUE(p.set("slam_init_min_hyps", 20.0, &why)) << why;
+  EXPECT_TRUE(p.validate(&why)) << why;  // shared: 10^5 hypotheses a candidate
+  ASSERT_TRUE(p.setText("slam_candidates", "particle", &why)) << why;
+  EXPECT_FALSE(p.validate(&why));
+  for (const char* w : {"slam_particles x slam_hyp_count", "slam_candidates = particle", "20000000"})
+    EXPECT_NE(why.find(w), std::string::npos) << why;
+  SlamOptions o = SlamOptions::fromParams(p);
+  EXPECT_THROW(SlamFilter(o, MotionOptions{}, 1), Error);
+  o.slam_particles = 200;  // 2 x 10^7: at the bound
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.slam_candidates = "shared";
+  o.slam_camera_new_max = 1000;  // 10^8 hypotheses in one camera frame's new candidates
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("slam_camera_new_max x slam_hyp_count"), std::string::npos) << why;
+  // The CLI refuses the parameters (a usage error, exit 2) before it reads the log.
+  const std::string dir = test::tempDir("bounded-slam");
+  const test::CommandResult r = test::runCommand(
+      test::cliPath() + " slam --demo --set slam_particles=100000 --set slam_hyp_count=100000 "
+      "--set slam_candidates=particle --out " + dir + "/out");
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_NE(r.err.find("slam_particles x slam_hyp_count"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+// ---------------------------------------------------------------- cancellation
+
+// The runners' per-frame callback ends a run at a frame boundary: the summary says it stopped
+// and holds the frames done, which are those of a run to the end (same seed, same bits).
+TEST(Cancellation, RunnersStopAfterTheFrameTheCallbackStops) {
+  SyntheticLogOptions so;
+  so.duration_s = 20.0;
+  const auto d = makeSyntheticBearingLog(so);
+  ParamSet p;
+  p.setOrThrow("mcl_kld_min_particles", 100.0);
+  p.setOrThrow("mcl_particles", 300.0);
+  p.setOrThrow("slam_particles", 20.0);
+  const std::size_t stopAt = 7;  // frame index whose callback stops the run
+
+  MclLocalizer all(*d, p, false), part(*d, p, false);
+  const MclRunSummary full = runLocalization(all);
+  EXPECT_FALSE(full.stopped);
+  EXPECT_EQ(full.frames, d->size());
+  const MclRunSummary cut = runLocalization(part, [&](const MclFrameResult& r) {
+    return r.frame == stopAt ? RunControl::Stop : RunControl::Continue;
+  });
+  EXPECT_TRUE(cut.stopped);
+  ASSERT_EQ(cut.frames, stopAt + 1);
+  ASSERT_EQ(cut.estimate.size(), stopAt + 1);
+  for (std::size_t k = 0; k <= stopAt; ++k) {
+    EXPECT_EQ(cut.estimate[k].x, full.estimate[k].x) << k;
+    EXPECT_EQ(cut.estimate[k].beta, full.estimate[k].beta) << k;
+  }
+  EXPECT_FALSE(part.done());
+
+  SlamRunner sAll(*d, p), sPart(*d, p);
+  std::vector<SlamLandmark> mapAtStop;
+  const SlamRunSummary sFull = runSlam(sAll);
+  EXPECT_FALSE(sFull.stopped);
+  EXPECT_EQ(sFull.frames, d->size());
+  const SlamRunSummary sCut = runSlam(sPart, [&](const SlamFrameResult& r) {
+    if (r.frame != stopAt) return RunControl::Continue;
+    mapAtStop = r.map;
+    return RunControl::Stop;
+  });
+  EXPECT_TRUE(sCut.stopped);
+  EXPECT_EQ(sCut.frames, stopAt + 1);
+  ASSERT_EQ(sCut.mean_track.size(), stopAt + 1);
+  EXPECT_EQ(sCut.best_path.size(), stopAt + 1);
+  EXPECT_EQ(sCut.map.size(), mapAtStop.size());
+  for (std::size_t k = 0; k <= stopAt; ++k)
+    EXPECT_EQ(sCut.mean_track[k].pose.x, sFull.mean_track[k].pose.x) << k;
+  EXPECT_FALSE(sPart.done());
+  // Stopping on the last frame is no stop: the run is complete.
+  SlamRunner sLast(*d, p);
+  const std::size_t last = d->size() - 1;
+  const SlamRunSummary sEnd = runSlam(sLast, [&](const SlamFrameResult& r) {
+    return r.frame == last ? RunControl::Stop : RunControl::Continue;
+  });
+  EXPECT_FALSE(sEnd.stopped);
+  EXPECT_EQ(sEnd.frames, d->size());
 }
 
 // ---------------------------------------------------------------- signals

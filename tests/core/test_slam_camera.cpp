@@ -20,6 +20,7 @@
 #include "monoscope/slam_evaluation.h"
 #include "monoscope/slam_refine.h"
 #include "test_support.h"
+#include "slam_test_support.h"
 
 using namespace monoscope;
 using monoscope::test::expectError;
@@ -127,7 +128,7 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
   std::size_t earlyMatchedAtEnd = 0;
   std::size_t candidateRows = 0, rays = 0;
   std::vector<SlamObservation> pixels;
-  const SlamRunSummary sum = runSlam(r, [&](const SlamFrameResult& f) {
+  const SlamRunSummary sum = runSlam(r, slam_test::eachFrame([&](const SlamFrameResult& f) {
     ASSERT_TRUE(f.ground_truth);
     tracks.add(*f.ground_truth, f.pairs);
     appendSlamObservations(f, &pixels);
@@ -148,7 +149,7 @@ TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
         if (q.kind == SlamPair::Landmark && q.landmark_id < earlyIdsEnd) ++earlyMatchedAtEnd;
     maxEarly = std::max(maxEarly, f.map.size());
     ++frame;
-  });
+  }));
   EXPECT_GT(rays, 0u);
   EXPECT_GT(candidateRows, 0u);
   const EvaluationResult ev = evaluateTrajectory(d->groundTruthTrack(), sum.best_path, EvaluationOptions());
@@ -366,7 +367,7 @@ TEST(SlamCamera, UnreliableLandmarksAreDeleted) {
   std::vector<int> gone;  // ids that left the map
   std::vector<int> prev;
   bool reassociated = false;
-  const SlamRunSummary some = runSlam(del, [&](const SlamFrameResult& f) {
+  const SlamRunSummary some = runSlam(del, slam_test::eachFrame([&](const SlamFrameResult& f) {
     // (A landmark may be matched in the frame it is deleted in: it is judged after the frame's
     // association. From the next frame on it is gone.)
     for (const auto& q : f.pairs)
@@ -376,7 +377,7 @@ TEST(SlamCamera, UnreliableLandmarksAreDeleted) {
     for (int id : prev)
       if (std::find(now.begin(), now.end(), id) == now.end()) gone.push_back(id);
     prev = now;
-  });
+  }));
   EXPECT_FALSE(gone.empty());
   EXPECT_FALSE(reassociated);
   EXPECT_LT(some.map.size(), all.map.size());

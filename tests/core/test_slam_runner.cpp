@@ -206,12 +206,12 @@ TEST(SlamRunner, IslandsMapRepeatAndNameTheBestIsland) {
   SlamRunner a(*d, p), b(*d, p);
   std::vector<std::size_t> islands;
   std::vector<double> evidence;
-  const auto sa = runSlam(a, [&](const SlamFrameResult& r) {
+  const auto sa = runSlam(a, slam_test::eachFrame([&](const SlamFrameResult& r) {
     islands.push_back(r.best_island);
     evidence.push_back(r.log_evidence);
     EXPECT_EQ(r.best_island, a.filter().islandOf(r.best));
     expectIslandMetrics(r, 4);
-  });
+  }));
   expectRepeatsAndMaps(*d, sa, runSlam(b));
   EXPECT_LT(*std::max_element(islands.begin(), islands.end()), 4u);
   EXPECT_TRUE(std::isfinite(evidence.back()));

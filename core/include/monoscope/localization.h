@@ -412,11 +412,15 @@ struct MclRunSummary {
   long associations = 0;            // pairs made
   long associations_correct = 0;    // pairs whose landmark equals the log's id
   double rmse_m = 0.0;              // over the frames with ground truth
+  std::size_t frames = 0;           // frames processed by this call
+  bool stopped = false;             // the callback ended the run before the log's end
 };
 
-// Runs a localizer to the end; `progress(frame, frames)` may return false to cancel.
+// Runs a localizer from its next frame to the end of the log. `each` sees every frame's result
+// and may end the run after it (RunControl::Stop, e.g. on a signal, at a frame boundary):
+// the summary then holds the frames done and says it stopped.
 MclRunSummary runLocalization(MclLocalizer& loc,
-                              const std::function<bool(std::size_t, std::size_t)>& progress = {});
+                              const std::function<RunControl(const MclFrameResult&)>& each = {});
 
 // Position RMSE over frames [from, end) that have ground truth.
 double rmseFrom(const MclRunSummary& s, std::size_t from);

@@ -4,7 +4,7 @@
 //
 //   ParamSet p = ...;                          // slam_* parameters (slam_options.h), seed
 //   SlamRunner runner(dataset, p);             // throws Error for a log it cannot run on
-//   SlamRunSummary run = runSlam(runner, [](const SlamFrameResult& f) { ... });
+//   SlamRunSummary run = runSlam(runner, [](const SlamFrameResult& f) { ...; return RunControl::Continue; });
 //   run.best_path, run.map, run.smoothed, run.refined
 //
 // This header includes the parts:

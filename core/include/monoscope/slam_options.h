@@ -120,12 +120,20 @@
 
 namespace monoscope {
 
+// Bounded work: the depth hypotheses one candidate holds across the filter (slam_hyp_count,
+// times slam_particles when slam_candidates = particle) and those the new candidates of one
+// camera frame start with (slam_camera_new_max x slam_hyp_count) may not exceed this. A
+// hypothesis takes 17 bytes (depth, weight, pruned flag) and 8 more while it is reweighed:
+// 2e7 hypotheses are about 500 MB. IsValid refuses larger products, naming the parameters.
+constexpr double kSlamMaxHypotheses = 2e7;
+
 struct SlamOptions {
   MONOSCOPE_OPTIONS_FIELDS(MONOSCOPE_SLAM_PARAMS)
 
   static ParamModule paramModule();
   static SlamOptions fromParams(const ParamSet& p);
   void toParams(ParamSet* p) const;
+  // The ranges, the cross rules, and the hypothesis bound (kSlamMaxHypotheses).
   bool IsValid(std::string* why) const;
 };
 

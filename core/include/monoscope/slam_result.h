@@ -143,7 +143,9 @@ struct SlamRunSummary {
   std::vector<SlamLandmark> map;       // the final best particle's map
   std::shared_ptr<const SlamRefineSummary> refined;  // the last frame's (slam_refine), or null
   std::shared_ptr<const SlamSmoothed> smoothed;      // the last frame's (slam_smooth_temper)
-  std::size_t frames = 0;
+  std::size_t frames = 0;              // frames processed
+  bool stopped = false;                // the callback ended the run before the log's end: the
+                                       // map and path are the last frame's, no refinement
 };
 
 }  // namespace monoscope

@@ -19,6 +19,7 @@
 
 #include "monoscope/camera.h"
 #include "monoscope/dataset.h"
+#include "monoscope/estimation.h"
 #include "monoscope/features.h"
 #include "monoscope/matching.h"
 #include "monoscope/odometry_correction.h"
@@ -94,6 +95,10 @@ class SlamRunner final : public SteppableFilter {
   ParamSet params_;  // for slam_refine at the last frame
 };
 
-SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameResult&)>& each = {});
+// Runs to the end of the log. `each` sees every frame's result and may end the run after it
+// (RunControl::Stop, e.g. on a signal, at a frame boundary): the summary then holds the frames
+// done, the last frame's map and best path, and says it stopped.
+SlamRunSummary runSlam(SlamRunner& r,
+                       const std::function<RunControl(const SlamFrameResult&)>& each = {});
 
 }  // namespace monoscope

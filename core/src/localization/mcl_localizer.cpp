@@ -396,14 +396,13 @@ MclFrameResult MclLocalizer::step() {
 }
 
 MclRunSummary runLocalization(MclLocalizer& loc,
-                              const std::function<bool(std::size_t, std::size_t)>& progress) {
+                              const std::function<RunControl(const MclFrameResult&)>& each) {
   MclRunSummary s;
   double se = 0.0;
   long ne = 0;
-  std::size_t total = loc.nextFrame();
   while (!loc.done()) {
     const MclFrameResult r = loc.step();
-    ++total;
+    ++s.frames;
     s.t.push_back(r.t);
     s.estimate.push_back(r.estimate.mean);
     double e = std::numeric_limits<double>::quiet_NaN();
@@ -419,7 +418,10 @@ MclRunSummary runLocalization(MclLocalizer& loc,
       ++s.associations;
       if (p.landmark_id == p.true_landmark_id) ++s.associations_correct;
     }
-    if (progress && !progress(r.frame + 1, total)) break;
+    if (each && each(r) == RunControl::Stop && !loc.done()) {
+      s.stopped = true;
+      break;
+    }
   }
   s.rmse_m = ne ? std::sqrt(se / static_cast<double>(ne)) : std::numeric_limits<double>::quiet_NaN();
   return s;

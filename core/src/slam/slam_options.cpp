@@ -1,6 +1,8 @@
 // FastSLAM's parameters and modes (slam_options.h).
 #include "monoscope/slam_options.h"
 
+#include <cstdio>
+
 #include "monoscope/error.h"
 
 namespace monoscope {
@@ -48,6 +50,28 @@ bool SlamOptions::IsValid(std::string* why_) const {
     if (why_) *why_ = "parameter 'slam_init_min_hyps' must not exceed slam_hyp_count";
     return false;
   }
+  // Bounded work (kSlamMaxHypotheses), checked here, before any filter allocates.
+  auto tooMany = [&](double n, const char* product, const char* what) {
+    if (n <= kSlamMaxHypotheses) return false;
+    if (why_) {
+      char buf[512];
+      std::snprintf(buf, sizeof buf,
+                    "parameters %s = %.0f: %s may hold at most %.0f depth hypotheses (about "
+                    "%.0f MB); lower them",
+                    product, n, what, kSlamMaxHypotheses, kSlamMaxHypotheses * 25.0 / 1e6);
+      *why_ = buf;
+    }
+    return true;
+  };
+  const double hyps = static_cast<double>(slam_hyp_count);
+  if (slam_candidates == "particle" &&
+      tooMany(static_cast<double>(slam_particles) * hyps,
+              "slam_particles x slam_hyp_count (slam_candidates = particle)",
+              "a candidate's histograms over all particles"))
+    return false;
+  if (tooMany(static_cast<double>(slam_camera_new_max) * hyps,
+              "slam_camera_new_max x slam_hyp_count", "the new candidates of one camera frame"))
+    return false;
   return true;
 }
 

@@ -324,7 +324,8 @@ SlamFrameResult SlamRunner::stepNext() {
   return res;
 }
 
-SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameResult&)>& each) {
+SlamRunSummary runSlam(SlamRunner& r,
+                       const std::function<RunControl(const SlamFrameResult&)>& each) {
   SlamRunSummary out;
   SlamPath best;
   while (!r.done()) {
@@ -336,8 +337,12 @@ SlamRunSummary runSlam(SlamRunner& r, const std::function<void(const SlamFrameRe
       out.refined = f.refined;
       out.smoothed = f.smoothed;
     }
-    if (each) each(f);
     ++out.frames;
+    if (each && each(f) == RunControl::Stop && !r.done()) {
+      out.stopped = true;
+      out.map = f.map;
+      break;
+    }
   }
   out.best_path = slamPathPoses(best);
   return out;
