@@ -34,8 +34,10 @@ xvfb-run -a -s "-screen 0 1280x1024x24" \
 # Measured (CCACHE_DISABLE=1, nice -n 10, -j2, on the shared 2-core machine at a load of ~10;
 # CI has 2 free cores and no ccache, so its wall time is about the CPU time / 2): the build of
 # core and the 11 fuzz targets 618 CPU s, then the CLI and the 19 test binaries 286 CPU s; the
-# 194 core tests 189 CPU s; the fuzz smoke 23 CPU s (11 targets x 2000 inputs). About 9 min
-# of CI wall time in all (7.5 of them the build). MONOSCOPE_SANITIZE_TESTS=0 skips the stage.
+# 194 core tests about 250 CPU s (189 in a run where the 10 SURF tests aborted at a finding
+# since fixed, plus their 79 s rerun); the fuzz smoke 23 CPU s (11 targets x 2000 inputs).
+# About 10 min of CI wall time in all (7.5 of them the build). MONOSCOPE_SANITIZE_TESTS=0
+# skips the stage.
 if [ "${MONOSCOPE_SANITIZE_TESTS:-1}" != 0 ]; then
   if command -v clang++-14 >/dev/null; then
     fuzz=${MONOSCOPE_FUZZ_BUILD_DIR:-build-fuzz}
