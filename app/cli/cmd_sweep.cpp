@@ -456,64 +456,43 @@ int runSweepReport(const Args& a) {
   return bad ? 1 : 0;
 }
 
-Command makeSweep() {
-  Command c;
-  c.name = "sweep";
-  c.summary = "run a subcommand over logs, parameter values and seeds; merge into one table";
-  c.usage = "monoscope-cli sweep SPEC.json --engine local|parallel|slurm [--jobs N] [--dry-run] --out DIR";
-  c.details =
-      "The spec (docs/sweeps.md) names the subcommand, the logs, the seeds, a grid of parameter\n"
-      "values and/or parameter files and fixed values; the runs are the cross product. Each run\n"
-      "is one process ('monoscope-cli sweep-run DIR INDEX', which runs the subcommand) with its\n"
-      "folder DIR/runs/rNNNN: params.json, stdout.txt, log.txt (stderr), out/ and result.json\n"
-      "(dataset, parameters in full, seed, version, figures, timings, exit status). Runs with a\n"
-      "complete, successful result.json are skipped, so a stopped sweep resumes.\n"
-      "Engines: parallel = one GNU parallel invocation (job log DIR/joblog.txt; --jobs caps\n"
-      "concurrency, default one job per core); local = one run after another; slurm = writes\n"
-      "DIR/slurm/array.sh (an array job, one line per run index, --jobs throttles) and merge.sh\n"
-      "(afterany) and submits both with sbatch unless --dry-run. With local and parallel the\n"
-      "merge follows: DIR/runs.csv (a row per run), DIR/summary.csv (a row per configuration:\n"
-      "median, 10th/90th percentile, min, max, seeds meeting each goal), DIR/timings.csv, and\n"
-      "the summary printed as a table. Exit status 1 when a run failed or is missing.";
-  c.options = {{"engine", 1, false, "local|parallel|slurm", "how to run (default parallel)"},
-               {"jobs", 1, false, "N", "at most N runs at once"},
-               {"dry-run", 0, false, "", "write the plan and print the commands; run nothing"},
-               {"out", 1, false, "DIR", "the sweep folder (created; reused to resume)"}};
-  c.minPositionals = c.maxPositionals = 1;
-  c.run = runSweep;
-  return c;
-}
-
-Command makeSweepRun() {
-  Command c;
-  c.name = "sweep-run";
-  c.summary = "run one run of a sweep folder (what the engines call)";
-  c.usage = "monoscope-cli sweep-run DIR INDEX";
-  c.details = "Runs run INDEX of the sweep in DIR and writes its result.json; skips it when done.";
-  c.minPositionals = c.maxPositionals = 2;
-  c.run = runSweepRun;
-  return c;
-}
-
-Command makeSweepReport() {
-  Command c;
-  c.name = "sweep-report";
-  c.summary = "re-merge a sweep folder's results; box plots per configuration (PNG)";
-  c.usage = "monoscope-cli sweep-report DIR [--no-plots]";
-  c.details =
-      "Reads every DIR/runs/*/result.json, writes runs.csv, summary.csv and timings.csv, prints\n"
-      "the summary and draws DIR/report/FIGURE.png: one box per configuration (quartiles,\n"
-      "whiskers at the 10th and 90th percentile), with Debian's python3-matplotlib through\n"
-      "/usr/bin/python3 (MONOSCOPE_PYTHON overrides).";
-  c.options = {{"no-plots", 0, false, "", "only merge and print"}};
-  c.minPositionals = c.maxPositionals = 1;
-  c.run = runSweepReport;
-  return c;
-}
-
-const Registrar reg1{makeSweep()};
-const Registrar reg2{makeSweepRun()};
-const Registrar reg3{makeSweepReport()};
+// The three commands (Command's fields in order: name, summary, usage, details, options,
+// min/max positionals, run).
+const Registrar reg1{Command{
+    "sweep", "run a subcommand over logs, parameter values and seeds; merge into one table",
+    "monoscope-cli sweep SPEC.json --engine local|parallel|slurm [--jobs N] [--dry-run] --out DIR",
+    "The spec (docs/sweeps.md) names the subcommand, the logs, the seeds, a grid of parameter\n"
+    "values and/or parameter files and fixed values; the runs are the cross product. Each run\n"
+    "is one process ('monoscope-cli sweep-run DIR INDEX', which runs the subcommand) with its\n"
+    "folder DIR/runs/rNNNN: params.json, stdout.txt, log.txt (stderr), out/ and result.json\n"
+    "(dataset, parameters in full, seed, version, figures, timings, exit status). Runs with a\n"
+    "complete, successful result.json are skipped, so a stopped sweep resumes.\n"
+    "Engines: parallel = one GNU parallel invocation (job log DIR/joblog.txt; --jobs caps\n"
+    "concurrency, default one job per core); local = one run after another; slurm = writes\n"
+    "DIR/slurm/array.sh (an array job, one line per run index, --jobs throttles) and merge.sh\n"
+    "(afterany) and submits both with sbatch unless --dry-run. With local and parallel the\n"
+    "merge follows: DIR/runs.csv (a row per run), DIR/summary.csv (a row per configuration:\n"
+    "median, 10th/90th percentile, min, max, seeds meeting each goal), DIR/timings.csv, and\n"
+    "the summary printed as a table. Exit status 1 when a run failed or is missing.",
+    {{"engine", 1, false, "local|parallel|slurm", "how to run (default parallel)"},
+     {"jobs", 1, false, "N", "at most N runs at once"},
+     {"dry-run", 0, false, "", "write the plan and print the commands; run nothing"},
+     {"out", 1, false, "DIR", "the sweep folder (created; reused to resume)"}},
+    1, 1, runSweep}};
+const Registrar reg2{Command{
+    "sweep-run", "run one run of a sweep folder (what the engines call)",
+    "monoscope-cli sweep-run DIR INDEX",
+    "Runs run INDEX of the sweep in DIR and writes its result.json; skips it when done.", {}, 2, 2,
+    runSweepRun}};
+const Registrar reg3{Command{
+    "sweep-report", "re-merge a sweep folder's results; box plots per configuration (PNG)",
+    "monoscope-cli sweep-report DIR [--no-plots]",
+    "Reads every DIR/runs/*/result.json, writes runs.csv, summary.csv and timings.csv, prints\n"
+    "the summary (a Markdown table, as docs/sweeps.md pastes it) and draws\n"
+    "DIR/report/FIGURE.png: one box per configuration (quartiles, whiskers at the 10th and 90th\n"
+    "percentile), with Debian's python3-matplotlib through /usr/bin/python3 (MONOSCOPE_PYTHON\n"
+    "overrides).",
+    {{"no-plots", 0, false, "", "only merge and print"}}, 1, 1, runSweepReport}};
 
 }  // namespace
 }  // namespace monoscope::cli
