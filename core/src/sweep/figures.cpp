@@ -90,6 +90,31 @@ void localizeFrames(const std::string& path, bool global, std::map<std::string, 
   (*out)["rmse_after_lock_m"] = lock >= 0 ? rmse(std::size_t(lock)) : std::nan("");
 }
 
+// odometry's odometry_correction.csv: the range of the online estimate from 30 s after the
+// first frame on (the acceptance of docs/odometry.md is checked at every frame from 30 s).
+void odometryFrames(const std::string& path, std::map<std::string, double>* out) {
+  std::ifstream f(path);
+  std::string line;
+  if (!f || !std::getline(f, line) || line.rfind("t,turn_scale,drift_rad_per_m", 0) != 0) return;
+  double t0 = std::nan("");
+  double smin = INFINITY, smax = -INFINITY, dmin = INFINITY, dmax = -INFINITY;
+  while (std::getline(f, line)) {
+    std::stringstream ss(line);
+    std::string c[3];
+    for (auto& x : c) std::getline(ss, x, ',');
+    const double t = std::strtod(c[0].c_str(), nullptr);
+    if (std::isnan(t0)) t0 = t;
+    if (t - t0 < 30.0) continue;
+    const double s = std::strtod(c[1].c_str(), nullptr), d = std::strtod(c[2].c_str(), nullptr);
+    smin = std::min(smin, s), smax = std::max(smax, s), dmin = std::min(dmin, d), dmax = std::max(dmax, d);
+  }
+  if (!(smin <= smax)) return;  // no frame from 30 s on
+  (*out)["turn_scale_min_30s"] = smin;
+  (*out)["turn_scale_max_30s"] = smax;
+  (*out)["drift_min_30s"] = dmin;
+  (*out)["drift_max_30s"] = dmax;
+}
+
 }  // namespace
 
 std::map<std::string, double> extractSweepFigures(const std::string& sub,
@@ -116,6 +141,7 @@ std::map<std::string, double> extractSweepFigures(const std::string& sub,
     grab(text, "online turn_scale @ drift_rad_per_m @", {"online_turn_scale", "online_drift_rad_per_m"}, &f);
     grab(text, "fit turn_scale @ drift_rad_per_m @", {"fit_turn_scale", "fit_drift_rad_per_m"}, &f);
     grab(text, "online/fit @", {"online_over_fit"}, &f);
+    odometryFrames((fs::path(outDir) / "odometry_correction.csv").string(), &f);
   } else if (sub == "match") {
     grab(text, "precision @ recall @ \\(correct @, returned @, possible @",
          {"precision", "recall", "correct", "returned", "possible"}, &f);
