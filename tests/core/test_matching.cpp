@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -207,15 +208,27 @@ struct PairData {
   Eigen::Matrix3d H;
 };
 
-PairData loadPair(const std::string& seq, const std::string& ext,
-                  const std::string& extractor = "sift") {
+// The pair at each seed of the prediction noise (sigma 5 px; the features are extracted once).
+std::vector<PairData> loadPairSeeds(const std::string& seq, const std::string& ext,
+                                    const std::string& extractor, const std::vector<int>& seeds) {
   const std::string dir = test::sharedDataDir() + "/oxford/" + seq;
   const ImageFeatures a = extractImageFeatures(dir + "/img1." + ext, extractor, 1000, ParamSet());
   const ImageFeatures b = extractImageFeatures(dir + "/img2." + ext, extractor, 1000, ParamSet());
-  PairData p;
-  p.H = readHomographyMatrix(dir + "/H1to2p");
-  p.in = makePairInput(a, b, p.H, PairEvalOptions{});  // sigma 5 px, seed 42
-  return p;
+  std::vector<PairData> out;
+  for (int seed : seeds) {
+    PairData p;
+    p.H = readHomographyMatrix(dir + "/H1to2p");
+    PairEvalOptions o;
+    o.seed = static_cast<std::uint64_t>(seed);
+    p.in = makePairInput(a, b, p.H, o);
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+PairData loadPair(const std::string& seq, const std::string& ext,
+                  const std::string& extractor = "sift") {
+  return loadPairSeeds(seq, ext, extractor, {42}).front();  // sigma 5 px, seed 42
 }
 
 MatchScore score(const PairData& p, const MatchOptions& o) {
@@ -223,35 +236,54 @@ MatchScore score(const PairData& p, const MatchOptions& o) {
   return scoreMatches(r, p.in.landmark_px, p.in.input.feature_px, p.H, 3.0);
 }
 
+// The seeds of the prediction noise the claim is checked at: the first five of
+// eval/matchers.sweep.json (docs/sweeps.md, "Matchers", has the 20-seed figures of the default
+// operating points). The claim holds at a seed when the Hungarian beats the baseline at matched
+// recall there; a claimed baseline must be beaten at all five. CI budget (issue 21: about 6
+// minutes on a 2-core machine for the multi-seed goal tests): the features are extracted once per
+// pair, each seed adds 38 matchings; the seven MatchingOxford tests measured 99 CPU s at five
+// seeds (most of it the four extra seeds' matchings on the SIFT pairs).
+const std::vector<int> kClaimSeeds = {42, 1, 2, 3, 4};
+
 // The claim: for every operating point of every baseline (nn, mutual; ratio for thresholds
 // 0.7, 0.8 (Lowe's) and 0.9; hungarian-desc for non-match costs 0.6 .. 1.4), some operating
 // point of the Hungarian matcher with the spatial term (default weights and gate, non-match
 // cost from 0.3 to 1.6) has equal or better recall AND strictly higher precision.
-// Not claimed, because it does not hold (docs/matching.md gives the numbers):
-// * the ratio test at 0.6 on graf 1->2 and boat 1->2 (SIFT): it stays 0.3 to 2 points of
-//   precision above the Hungarian at equal recall;
-// * the ratio test at 0.6 with SURF on boat 1->2 and bikes 1->2 (precision 0.904 against 0.898,
-//   0.966 against 0.964 at equal recall);
-// * nn with SURF on graf 1->2 and bikes 1->2: nn's recall (0.812, 0.894) is above the
-//   Hungarian's ceiling: nn credits two landmarks for one feature (near-duplicate detections a
-//   few px apart), which a one-to-one matcher cannot. There the Hungarian's precision at its
-//   highest recall is asserted to beat nn's instead.
-// Each exception is asserted as measured (the Hungarian does not dominate it), never skipped.
+// Checked at each of the five seeds of the prediction noise (kClaimSeeds). Where it does not
+// hold at all five, the count of seeds at which it does is named in the test (docs/matching.md,
+// "Over five seeds", gives the numbers):
+// * the ratio test at 0.6 (SIFT: graf 0, boat 3, bikes 2 of 5; SURF: boat 2, bikes 1 of 5): at
+//   very high precision its rejection of ambiguous descriptors beats position;
+// * the ratio test at 0.7 (SIFT boat and bikes, SURF graf: 4 of 5), at 0.9 (SURF bikes: 4 of 5);
+// * nn with SURF on graf 1->2 and bikes 1->2 (0 of 5): nn's recall is above the Hungarian's
+//   ceiling: nn credits two landmarks for one feature (near-duplicate detections a few px
+//   apart), which a one-to-one matcher cannot. There the Hungarian's precision at its highest
+//   recall is asserted to beat nn's by 10 points instead (5 of 5), and its recall within 0.03 of
+//   nn's holds at 2 (graf) and 4 (bikes) of 5;
+// * SIFT's default operating point: more precise than ratio 0.8 on boat at 4 of 5, precision
+//   above 0.85 on bikes at 4 of 5 (0.844 at seed 4).
 // With the project's SURF (extractor "surf") the same claim is made with w_space 0.01 (chosen on
 // the 1->3 pairs, which the claim does not use: the fewest failed baselines over w_space 0.005,
 // 0.01, 0.02, 0.05, 0.1) and non-match costs from 0.1: SURF's descriptor distances are smaller.
-void checkClaim(const std::string& seq, const std::string& ext,
-                const std::string& extractor = "sift",
-                const std::vector<std::string>& not_claimed = {}) {
+// held: the measured number of the five seeds at which a check holds, for the checks that do
+// not hold at all five (a baseline's name: beaten at matched recall; "default vs NAME": the
+// default operating point more precise; "default precision", "default recall": above 0.85 and
+// 0.6; "nn top precision", "nn top recall": the highest-recall Hungarian point more than 10
+// points more precise than nn, within 0.03 of its recall). Every other check must hold at all
+// five. Each count is asserted exactly, so a verdict that changes either way fails the test.
+void checkClaim(const std::string& seq, const std::string& ext, const std::string& extractor,
+                const std::map<std::string, int>& held, bool nnByTopPoint = false) {
   const bool surf = extractor == "surf";
-  const PairData p = loadPair(seq, ext, extractor);
-  std::vector<MatchScore> curve;
-  for (double nm = surf ? 0.1 : 0.3; nm <= 1.6 + 1e-9; nm += 0.05) {
-    MatchOptions o = withMatcher("hungarian");
-    o.match_nonmatch_cost = nm;
-    if (surf) o.match_w_space = 0.01;
-    curve.push_back(score(p, o));
-  }
+  const int n = static_cast<int>(kClaimSeeds.size());
+  std::map<std::string, int> count;
+  const auto expectHeld = [&](const std::string& check) {
+    const auto it = held.find(check);
+    const int want = it == held.end() ? n : it->second;
+    std::printf("%s %s 1->2: %-28s holds at %d of %d seeds%s\n", extractor.c_str(), seq.c_str(),
+                check.c_str(), count[check], n, want < n ? " (named exception)" : "");
+    EXPECT_EQ(count[check], want) << extractor << " " << seq << " 1->2: " << check << " holds at "
+                                  << count[check] << " of " << n << " seeds, " << want << " expected";
+  };
   struct Point {
     std::string name;
     MatchOptions o;
@@ -267,92 +299,100 @@ void checkClaim(const std::string& seq, const std::string& ext,
     b.o.match_nonmatch_cost = nm;
     baselines.push_back(b);
   }
-  // The default operating point alone already beats nn, mutual and ratio 0.8 on precision.
-  const MatchScore def = score(p, withMatcher("hungarian"));
-  int claimed = 0;
-  for (const Point& b : baselines) {
-    const MatchScore s = score(p, b.o);
-    bool dominated = false;
-    double bestPrecisionAtRecall = 0.0;
-    for (const MatchScore& h : curve)
-      if (h.recall >= s.recall) {
-        bestPrecisionAtRecall = std::max(bestPrecisionAtRecall, h.precision);
-        dominated = dominated || h.precision > s.precision;
-      }
-    const bool isClaimed =
-        std::find(not_claimed.begin(), not_claimed.end(), b.name) == not_claimed.end();
-    std::printf("%s %s 1->2: %-22s P %.4f R %.4f | best Hungarian P at R >= %.4f: %.4f %s\n",
-                extractor.c_str(), seq.c_str(), b.name.c_str(), s.precision, s.recall, s.recall,
-                bestPrecisionAtRecall, isClaimed ? "" : "(not claimed)");
-    if (!isClaimed) {
-      // A named exception is the measured verdict, asserted: the Hungarian does not beat it.
-      EXPECT_FALSE(dominated) << seq << " 1->2: baseline " << b.name
-                              << " is now beaten; claim it (remove it from the exceptions)";
-      continue;
+  const std::vector<PairData> seeds = loadPairSeeds(seq, ext, extractor, kClaimSeeds);
+  for (std::size_t si = 0; si < seeds.size(); ++si) {
+    const PairData& p = seeds[si];
+    const int seed = kClaimSeeds[si];
+    std::vector<MatchScore> curve;
+    for (double nm = surf ? 0.1 : 0.3; nm <= 1.6 + 1e-9; nm += 0.05) {
+      MatchOptions o = withMatcher("hungarian");
+      o.match_nonmatch_cost = nm;
+      if (surf) o.match_w_space = 0.01;
+      curve.push_back(score(p, o));
     }
-    ++claimed;
-    EXPECT_TRUE(dominated) << seq << " 1->2: baseline " << b.name << " precision " << s.precision
-                           << " recall " << s.recall
-                           << "; best Hungarian precision at equal or better recall "
-                           << bestPrecisionAtRecall;
-    if (!surf && (b.name == "nn" || b.name == "mutual" || b.name == "ratio 0.8")) {
-      EXPECT_GT(def.precision, s.precision) << seq << " default hungarian vs " << b.name;
+    // The default operating point alone already beats nn, mutual and ratio 0.8 on precision.
+    const MatchScore def = score(p, withMatcher("hungarian"));
+    for (std::size_t bi = 0; bi < baselines.size(); ++bi) {
+      const Point& b = baselines[bi];
+      const MatchScore s = score(p, b.o);
+      bool dominated = false;
+      double bestPrecisionAtRecall = 0.0;
+      for (const MatchScore& h : curve)
+        if (h.recall >= s.recall) {
+          bestPrecisionAtRecall = std::max(bestPrecisionAtRecall, h.precision);
+          dominated = dominated || h.precision > s.precision;
+        }
+      count[b.name] += dominated;
+      std::printf("%s %s 1->2 seed %d: %-22s P %.4f R %.4f | best Hungarian P at R >= %.4f: %.4f %s\n",
+                  extractor.c_str(), seq.c_str(), seed, b.name.c_str(), s.precision, s.recall,
+                  s.recall, bestPrecisionAtRecall, dominated ? "beaten" : "NOT beaten");
+      if (!surf && (b.name == "nn" || b.name == "mutual" || b.name == "ratio 0.8"))
+        count["default vs " + b.name] += def.precision > s.precision;
+    }
+    if (nnByTopPoint) {
+      // nn not claimed at matched recall: the Hungarian's highest-recall point must still be
+      // far more precise than nn and within 0.03 of its recall.
+      const MatchScore nn = score(p, withMatcher("nn"));
+      const MatchScore* top = &curve.front();
+      for (const MatchScore& h : curve)
+        if (h.recall > top->recall) top = &h;
+      count["nn top precision"] += top->precision > nn.precision + 0.1;
+      count["nn top recall"] += top->recall > nn.recall - 0.03;
+      std::printf("%s %s 1->2 seed %d: Hungarian top recall %.4f P %.4f, nn recall %.4f P %.4f\n",
+                  extractor.c_str(), seq.c_str(), seed, top->recall, top->precision, nn.recall,
+                  nn.precision);
+    }
+    if (!surf) {
+      count["default recall"] += def.recall > 0.6;
+      count["default precision"] += def.precision > 0.85;
+      std::printf("%s %s 1->2 seed %d: default hungarian P %.4f R %.4f\n", extractor.c_str(),
+                  seq.c_str(), seed, def.precision, def.recall);
     }
   }
-  EXPECT_GE(claimed, static_cast<int>(baselines.size()) - 2);
-  if (std::find(not_claimed.begin(), not_claimed.end(), "nn") != not_claimed.end()) {
-    // nn not claimed at matched recall: the Hungarian's highest-recall point must still be
-    // far more precise than nn and within 0.03 of its recall.
-    const MatchScore nn = score(p, withMatcher("nn"));
-    const MatchScore* top = &curve.front();
-    for (const MatchScore& h : curve)
-      if (h.recall > top->recall) top = &h;
-    EXPECT_GT(top->precision, nn.precision + 0.1) << seq;
-    // Documented expected failure: with SURF on graf 1->2 the Hungarian's highest recall is
-    // 0.7818 against nn's 0.8122, 0.0304 below (docs/matching.md); reported, not asserted.
-    const bool recallExpectedToFail = surf && seq == "graf";
-    std::printf("%s %s 1->2: Hungarian top recall %.4f, nn recall %.4f: %s\n",
-                extractor.c_str(), seq.c_str(), top->recall, nn.recall,
-                top->recall > nn.recall - 0.03 ? "within 0.03"
-                                               : "NOT within 0.03 (expected failure)");
-    if (!recallExpectedToFail) EXPECT_GT(top->recall, nn.recall - 0.03) << seq;
-  }
-  if (!surf) {
-    EXPECT_GT(def.recall, 0.6) << seq;
-    EXPECT_GT(def.precision, 0.85) << seq;
+  for (const Point& b : baselines) expectHeld(b.name);
+  if (!surf)
+    for (const char* c : {"default vs nn", "default vs mutual", "default vs ratio 0.8",
+                          "default precision", "default recall"})
+      expectHeld(c);
+  if (nnByTopPoint) {
+    expectHeld("nn top precision");
+    expectHeld("nn top recall");
   }
 }
 
 }  // namespace
 
+// The named exceptions, measured at seeds 42, 1-4 (docs/matching.md).
 TEST(MatchingOxford, HungarianWithSpatialTermBeatsUngatedBaselinesExceptNamedOnGraf12) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/graf");
-  checkClaim("graf", "ppm", "sift", {"ratio 0.6"});
+  checkClaim("graf", "ppm", "sift", {{"ratio 0.6", 0}});
 }
 
 TEST(MatchingOxford, HungarianWithSpatialTermBeatsUngatedBaselinesExceptNamedOnBoat12) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/boat");
-  checkClaim("boat", "pgm", "sift", {"ratio 0.6"});
+  checkClaim("boat", "pgm", "sift",
+             {{"ratio 0.6", 3}, {"ratio 0.7", 4}, {"default vs ratio 0.8", 4}});
 }
 
 TEST(MatchingOxford, HungarianWithSpatialTermBeatsUngatedBaselinesExceptNamedOnBikes12) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/bikes");
-  checkClaim("bikes", "ppm");  // every baseline, ratio 0.6 included
+  checkClaim("bikes", "ppm", "sift", {{"ratio 0.6", 2}, {"ratio 0.7", 4}, {"default precision", 4}});
 }
 
 TEST(MatchingOxford, HungarianWithSpatialTermBeatsUngatedBaselinesExceptNamedOnGraf12Surf) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/graf");
-  checkClaim("graf", "ppm", "surf", {"nn"});
+  checkClaim("graf", "ppm", "surf", {{"nn", 0}, {"ratio 0.7", 4}, {"nn top recall", 2}}, true);
 }
 
 TEST(MatchingOxford, HungarianWithSpatialTermBeatsUngatedBaselinesExceptNamedOnBoat12Surf) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/boat");
-  checkClaim("boat", "pgm", "surf", {"ratio 0.6"});
+  checkClaim("boat", "pgm", "surf", {{"ratio 0.6", 2}});
 }
 
 TEST(MatchingOxford, HungarianWithSpatialTermBeatsUngatedBaselinesExceptNamedOnBikes12Surf) {
   MONOSCOPE_REQUIRE_SHARED_DATA("oxford/bikes");
-  checkClaim("bikes", "ppm", "surf", {"nn", "ratio 0.6"});
+  checkClaim("bikes", "ppm", "surf",
+             {{"nn", 0}, {"ratio 0.6", 1}, {"ratio 0.9", 4}, {"nn top recall", 4}}, true);
 }
 
 TEST(MatchingOxford, SameSeedSameMatches) {
