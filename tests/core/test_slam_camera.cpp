@@ -107,103 +107,134 @@ TEST(SlamCameraReference, TriangulationAndSceneCastRecoverThePoint) {
   EXPECT_LT(e[0], 1e-9);
 }
 
-TEST(SlamCamera, LoopAteMapLoopClosureAndDeterminism) {
-  const std::string dir = test::tempDir("slam-camera");
-  const ParamSet lp = cameraLog(330);  // the ellipse is 17.5 m: once round and 2.3 m more
-  simulateLog(SimulatorOptions::fromParams(lp), dir);
-  const auto d = openDataset(dir);
-  const auto so = readSimulatorOptions(dir);
-  ASSERT_TRUE(so);
-  EXPECT_EQ(so->sim_frames, 330);
-  EXPECT_EQ(so->sim_trajectory, "loop");
-  const SimWorld world = makeWorld(*so);
+// The goals of the camera loop (docs/slam.md; issue 7): the landmark median within 10 cm, by
+// the filter and after slam_refine, and the ATE within 2% of the path, asserted over the first
+// five seeds of eval/slam_camera_loop.sweep.json (the log and the filter take the seed; the
+// 20-seed figures are docs/sweeps.md's "Camera loop"), as k of 5 with the goal's threshold. The
+// filter's map does NOT meet 10 cm over seeds: at 2 of 5 (0.086, 0.103, 0.097, 0.140, 0.127 m
+// at seeds 42, 1-4); after slam_refine it does at 5 of 5 (0.055-0.092 m), and the ATE at 5 of 5
+// (0.11-0.21% of the path); the name says so. At seed 42 also the run itself: candidates with
+// 3-D rays, the loop closes (the first landmarks are matched again at the end), the runner's
+// slam_refine equals a separate solve, determinism. CI budget (issue 21: about 6 minutes on a 2-core machine for the
+// multi-seed goal tests): measured 69 CPU s for the five seeds (simulate and SLAM), about 55 s
+// more than at one seed.
+TEST(SlamCamera, LoopAteAndRefinedMapMeetGoalsAtFiveOfFiveSeedsFilterMapAtTwoOfFive) {
+  int ateMet = 0, mapMet = 0, refinedMet = 0;
+  std::vector<double> atePct, maps, refinedMaps;
+  for (int seed : {42, 1, 2, 3, 4}) {
+    const std::string dir = test::tempDir("slam-camera-" + std::to_string(seed));
+    ParamSet lp = cameraLog(330);  // the ellipse is 17.5 m: once round and 2.3 m more
+    lp.setOrThrow("seed", static_cast<double>(seed));
+    simulateLog(SimulatorOptions::fromParams(lp), dir);
+    const auto d = openDataset(dir);
+    const auto so = readSimulatorOptions(dir);
+    ASSERT_TRUE(so);
+    EXPECT_EQ(so->sim_frames, 330);
+    EXPECT_EQ(so->sim_trajectory, "loop");
+    const SimWorld world = makeWorld(*so);
 
-  const ParamSet p = cameraSlam();
-  SlamRunner r(*d, p);
-  ASSERT_TRUE(r.cameraMode());
-  SlamFeatureTracks tracks;
-  std::size_t frame = 0, maxEarly = 0;
-  int earlyIdsEnd = -1;     // landmark/candidate ids made in the first 20 frames are < this
-  std::size_t earlyMatchedAtEnd = 0;
-  std::size_t candidateRows = 0, rays = 0;
-  std::vector<SlamObservation> pixels;
-  const SlamRunSummary sum = runSlam(r, [&](const SlamFrameResult& f) {
-    ASSERT_TRUE(f.ground_truth);
-    tracks.add(*f.ground_truth, f.pairs);
-    appendSlamObservations(f, &pixels);
-    if (frame == 0) {
-      ASSERT_EQ(f.keypoints.size(), 300u);
-      EXPECT_EQ(f.landmark_count, 0u);
-      EXPECT_EQ(f.candidate_count, 20u);  // slam_camera_new_max
+    ParamSet p = cameraSlam();
+    p.setOrThrow("seed", static_cast<double>(seed));
+    SlamRunner r(*d, p);
+    ASSERT_TRUE(r.cameraMode());
+    SlamFeatureTracks tracks;
+    std::size_t frame = 0, maxEarly = 0;
+    int earlyIdsEnd = -1;     // landmark/candidate ids made in the first 20 frames are < this
+    std::size_t earlyMatchedAtEnd = 0;
+    std::size_t candidateRows = 0, rays = 0;
+    std::vector<SlamObservation> pixels;
+    const SlamRunSummary sum = runSlam(r, [&](const SlamFrameResult& f) {
+      ASSERT_TRUE(f.ground_truth);
+      tracks.add(*f.ground_truth, f.pairs);
+      appendSlamObservations(f, &pixels);
+      if (frame == 0) {
+        ASSERT_EQ(f.keypoints.size(), 300u);
+        EXPECT_EQ(f.landmark_count, 0u);
+        EXPECT_EQ(f.candidate_count, 20u);  // slam_camera_new_max
+      }
+      if (frame == 19)
+        for (const auto& c : f.candidates) earlyIdsEnd = std::max(earlyIdsEnd, c.id + 1);
+      for (const auto& c : f.candidates) {
+        rays += c.ray3d;
+        ASSERT_EQ(c.depth_m.size(), 100u);
+      }
+      for (std::uint8_t c : f.match.row_is_candidate) candidateRows += c;
+      if (frame >= 310)
+        for (const SlamPair& q : f.pairs)
+          if (q.kind == SlamPair::Landmark && q.landmark_id < earlyIdsEnd) ++earlyMatchedAtEnd;
+      maxEarly = std::max(maxEarly, f.map.size());
+      ++frame;
+    });
+    const EvaluationResult ev = evaluateTrajectory(d->groundTruthTrack(), sum.best_path, EvaluationOptions());
+    const double len = ev.gt_length_m;
+    const auto ref = tracks.castToScene(*d->camera(), d->mount(),
+                                        [&](const Eigen::Vector3d& o, const Eigen::Vector3d& dd,
+                                            Eigen::Vector3d* hit) {
+                                          return castRayToScene(world, o, dd, hit);
+                                        });
+    const auto e = landmarkErrors3d(sum.map, ref, ev.align_rotation_rad, ev.align_translation_m);
+    ASSERT_TRUE(sum.refined);
+    const EvaluationResult er0 = evaluateTrajectory(d->groundTruthTrack(), sum.refined->path, EvaluationOptions());
+    const auto eRef = landmarkErrors3d(sum.refined->map, ref, er0.align_rotation_rad, er0.align_translation_m);
+    std::printf("seed %d camera SLAM loop: path %.2f m, ATE %.4f m (%.2f%%), %zu landmarks, %zu with "
+                "a reference, median error %.4f m (refined %.4f m), early landmarks matched in the "
+                "last 20 frames %zu\n",
+                seed, len, ev.ate_aligned_m.rmse, 100.0 * ev.ate_aligned_m.rmse / len, sum.map.size(),
+                e.size(), median(e), median(eRef), earlyMatchedAtEnd);
+    EXPECT_GT(len, 19.0);
+    atePct.push_back(100.0 * ev.ate_aligned_m.rmse / len);
+    maps.push_back(median(e));
+    refinedMaps.push_back(median(eRef));
+    ateMet += ev.ate_aligned_m.rmse <= 0.02 * len;
+    mapMet += median(e) <= 0.10;
+    refinedMet += median(eRef) <= 0.10;
+    if (seed != 42) continue;
+
+    EXPECT_GT(rays, 0u);
+    EXPECT_GT(candidateRows, 0u);
+    EXPECT_GT(sum.map.size(), 500u);
+    EXPECT_GT(e.size(), 0.9 * static_cast<double>(sum.map.size()));
+    EXPECT_GT(earlyMatchedAtEnd, 20u) << "the loop did not close: the first landmarks are not seen again";
+
+    // The bundle adjustment of the run (slam_refine): every pixel the filter associated and the
+    // odometry, from the filter's estimate. It closes the loop on the whole path, not only on
+    // the particles': the map's median error falls by a third (0.086 -> 0.055 m at seed 42).
+    const SlamRefineSummary rf = refineSlamRun(*d, p, sum, pixels);
+    const EvaluationResult er = evaluateTrajectory(d->groundTruthTrack(), rf.path, EvaluationOptions());
+    const auto e2 = landmarkErrors3d(rf.map, ref, er.align_rotation_rad, er.align_translation_m);
+    std::printf("refined: ATE %.4f m, median landmark error %.4f m, %zu pixel factors, %zu "
+                "landmarks refined, cost %.1f -> %.1f in %d iterations (%s)\n",
+                er.ate_aligned_m.rmse, median(e2), rf.observations, rf.landmarks_refined,
+                rf.initial_cost, rf.final_cost, rf.iterations, rf.termination.c_str());
+    EXPECT_EQ(rf.termination, "converged");
+    // The runner ran the same solve at the last frame (slam_refine is on by default), from its
+    // own log of the pixel factors.
+    EXPECT_EQ(sum.refined->final_cost, rf.final_cost);
+    EXPECT_EQ(sum.refined->observations, rf.observations);
+    ASSERT_EQ(sum.refined->map.size(), rf.map.size());
+    for (std::size_t j = 0; j < rf.map.size(); ++j) ASSERT_EQ(sum.refined->map[j].mean, rf.map[j].mean);
+    // The refined map keeps the filter's landmarks, in order (landmark_errors.csv pairs them).
+    ASSERT_EQ(rf.map.size(), sum.map.size());
+    for (std::size_t j = 0; j < rf.map.size(); ++j) EXPECT_EQ(rf.map[j].id, sum.map[j].id) << j;
+    EXPECT_GT(rf.landmarks_refined, 0.9 * static_cast<double>(sum.map.size()));
+    EXPECT_LT(median(e2), 0.8 * median(e));
+    EXPECT_LE(er.ate_aligned_m.rmse, ev.ate_aligned_m.rmse);
+
+    // Same seed, same bits (the first 40 frames).
+    SlamRunner a(*d, p), b(*d, p);
+    for (int k = 0; k < 40; ++k) {
+      const SlamFrameResult fa = a.stepNext(), fb = b.stepNext();
+      ASSERT_EQ(fa.best_pose, fb.best_pose) << k;
+      ASSERT_EQ(fa.estimate, fb.estimate) << k;
+      ASSERT_EQ(fa.map.size(), fb.map.size()) << k;
     }
-    if (frame == 19)
-      for (const auto& c : f.candidates) earlyIdsEnd = std::max(earlyIdsEnd, c.id + 1);
-    for (const auto& c : f.candidates) {
-      rays += c.ray3d;
-      ASSERT_EQ(c.depth_m.size(), 100u);
-    }
-    for (std::uint8_t c : f.match.row_is_candidate) candidateRows += c;
-    if (frame >= 310)
-      for (const SlamPair& q : f.pairs)
-        if (q.kind == SlamPair::Landmark && q.landmark_id < earlyIdsEnd) ++earlyMatchedAtEnd;
-    maxEarly = std::max(maxEarly, f.map.size());
-    ++frame;
-  });
-  EXPECT_GT(rays, 0u);
-  EXPECT_GT(candidateRows, 0u);
-  const EvaluationResult ev = evaluateTrajectory(d->groundTruthTrack(), sum.best_path, EvaluationOptions());
-  const double len = ev.gt_length_m;
-  const auto ref = tracks.castToScene(*d->camera(), d->mount(),
-                                      [&](const Eigen::Vector3d& o, const Eigen::Vector3d& dd,
-                                          Eigen::Vector3d* hit) {
-                                        return castRayToScene(world, o, dd, hit);
-                                      });
-  const auto e = landmarkErrors3d(sum.map, ref, ev.align_rotation_rad, ev.align_translation_m);
-  std::printf("camera SLAM loop: path %.2f m, ATE %.4f m (%.2f%%), %zu landmarks, %zu with a "
-              "reference, median error %.4f m, early landmarks matched in the last 20 frames %zu\n",
-              len, ev.ate_aligned_m.rmse, 100.0 * ev.ate_aligned_m.rmse / len, sum.map.size(),
-              e.size(), median(e), earlyMatchedAtEnd);
-  EXPECT_GT(len, 19.0);
-  EXPECT_LE(ev.ate_aligned_m.rmse, 0.02 * len);
-  EXPECT_GT(sum.map.size(), 500u);
-  EXPECT_GT(e.size(), 0.9 * static_cast<double>(sum.map.size()));
-  EXPECT_LE(median(e), 0.10);
-  EXPECT_GT(earlyMatchedAtEnd, 20u) << "the loop did not close: the first landmarks are not seen again";
-
-  // The bundle adjustment of the run (slam_refine): every pixel the filter associated and the
-  // odometry, from the filter's estimate. It closes the loop on the whole path, not only on
-  // the particles': the map's median error falls by a third (0.086 -> 0.055 m at seed 42).
-  const SlamRefineSummary rf = refineSlamRun(*d, p, sum, pixels);
-  const EvaluationResult er = evaluateTrajectory(d->groundTruthTrack(), rf.path, EvaluationOptions());
-  const auto e2 = landmarkErrors3d(rf.map, ref, er.align_rotation_rad, er.align_translation_m);
-  std::printf("refined: ATE %.4f m, median landmark error %.4f m, %zu pixel factors, %zu "
-              "landmarks refined, cost %.1f -> %.1f in %d iterations (%s)\n",
-              er.ate_aligned_m.rmse, median(e2), rf.observations, rf.landmarks_refined,
-              rf.initial_cost, rf.final_cost, rf.iterations, rf.termination.c_str());
-  EXPECT_EQ(rf.termination, "converged");
-  // The runner ran the same solve at the last frame (slam_refine is on by default), from its
-  // own log of the pixel factors.
-  ASSERT_TRUE(sum.refined);
-  EXPECT_EQ(sum.refined->final_cost, rf.final_cost);
-  EXPECT_EQ(sum.refined->observations, rf.observations);
-  ASSERT_EQ(sum.refined->map.size(), rf.map.size());
-  for (std::size_t j = 0; j < rf.map.size(); ++j) ASSERT_EQ(sum.refined->map[j].mean, rf.map[j].mean);
-  // The refined map keeps the filter's landmarks, in order (landmark_errors.csv pairs them).
-  ASSERT_EQ(rf.map.size(), sum.map.size());
-  for (std::size_t j = 0; j < rf.map.size(); ++j) EXPECT_EQ(rf.map[j].id, sum.map[j].id) << j;
-  EXPECT_GT(rf.landmarks_refined, 0.9 * static_cast<double>(sum.map.size()));
-  EXPECT_LE(median(e2), 0.08);
-  EXPECT_LT(median(e2), 0.8 * median(e));
-  EXPECT_LE(er.ate_aligned_m.rmse, ev.ate_aligned_m.rmse);
-
-  // Same seed, same bits (the first 40 frames).
-  SlamRunner a(*d, p), b(*d, p);
-  for (int k = 0; k < 40; ++k) {
-    const SlamFrameResult fa = a.stepNext(), fb = b.stepNext();
-    ASSERT_EQ(fa.best_pose, fb.best_pose) << k;
-    ASSERT_EQ(fa.estimate, fb.estimate) << k;
-    ASSERT_EQ(fa.map.size(), fb.map.size()) << k;
   }
+  std::printf("camera loop over 5 seeds: ATE %% of the path median %.3f (<= 2%% at %d), landmark "
+              "median %.4f m (<= 0.10 m at %d), refined %.4f m (<= 0.10 m at %d)\n",
+              median(atePct), ateMet, median(maps), mapMet, median(refinedMaps), refinedMet);
+  EXPECT_GE(ateMet, 5);
+  EXPECT_GE(mapMet, 2);
+  EXPECT_GE(refinedMet, 5);
 }
 
 TEST(SlamCamera, LogWithNeitherBearingsNorImagesIsRefused) {
