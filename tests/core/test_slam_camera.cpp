@@ -20,6 +20,7 @@
 #include "monoscope/slam_evaluation.h"
 #include "monoscope/slam_refine.h"
 #include "test_support.h"
+#include "slam_test_support.h"
 
 using namespace monoscope;
 using monoscope::test::expectError;
