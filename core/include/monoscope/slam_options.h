@@ -111,7 +111,8 @@
        "every pixel the filter associated and the odometry (slam_refine.h); the CLI writes "     \
        "refined.tum and map_refined.txt beside the filter's outputs")                            \
   INT(slam_refine_iterations, 30, 1, 1000, "",                                                   \
-      "SLAM camera logs: Levenberg-Marquardt iterations of slam_refine")                         \
+      "SLAM camera logs: Levenberg-Marquardt iterations of slam_refine, per window (a run over "  \
+      "1000 frames is solved in overlapping windows; docs/refine.md)")                          \
   REAL(slam_smooth_temper, 1.0, 0.0, 1.0, "",                                                    \
        "SLAM: after the run, the cloud's smoothed estimate averages every particle's whole path "  \
        "and map, an island k weighing exp(temper * its log evidence): 1 = the filter's own "        \
