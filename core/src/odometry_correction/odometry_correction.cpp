@@ -99,8 +99,7 @@ double rayAngle(const BearingSensor& s, const Pose2& pose, double bearing) {
   return pose.beta + s.yaw_rad + bearing;
 }
 
-// Linear least-squares triangulation: the point minimising the squared perpendicular distances
-// to the rays. False when the normal matrix is singular.
+// Least-squares triangulation (least squared distances to the rays); false if singular.
 bool triangulate(const BearingSensor& s, const std::vector<Pose2>& poses, const Track& tr,
                  Eigen::Vector2d* x) {
   Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
@@ -486,8 +485,7 @@ void OdometryCorrector::solveMap(OdometryCorrectorState& s) const {
   using Vec5 = Eigen::Matrix<double, 5, 1>;
   using Mat5 = Eigen::Matrix<double, 5, 5>;
   s.iterations = 0;
-  // The window starts at its first entry with a filter pose (a prior on the start pose), or
-  // at its first entry (the carried pose, no prior) when none has one.
+  // The window starts at its first entry with a filter pose (prior on it), else at its first.
   std::size_t first = 0;
   while (first < s.window.size() && !s.window[first].has_pose) ++first;
   if (first == s.window.size()) first = 0;
