@@ -4,6 +4,9 @@
 // message naming the folder where the shared data is absent. The background prefetch is off:
 // the session computes only up to the frame shown.
 #include <QApplication>
+#include <QDir>
+#include <QLabel>
+#include <QStatusBar>
 #include <gtest/gtest.h>
 
 #include "gui_test_helpers.h"
@@ -37,8 +40,14 @@ std::unique_ptr<MainWindow> openAt(const ParamSet& p, const std::string& path, l
   return w;
 }
 
-// The window, then every view (grabbing a view makes its tab current, as --view does).
+// The window, then every view (grabbing a view makes its tab current, as --view does). The
+// status line may name the log's folder (a reader's warning), which depends on where the
+// checkout is: that part reads <shared> in the baselines.
 void expectEveryViewMatches(MainWindow& w, const QString& prefix) {
+  const QString dir = QString::fromStdString(test::sharedDataDir());
+  for (const QString& d : {dir, QDir(dir).canonicalPath(), QDir(dir).absolutePath()})
+    for (QLabel* l : w.statusBar()->findChildren<QLabel*>())
+      if (!d.isEmpty() && l->text().contains(d)) l->setText(l->text().replace(d, "<shared>"));
   QString msg;
   for (const QString& v : MainWindow::viewNames())
     EXPECT_TRUE(test::matchesBaseline(w.grabView(v), prefix + "_" + v, kTolerance, &msg)) << msg.toStdString();
