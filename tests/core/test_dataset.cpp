@@ -11,6 +11,7 @@
 
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
+#include "reader_test_util.h"
 #include "test_support.h"
 
 using namespace monoscope;
@@ -31,16 +32,9 @@ void writePng(const std::string& path, int seed) {
   ASSERT_TRUE(cv::imwrite(path, m));
 }
 
-// Expects `f` to throw an Error whose message contains every needle.
-void expectError(const std::function<void()>& f, std::vector<std::string> needles) {
-  try {
-    f();
-    ADD_FAILURE() << "no error; expected one mentioning " << needles.front();
-  } catch (const Error& e) {
-    for (const auto& n : needles)
-      EXPECT_NE(std::string(e.what()).find(n), std::string::npos)
-          << "message '" << e.what() << "' lacks '" << n << "'";
-  }
+// Expects `f` to throw an Error whose message contains every needle (reader_test_util.h).
+void expectError(const std::function<void()>& f, const std::vector<std::string>& needles) {
+  test::expectErrorWith(f, needles);
 }
 
 bool anyWarning(const Dataset& d, const std::string& needle) {
