@@ -20,6 +20,10 @@ packages=(
   desktop-file-utils appstream lintian help2man
   # fuzzing: libFuzzer targets built with Debian's clang and its runtime (tests/fuzz)
   clang-14 libclang-rt-14-dev
+  # ROS 1 bags (docs/log-format.md, "ROS 1 bags"): rosbag_storage reads the container (chunks,
+  # bz2/lz4, index) in core, no Qt, no ROS runtime; the message headers give the definitions'
+  # MD5 sums the reader checks, and the tests write their bags with the same library
+  librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev
   # sweeps (docs/sweeps.md): GNU parallel runs them on one machine; Slurm (with munge) on a
   # cluster, and single-node in CI (scripts/slurm-local.sh); matplotlib draws sweep-report's
   # box plots through /usr/bin/python3

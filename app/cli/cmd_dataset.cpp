@@ -57,6 +57,7 @@ int runDataset(const Args& a) {
   if (d->landmarks())
     std::printf("landmarks   %zu%s\n", d->landmarks()->size(),
                 d->landmarks()->descriptor_type.empty() ? "" : (" (" + d->landmarks()->descriptor_type + ")").c_str());
+  for (const std::string& line : in.contents) std::printf("%s\n", line.c_str());
   std::printf("warnings    %zu\n", d->warnings().size());
   const std::size_t show = a.has("all-warnings") ? d->warnings().size() : std::min<std::size_t>(10, d->warnings().size());
   for (std::size_t i = 0; i < show; ++i) std::printf("  %s\n", d->warnings()[i].c_str());
@@ -84,13 +85,14 @@ int runDataset(const Args& a) {
 Command makeCommand() {
   Command c;
   c.name = "dataset";
-  c.summary = "describe a log (native, MRCLAM PATH#robotN, TUM RGB-D, KITTI, CARMEN); convert it";
+  c.summary = "describe a log (native, MRCLAM PATH#robotN, TUM RGB-D, KITTI, ROS bag, CARMEN); convert it";
   c.usage = "monoscope-cli dataset PATH|--demo [--export-native DIR] [--odometry-tum FILE] [--groundtruth-tum FILE]";
   c.details =
       "Prints what the log holds and, with ground truth, the dead-reckoning error of its\n"
       "odometry. --export-native writes it as a native log (docs/log-format.md); the TUM\n"
       "options write its odometry or ground truth as TUM trajectories. --demo uses the demo\n"
-      "log (generated once into the cache). data_* parameters control the readers.";
+      "log (generated once into the cache). data_* parameters control the readers; a ROS\n"
+      "bag's topics are listed with their numbers for data_bag_*_topic.";
   c.options = {{"demo", 0, false, "", "the demo log"},
                {"export-native", 1, false, "DIR", "write the log in the native format"},
                {"odometry-tum", 1, false, "FILE", "write the odometry as a TUM trajectory"},

@@ -63,9 +63,23 @@
        "ground truth's steps through the motion model (the alphas, sim_turn_scale, "            \
        "sim_drift_rad_per_m, seed); off, such a log is refused")                                \
   REAL(data_camera_height_m, 1.65, 0.01, 20.0, "m",                                            \
-       "KITTI: the camera's height above the road (KITTI's car: about 1.65 m)")                \
+       "KITTI and ROS bags: the camera's height above the floor (KITTI's car: about 1.65 m)")  \
   REAL(data_camera_pitch_rad, 0.0, -0.6, 0.6, "rad",                                           \
-       "KITTI: the camera's pitch (> 0 looks up; KITTI's camera looks forward, level)")
+       "KITTI and ROS bags: the camera's pitch (> 0 looks up; KITTI's camera looks forward, "  \
+       "level)")                                                                                \
+  INT(data_bag_image_topic, 0, 0, 100000, "",                                                  \
+      "ROS bags: the image topic, numbered as `monoscope-cli dataset BAG` lists the "           \
+      "sensor_msgs/Image and CompressedImage topics (1 = the first); 0 = the only one")         \
+  INT(data_bag_odometry_topic, 0, -1, 100000, "",                                              \
+      "ROS bags: the nav_msgs/Odometry topic, numbered as listed (1 = the first); 0 = the "     \
+      "only one (none: no odometry); -1 = ignore the bag's odometry")                           \
+  INT(data_bag_camera_info_topic, 0, -1, 100000, "",                                           \
+      "ROS bags: the sensor_msgs/CameraInfo topic, numbered as listed; 0 = the only one, or "   \
+      "the one beside the image topic; -1 = none (no camera)")                                  \
+  INT(data_bag_truth_frames, 0, -1, 100000, "",                                               \
+      "ROS bags: the tf parent->child pair that is the ground truth, numbered as listed; "      \
+      "0 = the only pair of the bag's tf messages (none when there are several); -1 = no "      \
+      "ground truth")
 
 namespace monoscope {
 
@@ -160,6 +174,9 @@ struct DatasetInfo {
   // says how ("wheel" for a log's own odometry).
   bool odometry_synthetic = false;
   std::string odometry_source = "wheel";
+  // What the source holds besides the frames, one line each, for `monoscope-cli dataset`
+  // (a ROS bag: its topics with type and message count, and which ones were read).
+  std::vector<std::string> contents;
 };
 
 class Dataset {
@@ -280,14 +297,26 @@ std::unique_ptr<Dataset> readCarmenLog(const std::string& path, const DatasetOpt
 // * Odometry: none; data_odometry_from_truth makes it (see the top), else Error.
 std::unique_ptr<Dataset> readKittiOdometry(const std::string& dir, const DatasetOptions& o = {});
 
+// ROS 1 bag (a file starting "#ROSBAG V2.0"; docs/log-format.md, "ROS 1 bags"), read with
+// Debian's librosbag-storage:
+// * Frames: one per message of the image topic (sensor_msgs/Image: mono8, mono16, rgb8, bgr8,
+//   rgba8, bgra8, 8UC1, 8UC3; or sensor_msgs/CompressedImage: what cv::imdecode reads), at
+//   its header stamp (s, the bag's clock). Images are read from the bag when shown.
+// * Camera: the first sensor_msgs/CameraInfo (K; D as plumb_bob or rational_polynomial with
+//   zero rational terms; equidistant refused by name). Mount: data_camera_height_m, _pitch_rad.
+// * Odometry: nav_msgs/Odometry's position (x, y) and yaw, beta = yaw - pi/2, interpolated at
+//   the image stamps. Ground truth: the tf pair data_bag_truth_frames, likewise.
+// * Topics: data_bag_*_topic (0 = automatic); several candidates are an Error listing them.
+std::unique_ptr<Dataset> readRosbag(const std::string& path, const DatasetOptions& o = {});
+
 // Opens a path and picks the reader: a folder with manifest.txt -> native; with
 // RobotN_Odometry.dat -> MRCLAM (robot from a '#robotN' suffix of the path, else
 // o.data_robot); with rgb.txt -> TUM; with calib.txt and times.txt -> KITTI odometry; a file
-// -> CARMEN. Throws Error naming the path when nothing fits.
+// starting "#ROSBAG V2.0" -> ROS 1 bag; another file -> CARMEN. Throws Error naming the path
+// when nothing fits.
 std::unique_ptr<Dataset> openDataset(const std::string& path, const DatasetOptions& o = {});
 // The format openDataset would pick ("native", "mrclam", "tum", "kitti", "carmen"), or "" if
-// none. A file starting with "#ROSBAG V2.0" is "rosbag" (never read as CARMEN; openDataset
-// refuses it with an Error saying so).
+// none. A file starting with "#ROSBAG V2.0" is "rosbag" (never read as CARMEN).
 std::string detectDatasetFormat(const std::string& path);
 // "PATH#robotN" -> (PATH, N), the suffix openDataset reads; (spec, 0) when there is none.
 std::pair<std::string, int> splitRobotSuffix(const std::string& spec);

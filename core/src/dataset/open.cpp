@@ -68,15 +68,13 @@ std::unique_ptr<Dataset> openDataset(const std::string& spec, const DatasetOptio
   if (f == "tum") return readTumRgbd(path, o);
   if (f == "kitti") return readKittiOdometry(path, o);
   if (f == "kitti-raw") return readKittiRaw(path, o);
-  if (f == "rosbag")
-    throw Error(path + ": a ROS 1 bag (#ROSBAG V2.0): this build cannot read bags yet; convert it "
-                       "(images, camera info, odometry) to a native log (docs/log-format.md)");
+  if (f == "rosbag") return readRosbag(path, o);
   if (f == "carmen") return readCarmenLog(path, o);
   throw Error(path +
               ": not a dataset Monoscope can read (a native log folder has manifest.txt, an MRCLAM "
               "folder RobotN_Odometry.dat, a TUM RGB-D folder rgb.txt, a KITTI odometry "
               "sequence calib.txt and times.txt, a KITTI raw drive oxts/ and image_0N/data/; a "
-              "file is read as a CARMEN log)");
+              "ROS 1 bag starts '#ROSBAG V2.0'; another file is read as a CARMEN log)");
 }
 
 }  // namespace monoscope
