@@ -251,6 +251,25 @@ TEST(RosBag, RawImagesCameraInfoOdometryAndTfMatchTheSimulator) {
   EXPECT_TRUE(listed);
 }
 
+// --export-native writes the bag's images as PNG files beside the native log.
+TEST(RosBag, ExportedAsANativeLogWithItsImages) {
+  BagSpec s;
+  s.image = "jpeg";
+  const std::string p = bagPath("export");
+  writeBag(p, s);
+  const auto b = openDataset(p, simMount());
+  const std::string dir = test::tempDir("rosbag_export_native");
+  writeNativeLog(*b, dir);
+  const auto n = readNativeLog(dir);
+  ASSERT_EQ(n->size(), b->size());
+  EXPECT_TRUE(n->camera());
+  for (std::size_t k : {std::size_t{0}, b->size() - 1}) {
+    EXPECT_EQ(cv::norm(n->image(k), b->image(k), cv::NORM_INF), 0.0) << k;
+    EXPECT_NEAR(n->frame(k).t, b->frame(k).t, 1e-6);
+    EXPECT_TRUE(n->frame(k).ground_truth);
+  }
+}
+
 TEST(RosBag, CompressedPngImagesInAnLz4BagMatchExactly) {
   BagSpec s;
   s.image = "png";

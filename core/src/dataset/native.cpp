@@ -345,11 +345,22 @@ void writeNativeLog(const Dataset& d, const std::string& dir) {
     for (std::size_t k = 0; k < d.size(); ++k) {
       const Frame& fr = d.frame(k);
       if (!fr.hasImage()) continue;
-      const fs::path abs = fs::absolute(fr.image_path).lexically_normal();
+      std::string imagePath = fr.image_path;
+      if (!detail::fileExists(imagePath)) {
+        // An image that is no file (a ROS bag's message): written as images/NNNNNN.png.
+        char name[32];
+        std::snprintf(name, sizeof name, "images/%06zu.png", k);
+        imagePath = detail::joinPath(dir, name);
+        fs::create_directories(fs::path(imagePath).parent_path(), ec);
+        std::vector<std::uint8_t> png;
+        if (!cv::imencode(".png", d.image(k), png)) throw Error(imagePath + ": cannot encode image");
+        writeFileAtomic(imagePath, std::string(png.begin(), png.end()));
+      }
+      const fs::path abs = fs::absolute(imagePath).lexically_normal();
       const fs::path rel = abs.lexically_relative(root);
       std::string p = (!rel.empty() && *rel.begin() != "..") ? rel.string() : abs.string();
       if (p.find_first_of(" \t") != std::string::npos)
-        throw Error(fr.image_path + ": image paths with spaces cannot be written to images.txt");
+        throw Error(imagePath + ": image paths with spaces cannot be written to images.txt");
       std::fprintf(f.first, "%s %s\n", fmt(fr.t).c_str(), p.c_str());
     }
     close(f);
