@@ -18,7 +18,7 @@ find_path(MONOSCOPE_NAV_MSGS_INCLUDE nav_msgs/Odometry.h)
 find_path(MONOSCOPE_TF2_MSGS_INCLUDE tf2_msgs/TFMessage.h)
 set(monoscope_rosbag_libs "")
 foreach(lib rosbag_storage roscpp_serialization rostime cpp_common console_bridge roslz4
-            class_loader boost_filesystem)
+            class_loader boost_filesystem bz2)
   find_library(MONOSCOPE_LIB_${lib} ${lib})
   if(NOT MONOSCOPE_LIB_${lib})
     message(FATAL_ERROR "lib${lib} not found: the ROS 1 bag reader needs librosbag-storage-dev "

@@ -104,6 +104,7 @@ struct BagSpec {
   bool second_image_topic = false;
   bool fake_image_topic = false;
   bool lz4 = false;
+  bool bz2 = false;
 };
 
 void writeBag(const std::string& path, const BagSpec& s) {
@@ -111,6 +112,7 @@ void writeBag(const std::string& path, const BagSpec& s) {
   rosbag::Bag bag;
   bag.open(path, rosbag::bagmode::Write);
   if (s.lz4) bag.setCompression(rosbag::compression::LZ4);
+  if (s.bz2) bag.setCompression(rosbag::compression::BZ2);
   const PinholeCamera& c = *d.camera();
   for (std::size_t k = 0; k < d.size(); ++k) {
     const Frame& f = d.frame(k);
@@ -279,6 +281,14 @@ TEST(RosBag, CompressedPngImagesInAnLz4BagMatchExactly) {
   expectLikeSimulator(*openDataset(p, simMount()), true, true);
 }
 
+TEST(RosBag, RawImagesInABz2BagMatchExactly) {
+  BagSpec s;
+  s.bz2 = true;
+  const std::string p = bagPath("bz2");
+  writeBag(p, s);
+  expectLikeSimulator(*openDataset(p, simMount()), true, true);
+}
+
 TEST(RosBag, JpegImagesWithoutTfHaveNoGroundTruth) {
   BagSpec s;
   s.image = "jpeg";
@@ -432,6 +442,96 @@ TEST(RosBag, TruncatedOrCorruptBagIsAnErrorNamingTheFile) {
   for (std::size_t i = bad.size() - 200; i < bad.size() - 150; ++i) bad[i] = static_cast<char>(0xff);
   test::writeText(q, bad);
   test::expectErrorWith([&] { openDataset(q); }, {"cut.bag"});
+}
+
+// Where a field's value starts: the first `name=` after byte `from`.
+std::size_t fieldValue(const std::string& bytes, const std::string& name, std::size_t from) {
+  const std::size_t at = bytes.find(name + "=", from);
+  EXPECT_NE(at, std::string::npos) << name;
+  return at + name.size() + 1;
+}
+void putU32(std::string& bytes, std::size_t at, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<char>(v >> (8 * i) & 0xff);
+}
+std::uint32_t getU32(const std::string& bytes, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = v << 8 | static_cast<std::uint8_t>(bytes[at + i]);
+  return v;
+}
+
+// Lengths and offsets librosbag would trust are checked first (rosbag_structure.h): each
+// damage is an error naming the file, the record's byte and the field, at once and without
+// allocating what the damaged field says.
+TEST(RosBag, DamagedLengthsCountsAndOffsetsAreRefusedBeforeLibrosbagReadsThem) {
+  BagSpec s;
+  s.lz4 = true;
+  const std::string p = bagPath("lengths");
+  writeBag(p, s);
+  const std::string bytes = test::readFile(p);
+  const std::string q = bagPath("damaged");
+  constexpr std::size_t kFirstChunk = 13 + 4104;  // after the line and the 4096-byte bag header
+  {  // the first chunk's header length: 3 GB
+    std::string b = bytes;
+    putU32(b, kFirstChunk, 3000000000u);
+    test::writeText(q, b);
+    test::expectErrorWith([&] { openDataset(q); }, {"damaged.bag", "byte 4117", "record header of 3000000000 bytes"});
+  }
+  {  // its decompressed size: 2 GB
+    std::string b = bytes;
+    putU32(b, fieldValue(b, "size", kFirstChunk), 2000000000u);
+    test::writeText(q, b);
+    test::expectErrorWith([&] { openDataset(q); }, {"damaged.bag", "byte 4117", "chunk of 2000000000 bytes"});
+  }
+  {  // one more decompressed byte than lz4 gives
+    std::string b = bytes;
+    const std::size_t at = fieldValue(b, "size", kFirstChunk);
+    putU32(b, at, getU32(b, at) + 1);
+    test::writeText(q, b);
+    test::expectErrorWith([&] { openDataset(q); }, {"damaged.bag", "byte 4117", "'size' field says"});
+  }
+  {  // the bag header promises one chunk more
+    std::string b = bytes;
+    const std::size_t at = fieldValue(b, "chunk_count", 13);
+    putU32(b, at, getU32(b, at) + 1);
+    test::writeText(q, b);
+    test::expectErrorWith([&] { openDataset(q); }, {"damaged.bag", "chunk-info record", "the bag header promises"});
+  }
+  {  // the first index entry points one byte into a message record
+    std::string b = bytes;
+    // An index record's header fields in the order rosbag writes them (conn, count, op, ver),
+    // then its data length, then entries of time (8 bytes) and offset (4).
+    const std::string op = std::string("\x04\0\0\0op=\x04\x08\0\0\0ver=\x01\0\0\0", 20);
+    const std::size_t at = b.find(op, kFirstChunk);
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t entry = at + op.size() + 4;
+    putU32(b, entry + 8, getU32(b, entry + 8) + 1);
+    test::writeText(q, b);
+    test::expectErrorWith([&] { openDataset(q); }, {"damaged.bag", "index entry 0", "where no message record starts"});
+  }
+}
+
+// An encrypted bag (ROS 1.15's encryptor field in the bag header) is refused by name, before
+// librosbag would load the plugin the header names.
+TEST(RosBag, EncryptedBagIsRefusedNamingItsEncryptor) {
+  const std::string p = bagPath("plain");
+  writeBag(p, {});
+  const std::string bytes = test::readFile(p);
+  // The bag header record at byte 13: the field goes into its header, its padding shrinks.
+  const std::uint32_t header_len = getU32(bytes, 13);
+  const std::uint32_t data_len = getU32(bytes, 17 + header_len);
+  const std::string field = "encryptor=rosbag/AesCbcEncryptor";
+  std::string b = bytes.substr(0, 17 + header_len);
+  b += std::string(4, '\0') + field;
+  putU32(b, b.size() - field.size() - 4, static_cast<std::uint32_t>(field.size()));
+  putU32(b, 13, header_len + 4 + static_cast<std::uint32_t>(field.size()));
+  const std::uint32_t padding = data_len - 4 - static_cast<std::uint32_t>(field.size());
+  b += std::string(4, '\0');
+  putU32(b, b.size() - 4, padding);
+  b += std::string(padding, ' ') + bytes.substr(21 + header_len + data_len);
+  ASSERT_EQ(b.size(), bytes.size());
+  const std::string q = bagPath("encrypted");
+  test::writeText(q, b);
+  test::expectErrorWith([&] { openDataset(q); }, {"encrypted.bag", "encrypted", "rosbag/AesCbcEncryptor"});
 }
 
 TEST(RosBag, DatasetCommandListsTopicsAndWhatWasRead) {

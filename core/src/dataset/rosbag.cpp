@@ -21,6 +21,7 @@
 
 #include "dataset/readers_common.h"
 #include "dataset/rosbag_messages.h"
+#include "dataset/rosbag_structure.h"
 #include "monoscope/dataset.h"
 #include "monoscope/error.h"
 #include "monoscope/odometry.h"
@@ -346,6 +347,8 @@ std::unique_ptr<Dataset> readBag(const std::string& path, const DatasetOptions& 
   MemoryDataset& mem = *ds->mem;
   auto& warn = mem.warning_list;
   auto& contents = mem.info_.contents;
+  // The container is checked before librosbag reads it (rosbag_structure.h).
+  r1::checkBagStructure(path);
   ds->bag->open(path, rosbag::bagmode::Read);
 
   // Topics: type, MD5 sum and message count of each (a topic with two types is refused).
