@@ -41,9 +41,9 @@ function(monoscope_add_gtest name)
 endfunction()
 
 # The long data runs (MRCLAM dataset 6, camera SLAM, simulated camera logs, the Oxford
-# evaluation): minutes each alone (SlamMrclam.Dataset6KnownIdsNoMap: 154 s), up to 8 times
-# that on a loaded 2-core machine (a load of 16). Their timeout leaves that room; a timeout is
-# for a hang, never a speed check.
+# evaluation): minutes each alone (the largest, SlamMrclam's five seeds: about 15 CPU minutes on
+# two threads), up to 8 times that on a loaded 2-core machine (a load of 16). Their timeout
+# leaves that room; a timeout is for a hang, never a speed check.
 set(monoscope_long_tests test_slam_mrclam test_localization_mrclam test_dataset_mrclam
     test_slam_camera test_slam_refine test_localization_sim test_features_evaluation
     test_features_invariance test_simulator test_slam)
@@ -57,7 +57,7 @@ foreach(src IN LISTS core_tests)
     continue()
   endif()
   if(n IN_LIST monoscope_long_tests)
-    monoscope_add_gtest(${n} SOURCES ${src} LABEL core TIMEOUT 3600)
+    monoscope_add_gtest(${n} SOURCES ${src} LABEL core TIMEOUT 7200)
   else()
     monoscope_add_gtest(${n} SOURCES ${src} LABEL core)
   endif()

@@ -15,6 +15,7 @@
 #include "dataset/kitti_calib.h"
 #include "monoscope/camera.h"
 #include "monoscope/error.h"
+#include "yaml_layout.h"
 
 namespace monoscope {
 
@@ -210,6 +211,7 @@ PinholeCamera readCameraCalibration(const std::string& path, int width, int heig
   try {
     if (f == "opencv") {
       // Refuse a fisheye calibration saved by OpenCV's calibration sample before reading it.
+      detail::checkYamlTopLevelLayoutOfFile(path);
       cv::FileStorage fs(path, cv::FileStorage::READ);
       const cv::FileNode fm = fs["fisheye_model"];
       if (!fm.empty() && (fm.isInt() || fm.isReal()) && fm.real() != 0)
@@ -224,6 +226,7 @@ PinholeCamera readCameraCalibration(const std::string& path, int width, int heig
     if (text.rfind("%YAML", 0) == 0 && text.rfind("%YAML:1.", 0) != 0)
       text.erase(0, text.find('\n') == std::string::npos ? text.size() : text.find('\n') + 1);
     if (text.rfind("%YAML", 0) != 0) text = "%YAML:1.0\n" + text;
+    detail::checkYamlTopLevelLayout(path, text);
     Yaml y;
     y.path = path;
     if (!y.fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML))

@@ -8,6 +8,7 @@
 
 #include "monoscope/atomic_file.h"
 #include "monoscope/error.h"
+#include "yaml_layout.h"
 
 namespace monoscope {
 
@@ -140,6 +141,7 @@ bool PinholeCamera::operator==(const PinholeCamera& o) const {
 PinholeCamera PinholeCamera::readOpenCvCalibration(const std::string& path) try {
   if (!std::filesystem::is_regular_file(path))
     throw Error(path + ": cannot open camera calibration (no such file)");
+  detail::checkYamlTopLevelLayoutOfFile(path);
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ))

@@ -361,6 +361,32 @@ TEST(FuzzFindings, CalibrationYamlStdExceptionsAreOurErrors) {
                     "camera.yaml: not a readable OpenCV calibration");
 }
 
+// fuzz_calibration: OpenCV 4.6's YAML reader never returns on a document whose first key is
+// indented and followed by lines at a smaller indent (a hang, minimised from the fuzzer's
+// input). Such a file is refused before OpenCV reads it, with its line, in every dialect and
+// through both entry points; a normal file with indented nested keys still reads.
+TEST(FuzzFindings, IndentedFirstKeyIsRefusedBeforeOpenCvLoopsForEver) {
+  const std::string p = test::tempDir("fuzz-calibration-hang") + "/camera.yaml";
+  // Each hangs OpenCV when given to it directly; the comments make them EuRoC, ROS and OpenCV
+  // files for readCameraCalibration's detection.
+  for (const char* text : {"%YAML:1.\n s:-,\n0\nr\n# intrinsics resolution\n",
+                           "%YAML:1.0\n# camera_matrix\n s: -,\n0\nr",
+                           "%YAML:1.0\n# opencv-matrix\n---\n s:-,\n0\nrr"}) {
+    write(p, text);
+    test::expectError([&] { readCameraCalibration(p); }, "camera.yaml:");
+    test::expectError([&] { readCameraCalibration(p); }, "the first key is indented");
+    test::expectError([&] { PinholeCamera::readOpenCvCalibration(p); }, "the first key is indented");
+  }
+  write(p, "%YAML:1.0\n# c\n\n   s: 1\n");
+  test::expectError([&] { PinholeCamera::readOpenCvCalibration(p); }, "camera.yaml:4: the first key");
+  write(p,
+        "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n"
+        "   rows: 3\n   cols: 3\n   dt: d\n   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n"
+        "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+        "   data: [ -0.1, 0.01, 0., 0., 0. ]\n");
+  EXPECT_EQ(PinholeCamera::readOpenCvCalibration(p).fx, 500.0);
+}
+
 // fuzz_sweep: a spec whose cross product is 10^11 runs was expanded in memory (a timeout and
 // gigabytes), and seeds {"from": 2^63 - 1, "count": 2} overflowed a signed integer (UBSan).
 TEST(FuzzFindings, SweepSpecRunCountAndSeedRangeAreChecked) {

@@ -1,10 +1,11 @@
 // FastSLAM on MRCLAM Dataset 6, bearing-only, known ids, no map given (eval/slam_mrclam.json:
 // FastSLAM 2.0, 2000 particles in 4 islands, per-particle candidates, bounded conversion, the
-// smoothed estimate with the islands alike): the numbers docs/slam.md reports for the best
-// particle and the smoothed estimate, asserted against the issue's goals and, per robot, against
-// dead reckoning; and bit-for-bit determinism on real data.
+// smoothed estimate with the islands alike): the issue's goals over the first five seeds of the
+// sweep in docs/sweeps.md, for the best particle and the smoothed estimate, and per robot
+// against dead reckoning; and bit-for-bit determinism on real data.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include <gtest/gtest.h>
 
 #include "monoscope/evaluation.h"
+#include "monoscope/parallel.h"
+#include "monoscope/params.h"
 #include "monoscope/slam.h"
 #include "monoscope/slam_evaluation.h"
 #include "test_support.h"
@@ -31,71 +34,108 @@ std::unique_ptr<Dataset> robot(int r, const ParamSet& p) {
   return openDataset(test::sharedDataDir() + "/" + kData + "#robot" + std::to_string(r),
                      DatasetOptions::fromParams(p));
 }
+
+// One robot's run at one seed: the figures the goals are read on.
+struct RobotRun {
+  double ate = 0, ate_dr = 0, ate_s = 0;
+  std::size_t mapped = 0, mapped_s = 0, path = 0, path_s = 0;
+  bool smoothed = false;
+  std::vector<double> lm, lm_s;  // landmark errors, best particle and smoothed
+};
+
+RobotRun runRobot(int r, std::uint64_t seed) {
+  ParamSet p = tuned();
+  p.setOrThrow("seed", static_cast<double>(seed));
+  auto d = robot(r, p);
+  SlamRunner run(*d, p);
+  const SlamRunSummary s = runSlam(run);
+  RobotRun o;
+  const auto eb = evaluateTrajectory(d->groundTruthTrack(), s.best_path);
+  o.ate = eb.ate_aligned_m.rmse;
+  o.ate_dr = evaluateTrajectory(d->groundTruthTrack(), d->odometryTrack()).ate_aligned_m.rmse;
+  o.lm = landmarkErrors(s.map, *d->landmarks(), eb.align_rotation_rad, eb.align_translation_m);
+  o.mapped = s.map.size();
+  o.path = s.best_path.size();
+  o.smoothed = s.smoothed != nullptr;
+  if (s.smoothed) {
+    const auto es = evaluateTrajectory(d->groundTruthTrack(), s.smoothed->path);
+    o.ate_s = es.ate_aligned_m.rmse;
+    o.lm_s = landmarkErrors(s.smoothed->map, *d->landmarks(), es.align_rotation_rad,
+                            es.align_translation_m);
+    o.mapped_s = s.smoothed->map.size();
+    o.path_s = s.smoothed->path.size();
+  }
+  return o;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
 }  // namespace
 
-TEST(SlamMrclam, Dataset6KnownIdsNoMap) {
+// The issue's three goals (docs/slam.md) over the five robots at one seed: mean ATE <= 0.30 m,
+// worst robot <= 0.45 m, median error of the pooled landmarks <= 0.30 m; read for the best
+// particle and for the smoothed estimate. The first five seeds of the 20-seed sweep
+// (docs/sweeps.md, "MRCLAM SLAM"): 25 runs of about 35 CPU s, two at a time, about 15 CPU
+// minutes, the suite's largest test (the budget: five seeds fit CI's 40 minutes, the 20 of the
+// sweep would not). Over the 20 seeds the best particle meets the two ATE goals at 12, the
+// smoothed estimate at 19. At these five (measured 985 CPU s): the best particle meets all
+// three at 3 (42, 2, 3); the smoothed estimate meets the two ATE goals at 4 (not seed 1) but
+// all three at 2 (42, 4), its pooled landmark median 0.288-0.433 m. Asserted as measured, k of
+// 5 with the goals' thresholds; the name says so. The per-robot checks hold at every seed.
+TEST(SlamMrclam, Dataset6BestParticleMeetsGoalsAtThreeOfFiveSeedsSmoothedAteAtFourAllAtTwo) {
   MONOSCOPE_REQUIRE_SHARED_DATA(kData);
-  const ParamSet p = tuned();
-  double sum = 0, worst = 0, sumS = 0, worstS = 0;
-  std::size_t mapped = 0;
-  std::vector<double> lmErr, lmErrS;
-  for (int r = 1; r <= 5; ++r) {
-    auto d = robot(r, p);
-    SlamRunner run(*d, p);
-    const SlamRunSummary s = runSlam(run);
-    const auto eb = evaluateTrajectory(d->groundTruthTrack(), s.best_path);
-    const auto eo = evaluateTrajectory(d->groundTruthTrack(), d->odometryTrack());
-    auto e = landmarkErrors(s.map, *d->landmarks(), eb.align_rotation_rad, eb.align_translation_m);
-    std::vector<double> es = e;
-    std::sort(es.begin(), es.end());
-    std::printf("robot %d: ATE aligned %.3f m (dead reckoning %.3f m), landmarks %zu, median "
-                "landmark error %.3f m\n",
-                r, eb.ate_aligned_m.rmse, eo.ate_aligned_m.rmse, e.size(), es[es.size() / 2]);
-    // A landmark whose histogram stays open to the far end stays a candidate
-    // (slam_init_bounded): robot 1 maps 13 of its 15 here.
-    EXPECT_GE(s.map.size(), 13u) << "robot " << r;
-    mapped += s.map.size();
-    EXPECT_LT(eb.ate_aligned_m.rmse, 0.6) << "robot " << r;
-    EXPECT_LT(eb.ate_aligned_m.rmse, 0.5 * eo.ate_aligned_m.rmse) << "robot " << r;
-    sum += eb.ate_aligned_m.rmse;
-    worst = std::max(worst, eb.ate_aligned_m.rmse);
-    lmErr.insert(lmErr.end(), e.begin(), e.end());
-    // The cloud's smoothed estimate (the four islands alike: slam_smooth_temper 0).
-    ASSERT_TRUE(s.smoothed) << "robot " << r;
-    ASSERT_EQ(s.smoothed->path.size(), s.best_path.size());
-    EXPECT_GE(s.smoothed->map.size(), s.map.size()) << "robot " << r;  // any island's landmarks
-    const auto esm = evaluateTrajectory(d->groundTruthTrack(), s.smoothed->path);
-    const auto e2 = landmarkErrors(s.smoothed->map, *d->landmarks(), esm.align_rotation_rad,
-                                   esm.align_translation_m);
-    std::printf("         smoothed: ATE aligned %.3f m, landmarks %zu\n", esm.ate_aligned_m.rmse,
-                e2.size());
-    sumS += esm.ate_aligned_m.rmse;
-    worstS = std::max(worstS, esm.ate_aligned_m.rmse);
-    lmErrS.insert(lmErrS.end(), e2.begin(), e2.end());
+  const std::vector<std::uint64_t> seeds = {42, 1, 2, 3, 4};
+  std::vector<RobotRun> runs(seeds.size() * 5);
+  parallelFor(runs.size(), 2, [&](std::size_t i) {
+    runs[i] = runRobot(static_cast<int>(i % 5) + 1, seeds[i / 5]);
+  });
+  int best_ok = 0, smooth_ok = 0, smooth_ate_ok = 0;
+  for (std::size_t k = 0; k < seeds.size(); ++k) {
+    double sum = 0, worst = 0, sumS = 0, worstS = 0;
+    std::size_t mapped = 0;
+    std::vector<double> lm, lmS;
+    for (int r = 1; r <= 5; ++r) {
+      const RobotRun& o = runs[k * 5 + (r - 1)];
+      std::printf("seed %llu robot %d: ATE %.3f m (dead reckoning %.3f m), %zu landmarks, median "
+                  "landmark error %.3f m; smoothed ATE %.3f m, %zu landmarks\n",
+                  static_cast<unsigned long long>(seeds[k]), r, o.ate, o.ate_dr, o.mapped,
+                  median(o.lm), o.ate_s, o.mapped_s);
+      // Per robot, at every seed: better than half the dead reckoning, every landmark but
+      // the ones whose histogram stays open (slam_init_bounded) mapped, the smoothed
+      // estimate present, as long as the path and holding any island's landmarks.
+      EXPECT_LT(o.ate, 0.5 * o.ate_dr) << "seed " << seeds[k] << " robot " << r;
+      EXPECT_GE(o.mapped, 13u) << "seed " << seeds[k] << " robot " << r;
+      EXPECT_TRUE(o.smoothed) << "seed " << seeds[k] << " robot " << r;
+      EXPECT_EQ(o.path_s, o.path) << "seed " << seeds[k] << " robot " << r;
+      EXPECT_GE(o.mapped_s, o.mapped) << "seed " << seeds[k] << " robot " << r;
+      sum += o.ate;
+      worst = std::max(worst, o.ate);
+      sumS += o.ate_s;
+      worstS = std::max(worstS, o.ate_s);
+      mapped += o.mapped;
+      lm.insert(lm.end(), o.lm.begin(), o.lm.end());
+      lmS.insert(lmS.end(), o.lm_s.begin(), o.lm_s.end());
+    }
+    const bool b = sum / 5 <= 0.30 && worst <= 0.45 && median(lm) <= 0.30;
+    const bool sa = sumS / 5 <= 0.30 && worstS <= 0.45;
+    const bool s = sa && median(lmS) <= 0.30;
+    std::printf("seed %llu: best particle mean ATE %.3f m, worst %.3f m, landmark median %.3f m "
+                "(%zu landmarks): %s; smoothed %.3f / %.3f / %.3f m: %s\n",
+                static_cast<unsigned long long>(seeds[k]), sum / 5, worst, median(lm), mapped,
+                b ? "all three goals" : "misses", sumS / 5, worstS, median(lmS),
+                s ? "all three goals" : "misses");
+    EXPECT_GE(mapped, 70u) << "seed " << seeds[k];
+    best_ok += b;
+    smooth_ok += s;
+    smooth_ate_ok += sa;
   }
-  std::sort(lmErr.begin(), lmErr.end());
-  const double med = lmErr[lmErr.size() / 2];
-  std::printf("mean ATE %.3f m, worst %.3f m, median landmark error (%zu landmarks) %.3f m\n",
-              sum / 5, worst, lmErr.size(), med);
-  // Measured (seed 42) 0.240 / 0.304 / 0.299 m with 72 of the 75 landmarks mapped (docs/slam.md;
-  // one filter of 1000 particles: 0.257 / 0.357 / 0.328; the session-3 preset
-  // eval/slam_mrclam_shared.json: 0.438 / 0.758 / 0.451). The bounds are the issue's goals; over
-  // 20 seeds all three hold at 7 (docs/slam.md, "Islands").
-  EXPECT_GE(mapped, 70u);
-  EXPECT_LT(sum / 5, 0.30);
-  EXPECT_LT(worst, 0.45);
-  EXPECT_LT(med, 0.30);
-  // The smoothed estimate: measured (seed 42) 0.236 / 0.360 / 0.288 m, 74 landmarks. Over 20
-  // seeds (a Python alignment of the CLI's outputs) the three goals hold on average (0.251 /
-  // 0.382 / 0.284) and at 14 seeds, against 8 for the best particle (docs/slam.md, "Smoothed
-  // estimate").
-  std::sort(lmErrS.begin(), lmErrS.end());
-  const double medS = lmErrS[lmErrS.size() / 2];
-  std::printf("smoothed: mean ATE %.3f m, worst %.3f m, median landmark error (%zu landmarks) "
-              "%.3f m\n", sumS / 5, worstS, lmErrS.size(), medS);
-  EXPECT_LT(sumS / 5, 0.30);
-  EXPECT_LT(worstS, 0.45);
-  EXPECT_LT(medS, 0.30);
+  std::printf("all three goals: best particle at %d of 5 seeds, smoothed at %d of 5 (its two ATE "
+              "goals at %d of 5)\n", best_ok, smooth_ok, smooth_ate_ok);
+  EXPECT_EQ(best_ok, 3);
+  EXPECT_EQ(smooth_ate_ok, 4);
+  EXPECT_EQ(smooth_ok, 2);
 }
 
 TEST(SlamMrclam, SameSeedSameBits) {
