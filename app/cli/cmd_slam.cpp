@@ -118,6 +118,11 @@ void printEvaluation(RunSummary& summary, const SlamRunEvaluation& ev, const Sla
                    er.ate_aligned_m.rmse, len > 0 ? 100.0 * er.ate_aligned_m.rmse / len : 0.0,
                    medianOf(ev.refined_map_errors_m), rf.observations, rf.outliers,
                    rf.initial_cost, rf.final_cost, rf.iterations, rf.termination.c_str());
+      if (rf.windows > 1)
+        summary.printf("  refined in %zu overlapping windows, %zu corrections carried "
+                       "onto the frames after their window",
+                       rf.windows, rf.windows_carried);
+      if (!rf.note.empty()) summary.printf("  refined: %s", rf.note.c_str());
     }
     if (ev.smoothed)
       summary.printf("  smoothed (temper %g): ATE %.4f m, map median %.4f m", temper,
@@ -175,6 +180,8 @@ int runSlamCommand(const Args& a) {
     files.add(r);
     if (refining) std::cerr << "\n";  // keep the refinement's last line
     refining = false;
+    if (r.refined && !r.refined->note.empty())
+      std::cerr << "slam: refine: " << r.refined->note << "\n";
     const std::size_t pct = (r.frame + 1) * 100 / n;
     if (pct != lastPct && pct % 5 == 0) {
       std::cerr << "\rslam: " << pct << "% (" << r.frame + 1 << "/" << n << " frames, "

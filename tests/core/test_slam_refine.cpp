@@ -233,12 +233,19 @@ TEST(SlamRefine, WindowsAndTheDenseSolveReachTheWholeSolvesResult) {
   EXPECT_LT(maxPoseError(w.path, s.truth), 0.015);
   EXPECT_LT(medianLandmarkError(w.map, s.trueMap), 0.03);
   EXPECT_LT(w.final_cost, 1.01 * whole.final_cost);
-  // Stopped in the second window: the third keeps the filter's poses.
+  EXPECT_EQ(w.windows_carried, 2u);
+  // Stopped in the second window: the third is not solved, its frames keep the filter's poses
+  // moved rigidly by the corrections of the windows before (the same steps from frame to frame).
   const SlamRefineSummary a =
       refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), win,
                  [](const SlamRefineIteration& it) { return it.window < 1; });
   EXPECT_EQ(a.termination, "aborted");
-  for (std::size_t k = 29; k < s.drifted.size(); ++k) EXPECT_EQ(a.path[k].pose, s.drifted[k].pose);
+  for (std::size_t k = 29; k < s.drifted.size(); ++k) {
+    const Eigen::Vector3d dd = fsrIncrement(a.path[k - 1].pose, a.path[k].pose) -
+                              fsrIncrement(s.drifted[k - 1].pose, s.drifted[k].pose);
+    EXPECT_LT(dd.norm(), 1e-9) << "frame " << k;
+  }
+  EXPECT_GT(maxPoseError(a.path, s.truth), 0.015);  // the drift of the unsolved frames remains
   EXPECT_NE(a.path[10].pose, s.drifted[10].pose);
 }
 
@@ -324,4 +331,105 @@ TEST(SlamRefine, BadInputIsRefusedWithTheRule) {
   const auto r = refineSlam(s.drifted, s.truth, s.map, bad, s.cam, s.mount, motion(), options());
   EXPECT_EQ(r.observations, s.obs.size());
   for (const auto& l : r.map) EXPECT_TRUE(l.mean.allFinite());
+}
+
+namespace {
+
+// A camera driving round a circle of radius 3 m (330 frames a lap, as the simulator's camera
+// loop) among 600 points at 4.5-7 m from the centre; every point in view within 6 m observed
+// with 0.5 px noise. Odometry exact; the start drifts in heading by driftDeg a frame.
+Scene makeLoopScene(std::size_t K, double driftDeg) {
+  Scene s;
+  Rng rng(42);
+  for (std::size_t k = 0; k < K; ++k) {
+    const double a = 2.0 * kPi * static_cast<double>(k) / 330.0;
+    s.truth.push_back(Pose2(3.0 * std::cos(a), 3.0 * std::sin(a), wrapTwoPi(a)));
+  }
+  for (int id = 0; id < 600; ++id) {
+    const double a = rng.uniform(0.0, 2.0 * kPi), r = rng.uniform(4.5, 7.0);
+    SlamLandmark l;
+    l.id = id;
+    l.mean = Eigen::Vector3d(r * std::cos(a), r * std::sin(a), rng.uniform(-0.5, 1.5));
+    s.trueMap.push_back(l);
+    l.mean += Eigen::Vector3d(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+    s.map.push_back(l);
+  }
+  for (std::size_t k = 0; k < K; ++k)
+    for (const SlamLandmark& l : s.trueMap) {
+      Eigen::Vector2d uv;
+      if (!projectWorldPoint(s.cam, s.mount, s.truth[k], l.mean, &uv)) continue;
+      if (uv.x() < 0 || uv.y() < 0 || uv.x() >= s.cam.width || uv.y() >= s.cam.height) continue;
+      if ((l.mean - s.mount.centre(s.truth[k])).norm() > 6.0) continue;
+      s.obs.push_back({k, l.id, uv + Eigen::Vector2d(rng.gaussian(0.5), rng.gaussian(0.5))});
+    }
+  for (std::size_t k = 0; k < K; ++k) {
+    Pose2 p = s.truth[0];
+    if (k > 0) {
+      const Eigen::Vector3d inc = fsrIncrement(s.truth[k - 1], s.truth[k]);
+      p = s.drifted.back().pose.compose(inc.x(), inc.y(), inc.z() + driftDeg * kPi / 180.0);
+    }
+    s.drifted.push_back({0.2 * static_cast<double>(k), p});
+  }
+  return s;
+}
+
+double rmsPoseError(const std::vector<TimedPose>& a, const std::vector<Pose2>& b) {
+  double e = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    e += std::pow(a[k].pose.x - b[k].x, 2) + std::pow(a[k].pose.y - b[k].y, 2);
+  return std::sqrt(e / static_cast<double>(a.size()));
+}
+
+}  // namespace
+
+TEST(SlamRefine, WindowsCarryTheirCorrectionOntoTheFramesAfterThem) {
+  // 400 frames (a lap and a fifth) drifted 0.05 degrees a frame (20 degrees, 1.4 m at the
+  // end); windows of 180 frames: 1-180, 136-315, 271-399. Without carrying a window's
+  // correction onto the frames after it, the next window starts with a jump at its first
+  // unrefined frame (at 600 frames in windows of 250: RMS 0.033 m against the whole solve's
+  // 0.004 m, cost 13 x the whole solve's).
+  const Scene s = makeLoopScene(400, 0.05);
+  SlamRefineOptions o = options();
+  const SlamRefineSummary whole =
+      refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), o);
+  o.max_window_frames = 180;
+  const SlamRefineSummary w =
+      refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), o);
+  std::printf("carry: start RMS %.4f m, whole %.4f m (cost %.1f), windows %.4f m (cost %.1f, %zu "
+              "of %zu carried, %s)\n",
+              rmsPoseError(s.drifted, s.truth), rmsPoseError(whole.path, s.truth), whole.final_cost,
+              rmsPoseError(w.path, s.truth), w.final_cost, w.windows_carried, w.windows,
+              w.termination.c_str());
+  EXPECT_EQ(whole.windows, 1u);
+  EXPECT_EQ(whole.windows_carried, 0u);
+  EXPECT_EQ(w.windows, 3u);
+  EXPECT_EQ(w.windows_carried, 2u);
+  EXPECT_TRUE(w.note.empty());
+  EXPECT_GT(rmsPoseError(s.drifted, s.truth), 0.5);
+  EXPECT_LT(maxPoseError(w.path, s.truth), 0.015);
+  EXPECT_LT(medianLandmarkError(w.map, s.trueMap), 0.03);
+  EXPECT_LT(w.final_cost, 1.01 * whole.final_cost);
+}
+
+TEST(SlamRefine, AnEstimateTheObjectiveRatesWorseIsNotHandedBack) {
+  // Started at the whole solve's minimum, windows of one Levenberg-Marquardt step each leave
+  // out the later frames' factors and cannot make up for them: the objective rises, and the
+  // start comes back unchanged with a note.
+  const Scene s = makeScene(42);
+  const SlamRefineSummary whole =
+      refineSlam(s.drifted, s.truth, s.map, s.obs, s.cam, s.mount, motion(), options());
+  SlamRefineOptions o = options();
+  o.max_window_frames = 8;
+  o.max_iterations = 1;
+  const SlamRefineSummary w =
+      refineSlam(whole.path, s.truth, whole.map, s.obs, s.cam, s.mount, motion(), o);
+  std::printf("guard: %s\n", w.note.c_str());
+  EXPECT_NE(w.note.find("kept the filter's estimate: the refinement raised the objective"),
+            std::string::npos);
+  EXPECT_EQ(w.final_cost, w.initial_cost);
+  ASSERT_EQ(w.path.size(), whole.path.size());
+  for (std::size_t k = 0; k < w.path.size(); ++k) EXPECT_EQ(w.path[k].pose, whole.path[k].pose);
+  for (std::size_t j = 0; j < w.map.size(); ++j) EXPECT_EQ(w.map[j].mean, whole.map[j].mean);
+  // The default windows from a start away from the minimum leave no note.
+  EXPECT_TRUE(whole.note.empty());
 }

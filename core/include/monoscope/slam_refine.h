@@ -3,7 +3,8 @@
 // full-SLAM objective over the same data: every associated pixel with a Huber loss, the
 // odometry steps, a weak prior at each filter landmark; the first pose held. The landmarks are
 // eliminated (Schur complement); a run longer than max_window_frames is solved in overlapping
-// windows, so time and memory stay bounded. Deterministic, single-threaded.
+// windows, so time and memory stay bounded. An estimate the objective rates worse than the
+// start is never returned (SlamRefineSummary::note). Deterministic, single-threaded.
 //
 //   SlamRefineSummary r = refineSlamRun(dataset, params, runSummary, observations, progress);
 //   // or refineSlam(path, odometry, map, observations, cam, mount, motion, options, progress)
@@ -40,7 +41,8 @@ struct SlamRefineOptions {
   double relative_tolerance = 1e-6;     // stop when a kept step lowers the cost by less (0..1)
   // Frames solved at once, >= 8. A longer run is solved in windows of this many frames, each
   // overlapping the one before by a quarter, first to last; the frames and landmarks outside
-  // the window held (docs/refine.md: time and memory per window are bounded by it).
+  // the window held, each window's correction carried onto the frames after it (docs/refine.md:
+  // time and memory per window are bounded by it).
   std::size_t max_window_frames = 1000;
   // Windows with more frames than this are solved with a dense Cholesky factorization, the
   // others with a sparse one (a revisited scene couples most frames; docs/refine.md), >= 0.
@@ -59,14 +61,20 @@ struct SlamRefineSummary {
   std::size_t outliers = 0;          // of them beyond the Huber threshold at the end
   std::size_t landmarks_refined = 0; // landmarks with >= min_observations factors
   std::size_t windows = 0;           // solves (1 unless the run is longer than a window)
+  // Windows whose correction was carried onto the frames after them (a rigid motion of the
+  // not yet refined frames and landmarks, kept when it lowers the objective).
+  std::size_t windows_carried = 0;
   // "converged" (every window), or the first other reason of a window: "max iterations",
   // "no decrease", "aborted" (the windows after it are not solved).
   std::string termination;
+  // Empty, or why the filter's estimate was handed back unchanged (the refinement would have
+  // raised the objective).
+  std::string note;
 };
 
 // Progress after each Levenberg-Marquardt iteration (levenberg_marquardt.h) of a window;
 // return false to stop (termination "aborted": the best estimate so far is returned, later
-// windows keep the filter's estimate).
+// windows keep the filter's estimate moved by the corrections carried from the windows before).
 struct SlamRefineIteration : LmIteration {
   std::size_t window = 0, windows = 1;       // the window solved, of how many
   std::size_t first_frame = 1, end_frame = 1;  // its frames [first_frame, end_frame)

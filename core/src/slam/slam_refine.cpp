@@ -296,6 +296,38 @@ bool BundleProblem::SolveDamped(double lambda) {
   return true;
 }
 
+// After a window [.., end) whose last frame moved from `lastStart` to poses[end - 1]: moves
+// the frames from `end` on and the landmarks first seen there (none of them refined yet) by
+// the same rigid motion of the plane, so the next window starts where this one left the path
+// instead of with a jump at its first unrefined frame. Kept only when it lowers the whole
+// objective (all: the whole run's window); returns whether it was kept.
+bool carryForward(const Problem& P, const Window& all, const Pose2& lastStart, std::size_t end,
+                  const std::vector<std::pair<std::size_t, std::size_t>>& seen,
+                  std::vector<Pose2>* poses, std::vector<Eigen::Vector3d>* pts) {
+  const Pose2& to = (*poses)[end - 1];
+  const double dBeta = wrapPi(to.beta - lastStart.beta);
+  if (to == lastStart) return false;
+  const double c = std::cos(dBeta), s = std::sin(dBeta);
+  auto move = [&](double* x, double* y) {
+    const double dx = *x - lastStart.x, dy = *y - lastStart.y;
+    *x = to.x + c * dx - s * dy;
+    *y = to.y + s * dx + c * dy;
+  };
+  std::vector<Pose2> movedPoses = *poses;
+  std::vector<Eigen::Vector3d> movedPts = *pts;
+  for (std::size_t f = end; f < movedPoses.size(); ++f) {
+    move(&movedPoses[f].x, &movedPoses[f].y);
+    movedPoses[f].beta = wrapTwoPi(movedPoses[f].beta + dBeta);
+  }
+  for (std::size_t j = 0; j < movedPts.size(); ++j)
+    if (seen[j].first >= end) move(&movedPts[j].x(), &movedPts[j].y());
+  if (!(cost(P, all, movedPoses, movedPts, nullptr) < cost(P, all, *poses, *pts, nullptr)))
+    return false;
+  *poses = std::move(movedPoses);
+  *pts = std::move(movedPts);
+  return true;
+}
+
 }  // namespace
 
 SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vector<Pose2>& odometry,
@@ -355,6 +387,7 @@ SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vect
   out.landmarks_refined = pts.size();
   std::vector<Pose2> poses(K);
   for (std::size_t k = 0; k < K; ++k) poses[k] = path[k].pose;
+  const std::vector<Pose2> initialPoses = poses;
 
   // One solve over the whole run, or (longer runs) windows of max_window_frames frames, each
   // overlapping the one before by a quarter, from the first frame to the last.
@@ -390,6 +423,7 @@ SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vect
         if (in) w.landmarks.push_back(j);
       }
     }
+    const Pose2 lastStart = poses[w.end - 1];  // the window's last frame before its solve
     BundleProblem bp(P, w, std::move(poses), std::move(pts));
     LmOptions lo;
     lo.max_iterations = o.max_iterations;
@@ -410,6 +444,8 @@ SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vect
     pts = std::move(bp.pts);
     out.iterations += lm.iterations;
     out.steps_kept += lm.steps_kept;
+    if (w.end < K && carryForward(P, all, lastStart, w.end, seen, &poses, &pts))
+      ++out.windows_carried;
     if (lm.termination == LmTermination::kAborted) {
       out.termination = toString(lm.termination);
       break;
@@ -420,6 +456,17 @@ SlamRefineSummary refineSlam(const std::vector<TimedPose>& path, const std::vect
   const double k = o.huber_k, isig = 1.0 / o.pixel_sigma_px, isig2 = isig * isig;
   const double ip2 = 1.0 / (o.landmark_prior_sigma_m * o.landmark_prior_sigma_m);
   out.final_cost = cost(P, all, poses, pts, &out.outliers);
+  if (out.final_cost > out.initial_cost) {
+    // A window leaves out the factors of the frames after it, so the whole objective can rise
+    // where the later windows do not make up for it (few iterations): never hand back an
+    // estimate the objective rates worse than the filter's.
+    std::ostringstream m;
+    m << "kept the filter's estimate: the refinement raised the objective from "
+      << out.initial_cost << " to " << out.final_cost;
+    out.note = m.str();
+    out.final_cost = cost(P, all, initialPoses, P.prior, &out.outliers);
+    return out;
+  }
   for (std::size_t q = 0; q < K; ++q) out.path[q].pose = poses[q];
   // Covariances given the refined poses.
   for (std::size_t j = 0; j < pts.size(); ++j) {
