@@ -18,9 +18,13 @@ void checkYamlTopLevelLayout(const std::string& path, const std::string& text) {
     const std::string l = text.substr(pos, end - pos);
     ++line;
     pos = end + 1;
-    const std::size_t c = l.find_first_not_of(" \t\r");
-    if (c == std::string::npos || l[c] == '#' || (c == 0 && (l[0] == '%' || l.rfind("---", 0) == 0)))
-      continue;
+    std::size_t c = l.find_first_not_of(" \t\r");
+    if (c == std::string::npos || l[c] == '#' || (c == 0 && l[0] == '%')) continue;
+    if (c == 0 && l.rfind("---", 0) == 0) {
+      // A document start: content on the same line ("---key: 1") starts indented too.
+      c = l.find_first_not_of(" \t\r", 3);
+      if (c == std::string::npos || l[c] == '#') continue;
+    }
     if (c > 0)
       throw Error(fileLineMessage(path, line,
                                   "the first key is indented: a calibration file's top-level "

@@ -366,31 +366,42 @@ TEST(OdometryCorrection, MapModeInLocalization) {
 }
 
 // MRCLAM Dataset 6: what holds of the acceptance (docs/odometry.md). The turn scale fitted to
-// the Vicon track is 1.05-1.07 for every robot. Map-free, the corrector alone ends within 3% of
-// it for robots 2 and 4 only (1: -21%, 3: +11%, 5: -3.4%; not asserted). In map mode inside MCL
-// (eval/mcl_mrclam.json: odometry_mode map, drift held, the filter's pose as a prior) it ends
-// within 3% for all five (measured: -0.6, -1.6, -2.3, +1.9, +0.6%).
-TEST(OdometryCorrectionMrclam, FitAndOnlineEstimateWhereTheyAgree) {
+// the Vicon track is 1.05-1.07 for every robot. Map-free, the corrector alone (deterministic)
+// ends within 3% of it for robots 2 and 4 only (1: -21%, 3: +11%, 5: -3.4%; not asserted). In
+// map mode inside MCL (eval/mcl_mrclam.json: odometry_mode map, drift held, the filter's pose as
+// a prior) it ends within 3% for all five robots at each of the seeds 42, 1-4 (25 MCL runs, 132
+// CPU s; measured per robot over the seeds: -1.10..-0.65, -1.66..-1.55, -2.30..-2.25,
+// +1.90..+2.51, +0.40..+0.64%).
+TEST(OdometryCorrectionMrclam, FitAndOnlineEstimateAgreeWithinThreePercentAtEverySeed) {
   MONOSCOPE_REQUIRE_SHARED_DATA("mrclam/MRCLAM_Dataset6");
   const std::string dir = test::sharedDataDir() + "/mrclam/MRCLAM_Dataset6";
+  int within = 0, runs = 0;
   for (int robot = 1; robot <= 5; ++robot) {
     const auto d = readMrclam(dir, robot);
     const OdometryFit fit = fitOdometryToGroundTruth(*d, 0.2, 2.0);
     EXPECT_GT(fit.model.turn_scale, 1.03) << "robot " << robot;
     EXPECT_LT(fit.model.turn_scale, 1.09) << "robot " << robot;
-    ParamSet p;
-    p.load(test::sourceDir() + "/eval/mcl_mrclam.json");
-    p.setOrThrow("odometry_correction", 1.0);
-    MclLocalizer loc(*d, p, false);
-    MclFrameResult last;
-    while (!loc.done()) last = loc.step();
-    EXPECT_NEAR(last.odometry_correction.turn_scale / fit.model.turn_scale, 1.0, 0.03)
-        << "robot " << robot << ", map mode in MCL";
+    for (const int seed : {42, 1, 2, 3, 4}) {
+      ParamSet p;
+      p.load(test::sourceDir() + "/eval/mcl_mrclam.json");
+      p.setOrThrow("odometry_correction", 1.0);
+      p.setOrThrow("seed", static_cast<double>(seed));
+      MclLocalizer loc(*d, p, false);
+      MclFrameResult last;
+      while (!loc.done()) last = loc.step();
+      const double rel = last.odometry_correction.turn_scale / fit.model.turn_scale - 1.0;
+      std::printf("robot %d seed %d: map mode in MCL %+.2f%% from the fit\n", robot, seed,
+                  100.0 * rel);
+      ++runs;
+      within += std::abs(rel) <= 0.03;
+    }
     if (robot != 2 && robot != 4) continue;
     const OdometryCorrectionRun run = runOdometryCorrection(*d, onOptions(), 0.2);
     EXPECT_NEAR(run.results.back().turn_scale / fit.model.turn_scale, 1.0, 0.03)
         << "robot " << robot;
   }
+  std::printf("map mode in MCL within 3%% of the fit: %d of %d runs\n", within, runs);
+  EXPECT_EQ(within, runs);
 }
 
 // The CLI: --set odometry_correction=on writes the estimate over time; off writes nothing.

@@ -371,7 +371,9 @@ TEST(FuzzFindings, IndentedFirstKeyIsRefusedBeforeOpenCvLoopsForEver) {
   // files for readCameraCalibration's detection.
   for (const char* text : {"%YAML:1.\n s:-,\n0\nr\n# intrinsics resolution\n",
                            "%YAML:1.0\n# camera_matrix\n s: -,\n0\nr",
-                           "%YAML:1.0\n# opencv-matrix\n---\n s:-,\n0\nrr"}) {
+                           "%YAML:1.0\n# opencv-matrix\n---\n s:-,\n0\nrr",
+                           // fuzz_camera_yaml: the key on the "---" line.
+                           "%YAML:1.\n# opencv-matrix\n---L:.\n--!-\n "}) {
     write(p, text);
     test::expectError([&] { readCameraCalibration(p); }, "camera.yaml:");
     test::expectError([&] { readCameraCalibration(p); }, "the first key is indented");
@@ -389,6 +391,23 @@ TEST(FuzzFindings, IndentedFirstKeyIsRefusedBeforeOpenCvLoopsForEver) {
 
 // fuzz_sweep: a spec whose cross product is 10^11 runs was expanded in memory (a timeout and
 // gigabytes), and seeds {"from": 2^63 - 1, "count": 2} overflowed a signed integer (UBSan).
+// fuzz_sweep: a number outside a double's range inside the spec ("1012E1013") made nlohmann
+// throw out_of_range.406, which escaped as std::terminate; a value of the wrong type read by an
+// accessor likewise. Both are the spec's Error now, and so for a run's result.json.
+TEST(FuzzFindings, SweepSpecAndResultJsonExceptionsAreOurErrors) {
+  test::expectError(
+      [] {
+        parseSweepSpec("{\"format\":\"monoscope-sweep\",\"version\":1,\"subcommand\":"
+                       "\"localize\",\"datasets\":[\"a\"],\"grid\":{\"mcl_particles\":[1012E1013]}}",
+                       "spec.json", ".");
+      },
+      "spec.json: ");
+  test::expectError([] { parseSweepSpec("{\"format\":5}", "spec.json", "."); }, "spec.json: ");
+  const std::string p = test::tempDir("fuzz-sweep-result") + "/result.json";
+  write(p, "{\"format\":\"monoscope-sweep-result\",\"version\":1e400}");
+  test::expectError([&] { readSweepResult(p); }, "result.json: ");
+}
+
 TEST(FuzzFindings, SweepSpecRunCountAndSeedRangeAreChecked) {
   std::string grid;
   for (const char* n : {"mcl_particles", "alpha_rot", "alpha_for"}) {

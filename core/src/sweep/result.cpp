@@ -40,7 +40,7 @@ void writeSweepResult(const std::string& path, const SweepResult& r) {
   j["timings"] = {{"wall_s", r.wall_s}, {"cpu_s", r.cpu_s}, {"max_rss_mb", r.max_rss_mb}};
   try {
     j["params"] = ordered_json::parse(r.params_json.empty() ? "{}" : r.params_json);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {
     j["params"] = r.params_json;
   }
   writeFileAtomically(path, j.dump(2) + "\n");
@@ -54,7 +54,7 @@ SweepResult readSweepResult(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, out_of_range.406 (1e400)
     throw Error(path + ": " + e.what());
   }
   if (!j.is_object() || j.value("format", std::string()) != "monoscope-sweep-result" ||

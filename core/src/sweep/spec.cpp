@@ -139,8 +139,9 @@ std::vector<std::string> SweepRun::sets() const {
   return out;
 }
 
-SweepSpec parseSweepSpec(const std::string& text, const std::string& source,
-                         const std::string& baseDir) {
+namespace {
+SweepSpec parseSweepSpecChecked(const std::string& text, const std::string& source,
+                                const std::string& baseDir) {
   Ctx c{source, fs::path(baseDir.empty() ? "." : baseDir)};
   json doc;
   try {
@@ -315,6 +316,21 @@ SweepSpec parseSweepSpec(const std::string& text, const std::string& source,
                  (what.empty() ? "" : ", " + what) + "): " + why);
   }
   return s;
+}
+}  // namespace
+
+// nlohmann's other exceptions (out_of_range.406 for a number such as 1e1013 inside the parser,
+// type_error from an accessor) become the spec's Error; fuzz_sweep found the first.
+SweepSpec parseSweepSpec(const std::string& text, const std::string& source,
+                         const std::string& baseDir) {
+  try {
+    return parseSweepSpecChecked(text, source, baseDir);
+  } catch (const json::exception& e) {
+    const std::string msg = e.what();
+    const auto b = msg.find("] ");
+    throw Error(source + ": not a readable sweep spec (" +
+                (b == std::string::npos ? msg : msg.substr(b + 2)) + ")");
+  }
 }
 
 SweepSpec loadSweepSpec(const std::string& path) {
