@@ -43,7 +43,7 @@ if [ "${MONOSCOPE_SANITIZE_TESTS:-1}" != 0 ]; then
     fuzz=${MONOSCOPE_FUZZ_BUILD_DIR:-build-fuzz}
     san_tests="test_assignment;test_calibration;test_camera;test_cli;test_dataset;test_dataset_mrclam;\
 test_evaluation;test_features;test_kitti;test_kitti_raw;test_localization;test_motion;test_params;\
-test_parallel;test_reliability;test_session;test_slam_parts;test_slam_runner;test_sweep"
+test_parallel;test_reliability;test_rosbag;test_session;test_slam_parts;test_slam_runner;test_sweep"
     san_skip='^((MclMrclam|SlamMrclam|OdometryCorrectionMrclam|Mrclam)\.|SweepCli\.(ParallelTwice|Resumes|AFailedRun)|Assignment\.AgreesWithScipy|MclDeterminism\.SameSeedSameBitsAnyThreadCount)'
     echo "test: sanitizer and fuzz build in $fuzz/"
     if cmake -S . -B "$fuzz" -DMONOSCOPE_FUZZ=ON -DCMAKE_C_COMPILER=clang-14 \
