@@ -338,6 +338,80 @@ TEST(OdometryCorrection, AppliedInLocalizationAndSlam) {
   EXPECT_TRUE(std::isnan(metric(*slam->step(0), "odo_turn_scale")));  // off: no metric
 }
 
+// The commit rule (OdometryCorrector::endFrame): the estimate corrects the odometry only once
+// its turn scale's standard error, the odometry's heading noise included, is at most
+// odometry_commit_max_sigma (0.01). The corrector alone over one figure-8 log (s = 0.9638, the
+// acceptance noise): told the log's own noise it applies its estimate; told a noise 20 times
+// larger (alphas 0.2 and 0.04 rad/m) it never does (the initial values, no correction, stay);
+// with the rule off (0) every commit applies.
+TEST(OdometryCorrection, CommitRuleAppliesTheEstimateOnlyWhenTheTurnsOutweighTheNoise) {
+  const auto d = simulate(simOptions(0.9638, 0.0, 600, true), "odo-commit-rule");
+  auto run = [&](double perRad, double perM, double cap) {
+    OdometryCorrectionOptions o = onOptions();
+    o.odometry_commit_max_sigma = cap;
+    OdometryCorrector c(o, *d->bearingSensor());
+    c.setHeadingNoise(perRad, perM);
+    OdometryCorrectorState s = c.initialState();
+    for (std::size_t k = 0; k < d->size(); ++k) {
+      const Frame& f = d->frame(k);
+      std::vector<OdometrySighting> z;
+      for (const auto& b : f.bearings) z.push_back({b.landmark_id, b.bearing_rad});
+      c.add(s, f.t, f.odometry, z);
+      c.endFrame(s, f.t, f.odometry);
+    }
+    return s;
+  };
+  const OdometryCorrectorState own = run(0.01, 0.002, 0.01);
+  std::printf("own noise: s %.4f sigma %.4f commits %d withheld %d\n", own.model.turn_scale,
+              own.turn_scale_sigma, own.commits, own.withheld);
+  EXPECT_TRUE(own.supported);
+  EXPECT_LE(own.turn_scale_sigma, 0.01);
+  EXPECT_EQ(own.applied.turn_scale, own.model.turn_scale);
+  EXPECT_NEAR(own.applied.turn_scale, 0.9638, 0.0028);  // the simulator goal's tolerance
+  const OdometryCorrectorState poor = run(0.2, 0.04, 0.01);
+  std::printf("20x noise: s %.4f sigma %.4f commits %d withheld %d\n", poor.model.turn_scale,
+              poor.turn_scale_sigma, poor.commits, poor.withheld);
+  EXPECT_FALSE(poor.supported);
+  EXPECT_GT(poor.turn_scale_sigma, 0.01);
+  EXPECT_EQ(poor.withheld, poor.commits);
+  EXPECT_GT(poor.commits, 0);
+  EXPECT_EQ(poor.applied.turn_scale, 1.0);
+  EXPECT_EQ(OdometryCorrector::result(poor, true).committed, false);
+  // The estimate itself does not depend on the rule: the same bits as with the rule off.
+  const OdometryCorrectorState off = run(0.2, 0.04, 0.0);
+  EXPECT_TRUE(off.supported);
+  EXPECT_EQ(off.model.turn_scale, poor.model.turn_scale);
+  EXPECT_EQ(off.applied.turn_scale, off.model.turn_scale);
+}
+
+// MCL in camera mode feeds the corrector with its matched features as bearings (before, its
+// window stayed empty and the estimate at s = 1). A camera log with a SURF map, s = 0.9638.
+TEST(OdometryCorrection, MclCameraModeFeedsTheCorrector) {
+  ParamSet lp;
+  lp.setOrThrow("sim_frames", 330.0);
+  lp.setOrThrow("sim_bearings", "false");
+  lp.setOrThrow("sim_surf_map", "true");
+  lp.setOrThrow("sim_turn_scale", 0.9638);
+  const std::string dir = test::tempDir("odo-mcl-camera");
+  simulateLog(SimulatorOptions::fromParams(lp), dir);
+  const auto d = openDataset(dir);
+  ASSERT_FALSE(d->bearingSensor());
+  ParamSet p;
+  p.setOrThrow("mcl_particles", 1000.0);
+  p.setOrThrow("odometry_correction", 1.0);
+  MclLocalizer loc(*d, p, false);
+  ASSERT_TRUE(loc.cameraMode());
+  MclFrameResult last;
+  while (!loc.done()) last = loc.step();
+  const OdometryCorrectionResult& r = last.odometry_correction;
+  std::printf("camera MCL: s %.4f sigma %.4f window sightings %d landmarks %d committed %d\n",
+              r.turn_scale, r.turn_scale_sigma, r.window_sightings, r.window_landmarks,
+              r.committed ? 1 : 0);
+  EXPECT_GT(r.window_sightings, 1000);
+  // Closer to the truth than the start (1): the bias is seen.
+  EXPECT_LT(std::fabs(r.turn_scale - 0.9638), 0.5 * (1.0 - 0.9638));
+}
+
 // Map mode inside MCL on the simulator log of the test above: the estimate at the end. The
 // window's start pose is free (odometry_pose_prior off): this MCL (alphas 0.01, 500 particles)
 // is overconfident and off by about 1 m with the correction in map mode, and its pose as a prior

@@ -21,6 +21,7 @@
 #include <array>
 #include <cstddef>
 #include <deque>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -61,6 +62,10 @@
        "Odometry correction: a solve stops when a step changes s and d (rad/m) by less")       \
   REAL(odometry_huber_rad, 0.02, 1e-5, 3.0, "rad",                                              \
        "Odometry correction: Huber threshold on a bearing residual")                           \
+  REAL(odometry_commit_max_sigma, 0.01, 0.0, 1.0, "",                                         \
+       "Odometry correction: the estimate corrects the odometry only from the first commit at " \
+       "which the turn scale's standard error (bearings and the motion model's heading noise) " \
+       "is at most this (0 = from the first commit)")                                          \
   REAL(odometry_memory, 1.0, 0.0, 1.0, "",                                                      \
        "Odometry correction: factor on the accumulated information at each commit (1 = keep "  \
        "all past windows, 0 = the window alone)")                                              \
@@ -129,8 +134,8 @@ struct OdometryWindowEntry {
 // The corrector's whole state: a copyable value (part of MclState / SlamState).
 struct OdometryCorrectorState {
   OdometryErrorModel model;    // the current estimate
-  OdometryErrorModel applied;  // what corrects the odometry: the initial values until the first
-                               // commit (one window of log time), then the estimate
+  OdometryErrorModel applied;  // what corrects the odometry: the initial values until
+                               // `supported` (endFrame's commit rule), then the estimate
   std::deque<OdometryWindowEntry> window;
   Eigen::Matrix2d info = Eigen::Matrix2d::Zero();  // J^T W J of the last solve (window only)
   OdometryErrorModel::Vector prior_model = OdometryErrorModel::Vector(1.0, 0.0);  // theta_p
@@ -139,6 +144,15 @@ struct OdometryCorrectorState {
   bool started = false;        // a frame has been seen
   bool committed = false;      // a window has been committed
   double objective = 0.0;     // F at the estimate after the last solve (rad^2)
+  // Standard error of the turn scale after the last solve: the bearings' part (the residual
+  // variance times the inverse information of the window and the prior) and the odometry's
+  // heading noise over the turns of the committed windows and this one (setHeadingNoise;
+  // odo_info), in quadrature. +inf before a usable solve, or without turns.
+  double turn_scale_sigma = std::numeric_limits<double>::infinity();
+  double odo_info = 0.0;      // committed windows' turns against the heading noise (1 / s^2)
+  bool supported = false;     // a commit has met the rule: the estimate corrects the odometry
+  int commits = 0;            // windows committed
+  int withheld = 0;           // commits before `supported` (the estimate not yet applied)
   int used_sightings = 0;     // sightings in the last solve's objective
   int used_landmarks = 0;     // landmarks triangulated in the last solve
   int iterations = 0;         // accepted steps in the last solve
@@ -160,6 +174,9 @@ struct OdometryCorrectionResult {
   int window_sightings = 0;
   int window_landmarks = 0;
   int iterations = 0;
+  double turn_scale_sigma = std::numeric_limits<double>::infinity();  // see the state
+  bool committed = false;     // the estimate corrects the odometry (the commit rule was met)
+  int withheld = 0;           // commits so far before the rule was met
 };
 
 // Appends ("odo_turn_scale", s), ("odo_drift_rad_per_m", d), ("odo_objective", F) to a frame's
@@ -185,6 +202,12 @@ class OdometryCorrector {
   OdometryCorrector(const OdometryCorrectionOptions& o, const BearingSensor& sensor,
                     const LandmarkMap* map = nullptr, double translation_scale = 1.0);
 
+  // The odometry's heading noise as the filter's motion model states it: a standard deviation
+  // of per_rad_turned x |rotation| + per_m x |forward| per step (FSR: alpha_rot and
+  // alpha_rot_for; see odometryHeadingNoise). It enters the commit rule: a window whose turns
+  // are small against that noise cannot tell the turn scale (endFrame). Default 0 (none).
+  void setHeadingNoise(double per_rad_turned, double per_m);
+
   const OdometryCorrectionOptions& options() const { return o_; }
   bool enabled() const { return o_.odometry_correction; }
   // The objective in use: the known map (odometry_mode map) or map-free.
@@ -205,7 +228,13 @@ class OdometryCorrector {
   void add(OdometryCorrectorState& s, double t, const Pose2& odom,
            const std::vector<OdometrySighting>& z) const;
   // Ends a frame: adds the frame's odometry pose (so the path between observations is
-  // integrated) and solves when due. Returns whether it solved.
+  // integrated) and solves when due. Returns whether it solved. Every window of log time the
+  // solve is committed (it becomes the prior). Rule: the estimate corrects the odometry only
+  // from the first commit at which its turn scale's standard error (turn_scale_sigma) is at
+  // most odometry_commit_max_sigma (`supported`); until then the initial values do (s = 1,
+  // d = 0 by default: no correction). On a straight path the
+  // turn scale is not observable and is never applied; against large odometry noise it is
+  // applied only once enough turns have been seen.
   bool endFrame(OdometryCorrectorState& s, double t, const Pose2& odom) const;
   // One solve from the current estimate (the stopping rule at the top).
   void solve(OdometryCorrectorState& s) const;
@@ -229,7 +258,17 @@ class OdometryCorrector {
   std::vector<std::pair<int, Eigen::Vector2d>> map_;  // map mode: (id, position), id ascending
   double translationScale_ = 1.0;
   bool mapMode_ = false;
+  double noisePerRad_ = 0.0, noisePerM_ = 0.0;
 };
+
+// The heading noise of a motion model (setHeadingNoise): FSR (alpha_rot, alpha_rot_for); RFR
+// (rfr_alpha1, rfr_alpha2), its rotations' noise taken once.
+std::pair<double, double> odometryHeadingNoise(const MotionOptions& m);
+
+// The bearing sensor the corrector sees on a log: the log's bearing sensor, or (camera logs)
+// the camera's horizontal field of view on its mount, features turned into bearings by
+// pixelBearing (camera.h). A default sensor when the log has neither.
+BearingSensor odometryCorrectorSensor(const Dataset& d);
 
 // interpolateOdometry: odometry.h (included here for its users).
 
@@ -249,7 +288,8 @@ struct OdometryCorrectionRun {
   std::vector<OdometryCorrectionResult> results;
 };
 // Writes a run as CSV: t,turn_scale,drift_rad_per_m,objective,window_sightings,
-// window_landmarks,iterations (one line per frame). Throws Error naming the file on failure.
+// window_landmarks,iterations,turn_scale_sigma,committed (one line per frame; the sigma empty
+// while it is infinite, committed 0 or 1). Throws Error naming the file on failure.
 void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run);
 // In map mode (odometry_mode map; the log needs a landmark map) the corrector gets
 // the log's map, translation_scale, and its pose once, at the first frame: the first frame's

@@ -118,10 +118,13 @@ MclLocalizer::MclLocalizer(const Dataset& d, const ParamSet& p, bool global)
       global_(global),
       feed_(d, {o_.mcl_odom_delay_s, o_.mcl_step_max_s, o_.mcl_odom_scale_for, o_.mcl_odom_scale_rot},
             "mcl_step_max_s"),
-      corrector_(OdometryCorrectionOptions::fromParams(p),
-                 d.bearingSensor() ? *d.bearingSensor() : BearingSensor{},
+      corrector_(OdometryCorrectionOptions::fromParams(p), odometryCorrectorSensor(d),
                  d.landmarks() ? &*d.landmarks() : nullptr, o_.mcl_odom_scale_for) {
   if (d.empty()) throw Error("localize: the dataset '" + d.name() + "' has no frames");
+  {  // the commit rule weighs the window's turns against the odometry noise the filter assumes
+    const auto [perRad, perM] = odometryHeadingNoise(MotionOptions::fromParams(p));
+    corrector_.setHeadingNoise(perRad, perM);
+  }
   if (!d.landmarks() || d.landmarks()->empty())
     throw Error("localize: the dataset '" + d.name() + "' has no landmark map");
   map_ = *d.landmarks();
@@ -284,6 +287,13 @@ void MclLocalizer::observeImage(std::size_t k, MclFrameResult& res) {
   const std::vector<double> lik = filter_.updatePixels(px, camera_, mount_);
   res.timing.update_ms += msSince(t0);
   for (std::size_t q = 0; q < pairs.size(); ++q) pairs[q].likelihood = lik[q];
+  if (corrector_.enabled()) {
+    // The matched features as bearings of their map landmarks (the pairs and px run in step).
+    std::vector<OdometrySighting> seen;
+    for (std::size_t q = 0; q < pairs.size() && q < px.size(); ++q)
+      seen.push_back({pairs[q].landmark_id, pixelBearing(camera_, mount_, px[q].uv)});
+    corrector_.add(filter_.state().odo, data_.frame(k).t, odometryAt(data_.frame(k).t), seen);
+  }
   res.pairs = std::move(pairs);
   res.updated = !px.empty();
   res.keypoints = std::move(fs.keypoints);

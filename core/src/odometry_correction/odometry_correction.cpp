@@ -371,6 +371,43 @@ OdometryCorrector::OdometryCorrector(const OdometryCorrectionOptions& o,
   }
 }
 
+namespace {
+// The turn scale's standard error after a solve (OdometryCorrectorState::turn_scale_sigma):
+// the residual variance F / (n - p), p the solve's unknowns, times the (s, s) entry of the
+// inverse of the information the commit would carry (the window's and the prior's). +inf when
+// the solve used too few sightings or the information is singular.
+// The turn scale's variance from the bearings: the residual variance F / (n - p), p the
+// solve's unknowns, times the (s, s) entry of the inverse of the information the commit
+// carries (the window's and the prior's). +inf when too few sightings or singular.
+double bearingTurnScaleVariance(const OdometryCorrectorState& s, int unknowns) {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!s.solved || s.used_sightings <= unknowns) return inf;
+  const double var = s.objective / (s.used_sightings - unknowns);
+  const Eigen::Matrix2d H = s.info + s.prior_info;
+  if (H(1, 1) > 1e-12 * std::fabs(H(0, 0))) {
+    const double det = H(0, 0) * H(1, 1) - H(0, 1) * H(1, 0);
+    return det > 0.0 ? var * H(1, 1) / det : inf;
+  }
+  return H(0, 0) > 0.0 ? var / H(0, 0) : inf;  // drift held (odometry_estimate_drift off)
+}
+
+// What the window's turns tell of s against the odometry's heading noise: the information
+// sum r_k^2 / sigma_k^2-weighted regression of the odometry turns r_k on the true ones,
+// (sum r_k^2)^2 / sum r_k^2 sigma_k^2, sigma_k = perRad |r_k| + perM |f_k|. 0 without turns.
+double headingNoiseInformation(const std::deque<OdometryWindowEntry>& w, double perRad,
+                               double perM) {
+  double r2 = 0.0, r2s2 = 0.0;
+  for (std::size_t k = 1; k < w.size(); ++k) {
+    const FsrStep st = decomposeFsr(w[k - 1].odom, w[k].odom);
+    const double sk = perRad * std::fabs(st.rot_rad) + perM * std::fabs(st.forward_m);
+    r2 += st.rot_rad * st.rot_rad;
+    r2s2 += st.rot_rad * st.rot_rad * sk * sk;
+  }
+  if (!(r2 > 0.0)) return 0.0;
+  return r2s2 > 0.0 ? r2 * r2 / r2s2 : std::numeric_limits<double>::infinity();
+}
+}  // namespace
+
 OdometryCorrectorState OdometryCorrector::initialState() const {
   OdometryCorrectorState s;
   s.model.turn_scale = o_.odometry_init_turn_scale;
@@ -420,13 +457,26 @@ bool OdometryCorrector::endFrame(OdometryCorrectorState& s, double t, const Pose
   if (s.frames % static_cast<std::size_t>(o_.odometry_update_every) != 0) return false;
   if (mapMode_ && !s.anchored) return false;
   solve(s);
+  // The turn scale's standard error: the bearings' part and the odometry noise's part (the
+  // committed windows' information and this window's), in quadrature.
+  const bool noise = noisePerRad_ > 0.0 || noisePerM_ > 0.0;
+  const double wInfo = noise ? headingNoiseInformation(s.window, noisePerRad_, noisePerM_) : 0.0;
+  const double odoVar = noise ? 1.0 / (s.odo_info + wInfo) : 0.0;
+  s.turn_scale_sigma = std::sqrt(bearingTurnScaleVariance(s, mapMode_ ? 5 : 2) + odoVar);
   if (s.solved && t - s.last_commit_t >= o_.odometry_window_s) {
     s.prior_model = s.model.vector();
     s.prior_info = o_.odometry_memory * (s.info + s.prior_info);
+    s.odo_info = o_.odometry_memory * (s.odo_info + wInfo);
     s.last_commit_t = t;
     s.committed = true;
+    ++s.commits;
+    const double cap = o_.odometry_commit_max_sigma;
+    if (cap <= 0.0 || s.turn_scale_sigma <= cap)
+      s.supported = true;
+    else if (!s.supported)
+      ++s.withheld;
   }
-  if (s.committed) s.applied = s.model;
+  if (s.committed && s.supported) s.applied = s.model;
   return true;
 }
 
@@ -561,6 +611,9 @@ OdometryCorrectionResult OdometryCorrector::result(const OdometryCorrectorState&
   r.window_sightings = s.used_sightings;
   r.window_landmarks = s.used_landmarks;
   r.iterations = s.iterations;
+  r.turn_scale_sigma = s.turn_scale_sigma;
+  r.committed = s.committed && s.supported;
+  r.withheld = s.withheld;
   return r;
 }
 
@@ -588,15 +641,43 @@ Pose2 odometryTarget(const Pose2& odomPrev, const Pose2& odomCur, const Odometry
 void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run) {
   std::ostringstream f;
   f.precision(10);
-  f << "t,turn_scale,drift_rad_per_m,objective,window_sightings,window_landmarks,iterations\n";
+  f << "t,turn_scale,drift_rad_per_m,objective,window_sightings,window_landmarks,iterations,"
+       "turn_scale_sigma,committed\n";
   for (std::size_t k = 0; k < run.t.size(); ++k) {
     const OdometryCorrectionResult& r = run.results[k];
     // Times with 6 decimals: logs stamp in Unix seconds, which 10 digits cut to the second.
     f << std::fixed << std::setprecision(6) << run.t[k] << std::defaultfloat
       << std::setprecision(10) << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
-      << r.window_sightings << ',' << r.window_landmarks << ',' << r.iterations << '\n';
+      << r.window_sightings << ',' << r.window_landmarks << ',' << r.iterations << ',';
+    if (std::isfinite(r.turn_scale_sigma)) f << r.turn_scale_sigma;
+    f << ',' << (r.committed ? 1 : 0) << '\n';
   }
   writeFileAtomic(path, f.str());
+}
+
+void OdometryCorrector::setHeadingNoise(double per_rad_turned, double per_m) {
+  if (!(per_rad_turned >= 0.0) || !(per_m >= 0.0) || !std::isfinite(per_rad_turned) ||
+      !std::isfinite(per_m))
+    throw Error("odometry correction: the heading noise must be finite and >= 0");
+  noisePerRad_ = per_rad_turned;
+  noisePerM_ = per_m;
+}
+
+std::pair<double, double> odometryHeadingNoise(const MotionOptions& m) {
+  if (m.motion_model == "rfr") return {m.rfr_alpha1, m.rfr_alpha2};
+  return {m.alpha_rot, m.alpha_rot_for};
+}
+
+BearingSensor odometryCorrectorSensor(const Dataset& d) {
+  if (d.bearingSensor()) return *d.bearingSensor();
+  BearingSensor b;
+  if (d.camera()) {
+    const PinholeCamera& c = *d.camera();
+    b.fov_half_rad = std::atan2(0.5 * c.width, c.fx);
+    b.forward_m = d.mount().forward_m;
+    b.yaw_rad = d.mount().yaw_rad;
+  }
+  return b;
 }
 
 OdometryCorrectionRun runOdometryCorrection(const Dataset& d, const OdometryCorrectionOptions& o,

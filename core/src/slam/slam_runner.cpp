@@ -36,18 +36,10 @@ struct SlamFilterState final : FilterState {
 }  // namespace
 
 namespace {
-// The sensor the odometry corrector sees: the log's bearing sensor, or (camera logs) the
-// camera's horizontal field of view on its mount (features become bearings by pixelBearing).
-BearingSensor correctorSensor(const Dataset& d) {
-  if (d.bearingSensor()) return *d.bearingSensor();
-  BearingSensor b;
-  if (d.camera()) {
-    const PinholeCamera& c = *d.camera();
-    b.fov_half_rad = std::atan2(0.5 * c.width, c.fx);
-    b.forward_m = d.mount().forward_m;
-    b.yaw_rad = d.mount().yaw_rad;
-  }
-  return b;
+// The commit rule weighs the window's turns against the odometry noise the filter assumes.
+void setCorrectorNoise(OdometryCorrector& c, const ParamSet& p) {
+  const auto [perRad, perM] = odometryHeadingNoise(MotionOptions::fromParams(p));
+  c.setHeadingNoise(perRad, perM);
 }
 
 OdometryFeedOptions feedOptions(const SlamOptions& o) {
@@ -76,8 +68,9 @@ SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
     : data_(d), o_(SlamOptions::fromParams(p)),
       filter_(o_, MotionOptions::fromParams(p), p.seed()),
       feed_(d, feedOptions(o_), "slam_step_max_s"),
-      corrector_(OdometryCorrectionOptions::fromParams(p), correctorSensor(d)),
+      corrector_(OdometryCorrectionOptions::fromParams(p), odometryCorrectorSensor(d)),
       match_(MatchOptions::fromParams(p)), params_(p) {
+  setCorrectorNoise(corrector_, p);
   if (d.empty()) throw Error(d.name() + ": the log has no frames");
   if (d.bearingSensor()) {
     sensor_ = *d.bearingSensor();
@@ -89,7 +82,7 @@ SlamRunner::SlamRunner(const Dataset& d, const ParamSet& p)
     extractor_ = slamExtractor(p, o_);
     camera_ = *d.camera();
     mount_ = d.mount();
-    sensor_ = correctorSensor(d);
+    sensor_ = odometryCorrectorSensor(d);
   }
 }
 
@@ -100,6 +93,7 @@ void SlamRunner::reset(const ParamSet& p) {
   cursor_ = SlamCursor();
   feed_.setOptions(feedOptions(o_));
   corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
+  setCorrectorNoise(corrector_, p);
   match_ = MatchOptions::fromParams(p);
   if (cameraMode()) extractor_ = slamExtractor(p, o_);
 }
@@ -110,6 +104,7 @@ void SlamRunner::setParams(const ParamSet& p) {
   filter_.setOptions(o_, MotionOptions::fromParams(p));
   feed_.setOptions(feedOptions(o_));
   corrector_ = OdometryCorrector(OdometryCorrectionOptions::fromParams(p), sensor_);
+  setCorrectorNoise(corrector_, p);
   match_ = MatchOptions::fromParams(p);
   if (cameraMode()) extractor_ = slamExtractor(p, o_);
 }
