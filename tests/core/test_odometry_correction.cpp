@@ -412,6 +412,56 @@ TEST(OdometryCorrection, MclCameraModeFeedsTheCorrector) {
   EXPECT_LT(std::fabs(r.turn_scale - 0.9638), 0.5 * (1.0 - 0.9638));
 }
 
+// Camera SLAM with the commit rule (docs/odometry.md, "Commit rule"): eval/slam_camera.json on
+// the 330-frame simulator loop, seed 42, turn scale 0.9638. With poor odometry (alphas 0.2,
+// 0.05 rad/m, told to the filter) the estimate is never applied, so the run is the run with
+// the correction off, bit for bit (the old rule applied it and doubled the ATE: 0.145 ->
+// 0.254 m). With the default alphas (bias alone) it is applied, and closer to the truth than
+// the odometry's 1 (measured 0.9627; over seeds 42, 1-5 the final estimate is 0.932-0.974).
+TEST(OdometryCorrection, CameraSlamWithholdsTheEstimateUnderPoorOdometryAppliesItUnderBias) {
+  auto run = [](bool poor, bool on) {
+    ParamSet lp;
+    lp.setOrThrow("sim_frames", 330.0);
+    lp.setOrThrow("sim_bearings", "false");
+    lp.setOrThrow("sim_turn_scale", 0.9638);
+    ParamSet p;
+    p.load(test::sourceDir() + "/eval/slam_camera.json");
+    p.setOrThrow("slam_refine", 0.0);
+    p.setOrThrow("odometry_correction", on ? 1.0 : 0.0);
+    for (ParamSet* q : {&lp, &p}) {
+      if (!poor) continue;
+      for (const char* a : {"alpha_for", "alpha_side", "alpha_rot"}) q->setOrThrow(a, 0.2);
+      q->setOrThrow("alpha_rot_for", 0.05);
+    }
+    const std::string dir = test::tempDir(poor ? "odo-camslam-poor" : "odo-camslam-bias");
+    if (!std::filesystem::exists(dir + "/manifest.txt"))
+      simulateLog(SimulatorOptions::fromParams(lp), dir);
+    const auto d = openDataset(dir);
+    SlamRunner r(*d, p);
+    SlamFrameResult last;
+    std::vector<TimedPose> path;
+    while (!r.done()) {
+      last = r.stepNext();
+      path.push_back({last.time_s, last.best_pose});
+    }
+    return std::make_pair(path, last.odometry_correction);
+  };
+  const auto [poorOff, r0] = run(true, false);
+  const auto [poorOn, poorR] = run(true, true);
+  std::printf("poor odometry: s %.4f sigma %.4f committed %d\n", poorR.turn_scale,
+              poorR.turn_scale_sigma, poorR.committed ? 1 : 0);
+  EXPECT_FALSE(poorR.committed);
+  EXPECT_GT(poorR.turn_scale_sigma, 0.01);
+  ASSERT_EQ(poorOn.size(), poorOff.size());
+  for (std::size_t k = 0; k < poorOn.size(); ++k) ASSERT_EQ(poorOn[k].pose, poorOff[k].pose) << k;
+  const auto [biasOn, biasR] = run(false, true);
+  std::printf("bias alone: s %.4f sigma %.4f committed %d\n", biasR.turn_scale,
+              biasR.turn_scale_sigma, biasR.committed ? 1 : 0);
+  EXPECT_TRUE(biasR.committed);
+  EXPECT_LE(biasR.turn_scale_sigma, 0.01);
+  EXPECT_LT(std::fabs(biasR.turn_scale - 0.9638), std::fabs(1.0 - 0.9638));
+}
+
 // Map mode inside MCL on the simulator log of the test above: the estimate at the end. The
 // window's start pose is free (odometry_pose_prior off): this MCL (alphas 0.01, 500 particles)
 // is overconfident and off by about 1 m with the correction in map mode, and its pose as a prior
