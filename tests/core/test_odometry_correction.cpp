@@ -376,7 +376,7 @@ TEST(OdometryCorrection, CommitRuleAppliesTheEstimateOnlyWhenTheTurnsOutweighThe
   EXPECT_EQ(poor.withheld, poor.commits);
   EXPECT_GT(poor.commits, 0);
   EXPECT_EQ(poor.applied.turn_scale, 1.0);
-  EXPECT_EQ(OdometryCorrector::result(poor, true).committed, false);
+  EXPECT_EQ(OdometryCorrector::result(poor, true).applied, false);
   // The estimate itself does not depend on the rule: the same bits as with the rule off.
   const OdometryCorrectorState off = run(0.2, 0.04, 0.0);
   EXPECT_TRUE(off.supported);
@@ -404,9 +404,9 @@ TEST(OdometryCorrection, MclCameraModeFeedsTheCorrector) {
   MclFrameResult last;
   while (!loc.done()) last = loc.step();
   const OdometryCorrectionResult& r = last.odometry_correction;
-  std::printf("camera MCL: s %.4f sigma %.4f window sightings %d landmarks %d committed %d\n",
+  std::printf("camera MCL: s %.4f sigma %.4f window sightings %d landmarks %d applied %d\n",
               r.turn_scale, r.turn_scale_sigma, r.window_sightings, r.window_landmarks,
-              r.committed ? 1 : 0);
+              r.applied ? 1 : 0);
   EXPECT_GT(r.window_sightings, 1000);
   // Closer to the truth than the start (1): the bias is seen.
   EXPECT_LT(std::fabs(r.turn_scale - 0.9638), 0.5 * (1.0 - 0.9638));
@@ -448,16 +448,16 @@ TEST(OdometryCorrection, CameraSlamWithholdsTheEstimateUnderPoorOdometryAppliesI
   };
   const auto [poorOff, r0] = run(true, false);
   const auto [poorOn, poorR] = run(true, true);
-  std::printf("poor odometry: s %.4f sigma %.4f committed %d\n", poorR.turn_scale,
-              poorR.turn_scale_sigma, poorR.committed ? 1 : 0);
-  EXPECT_FALSE(poorR.committed);
+  std::printf("poor odometry: s %.4f sigma %.4f applied %d\n", poorR.turn_scale,
+              poorR.turn_scale_sigma, poorR.applied ? 1 : 0);
+  EXPECT_FALSE(poorR.applied);
   EXPECT_GT(poorR.turn_scale_sigma, 0.01);
   ASSERT_EQ(poorOn.size(), poorOff.size());
   for (std::size_t k = 0; k < poorOn.size(); ++k) ASSERT_EQ(poorOn[k].pose, poorOff[k].pose) << k;
   const auto [biasOn, biasR] = run(false, true);
-  std::printf("bias alone: s %.4f sigma %.4f committed %d\n", biasR.turn_scale,
-              biasR.turn_scale_sigma, biasR.committed ? 1 : 0);
-  EXPECT_TRUE(biasR.committed);
+  std::printf("bias alone: s %.4f sigma %.4f applied %d\n", biasR.turn_scale,
+              biasR.turn_scale_sigma, biasR.applied ? 1 : 0);
+  EXPECT_TRUE(biasR.applied);
   EXPECT_LE(biasR.turn_scale_sigma, 0.01);
   EXPECT_LT(std::fabs(biasR.turn_scale - 0.9638), std::fabs(1.0 - 0.9638));
 }

@@ -175,7 +175,7 @@ struct OdometryCorrectionResult {
   int window_landmarks = 0;
   int iterations = 0;
   double turn_scale_sigma = std::numeric_limits<double>::infinity();  // see the state
-  bool committed = false;     // the estimate corrects the odometry (the commit rule was met)
+  bool applied = false;       // the estimate corrects the odometry (the commit rule was met)
   int withheld = 0;           // commits so far before the rule was met
 };
 
@@ -288,8 +288,8 @@ struct OdometryCorrectionRun {
   std::vector<OdometryCorrectionResult> results;
 };
 // Writes a run as CSV: t,turn_scale,drift_rad_per_m,objective,window_sightings,
-// window_landmarks,iterations,turn_scale_sigma,committed (one line per frame; the sigma empty
-// while it is infinite, committed 0 or 1). Throws Error naming the file on failure.
+// window_landmarks,iterations,turn_scale_sigma,applied (one line per frame; the sigma empty
+// while it is infinite, applied 0 or 1). Throws Error naming the file on failure.
 void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectionRun& run);
 // In map mode (odometry_mode map; the log needs a landmark map) the corrector gets
 // the log's map, translation_scale, and its pose once, at the first frame: the first frame's

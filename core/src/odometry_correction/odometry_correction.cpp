@@ -372,10 +372,7 @@ OdometryCorrector::OdometryCorrector(const OdometryCorrectionOptions& o,
 }
 
 namespace {
-// The turn scale's standard error after a solve (OdometryCorrectorState::turn_scale_sigma):
-// the residual variance F / (n - p), p the solve's unknowns, times the (s, s) entry of the
-// inverse of the information the commit would carry (the window's and the prior's). +inf when
-// the solve used too few sightings or the information is singular.
+// The two parts of OdometryCorrectorState::turn_scale_sigma (endFrame adds them).
 // The turn scale's variance from the bearings: the residual variance F / (n - p), p the
 // solve's unknowns, times the (s, s) entry of the inverse of the information the commit
 // carries (the window's and the prior's). +inf when too few sightings or singular.
@@ -391,9 +388,9 @@ double bearingTurnScaleVariance(const OdometryCorrectorState& s, int unknowns) {
   return H(0, 0) > 0.0 ? var / H(0, 0) : inf;  // drift held (odometry_estimate_drift off)
 }
 
-// What the window's turns tell of s against the odometry's heading noise: the information
-// sum r_k^2 / sigma_k^2-weighted regression of the odometry turns r_k on the true ones,
-// (sum r_k^2)^2 / sum r_k^2 sigma_k^2, sigma_k = perRad |r_k| + perM |f_k|. 0 without turns.
+// What the window's turns tell of s against the odometry's heading noise: the least-squares
+// fit of the odometry turns r_k on the true ones has the variance sum r_k^2 sigma_k^2 /
+// (sum r_k^2)^2, sigma_k = perRad |r_k| + perM |f_k|; its inverse is returned (0 without turns).
 double headingNoiseInformation(const std::deque<OdometryWindowEntry>& w, double perRad,
                                double perM) {
   double r2 = 0.0, r2s2 = 0.0;
@@ -612,7 +609,7 @@ OdometryCorrectionResult OdometryCorrector::result(const OdometryCorrectorState&
   r.window_landmarks = s.used_landmarks;
   r.iterations = s.iterations;
   r.turn_scale_sigma = s.turn_scale_sigma;
-  r.committed = s.committed && s.supported;
+  r.applied = s.committed && s.supported;
   r.withheld = s.withheld;
   return r;
 }
@@ -642,7 +639,7 @@ void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectio
   std::ostringstream f;
   f.precision(10);
   f << "t,turn_scale,drift_rad_per_m,objective,window_sightings,window_landmarks,iterations,"
-       "turn_scale_sigma,committed\n";
+       "turn_scale_sigma,applied\n";
   for (std::size_t k = 0; k < run.t.size(); ++k) {
     const OdometryCorrectionResult& r = run.results[k];
     // Times with 6 decimals: logs stamp in Unix seconds, which 10 digits cut to the second.
@@ -650,7 +647,7 @@ void writeOdometryCorrectionCsv(const std::string& path, const OdometryCorrectio
       << std::setprecision(10) << ',' << r.turn_scale << ',' << r.drift_rad_per_m << ',' << r.objective << ','
       << r.window_sightings << ',' << r.window_landmarks << ',' << r.iterations << ',';
     if (std::isfinite(r.turn_scale_sigma)) f << r.turn_scale_sigma;
-    f << ',' << (r.committed ? 1 : 0) << '\n';
+    f << ',' << (r.applied ? 1 : 0) << '\n';
   }
   writeFileAtomic(path, f.str());
 }
