@@ -183,6 +183,29 @@ void BM_SlamCameraFrame(benchmark::State& st) {
   st.counters["naive_over_ours"] = naive / ours;
 }
 
+// Issue 26, goal 1: 1000 particles x 300 observations at most 33 ms a frame, 10^4 particles at
+// most 10 times that. Both filters at M = 10^4 landmarks, frames interleaved in the same
+// iterations (same load); counters ms_1000, ms_10000 and ratio_10000_over_1000 (goal <= 10).
+// The deep-copy peer of BM_SlamFrame is not run here: a copy of 10^4 maps of 10^4 landmarks per
+// frame needs several GB.
+void BM_SlamFrameGoal(benchmark::State& st) {
+  SlamFilter a = makeFilter(1000, 10000, false);
+  SlamFilter b = makeFilter(10000, 10000, false);
+  Rng r1(1), r2(1);
+  double ta = 0, tb = 0;
+  int k = 0;
+  for (auto _ : st) {
+    const double x = frame(a, 10000, r1, k);
+    ta += x;
+    tb += frame(b, 10000, r2, k);
+    ++k;
+    st.SetIterationTime(x);
+  }
+  st.counters["ms_1000"] = 1e3 * ta / k;
+  st.counters["ms_10000"] = 1e3 * tb / k;
+  st.counters["ratio_10000_over_1000"] = tb / ta;
+}
+
 }  // namespace
 
 BENCHMARK(BM_SlamCameraFrame)
@@ -210,5 +233,7 @@ BENCHMARK(BM_SlamFrame)
     ->Iterations(20)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
+
+BENCHMARK(BM_SlamFrameGoal)->Iterations(10)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
